@@ -1,0 +1,62 @@
+# rmarl: distributed training service for robust multi-agent RL.
+cmake_minimum_required(VERSION 3.25)
+project(rmarl LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RMARL_SANITIZE "Sanitizers: '', 'address' (address+undefined) or 'thread'" "")
+option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
+# The torch-based targets (core/models, learner, actor) arrive with later issues; the
+# find_package below already checks that the toolchain has everything they need.
+option(RMARL_WITH_TORCH "Look for LibTorch (required by the learner and actor)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# --- Dependencies: all from Debian bookworm packages (see scripts/setup.sh). -------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(absl CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+if(RMARL_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
+
+# --- Warnings and sanitizers for our own targets. ----------------------------------------
+add_library(rmarl_warnings INTERFACE)
+target_compile_options(rmarl_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+if(RMARL_WERROR)
+  target_compile_options(rmarl_warnings INTERFACE -Werror)
+endif()
+if(RMARL_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(RMARL_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT RMARL_SANITIZE STREQUAL "" AND NOT RMARL_SANITIZE STREQUAL "OFF")
+  message(FATAL_ERROR "RMARL_SANITIZE must be '', 'address' or 'thread', got '${RMARL_SANITIZE}'")
+endif()
+
+include_directories(${PROJECT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(envs)
+add_subdirectory(tools)
+add_subdirectory(bench)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,181 @@
+#include "envs/env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace rmarl::envs {
+
+// Stream ids of the two random streams every Env derives from its seed.
+constexpr uint64_t kResetStream = 1;
+constexpr uint64_t kNoiseStream = 2;
+
+absl::Status EnvOptions::Validate() const {
+  if (episode_limit < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episode_limit: must be >= 1, got ", episode_limit));
+  }
+  return reward_uncertainty.Validate();
+}
+
+absl::StatusOr<std::unique_ptr<Env>> Env::Create(std::string_view scenario,
+                                                 const EnvOptions& options) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  absl::StatusOr<std::unique_ptr<Scenario>> made = CreateScenario(scenario);
+  if (!made.ok()) return made.status();
+  auto env = std::unique_ptr<Env>(new Env(*std::move(made), options));
+  env->Reset(/*seed=*/0);
+  return env;
+}
+
+Env::Env(std::unique_ptr<Scenario> scenario, const EnvOptions& options)
+    : scenario_(std::move(scenario)),
+      options_(options),
+      uncertainty_(options.reward_uncertainty),
+      world_(scenario_->MakeWorld()) {
+  const int n = num_agents();
+  individual_.assign(n, 0.0);
+  rewards_.assign(n, 0.0);
+  noisy_.assign(n, 0.0);
+  obs_scratch_.assign(info().max_obs_dim(), 0.0);
+}
+
+void Env::Reset(uint64_t seed) {
+  reset_rng_.Seed(seed, kResetStream);
+  noise_rng_.Seed(seed, kNoiseStream);
+  Reset();
+}
+
+void Env::Reset() {
+  scenario_->ResetWorld(reset_rng_, &world_);
+  StartEpisode();
+}
+
+void Env::StartEpisode() {
+  const int n = num_agents();
+  episode_.steps = 0;
+  episode_.true_return.assign(n, 0.0);
+  episode_.noisy_return.assign(n, 0.0);
+  episode_.metrics.assign(info().metric_names.size(), 0.0);
+  std::fill(individual_.begin(), individual_.end(), 0.0);
+  std::fill(rewards_.begin(), rewards_.end(), 0.0);
+  std::fill(noisy_.begin(), noisy_.end(), 0.0);
+}
+
+absl::Status Env::LoadState(const WorldState& state) {
+  if (static_cast<int>(state.agents.size()) != num_agents()) {
+    return absl::InvalidArgumentError(absl::StrCat("state.agents: ", info().name, " has ",
+                                                   num_agents(), " agents, got ",
+                                                   state.agents.size()));
+  }
+  if (static_cast<int>(state.landmarks.size()) != info().num_landmarks) {
+    return absl::InvalidArgumentError(absl::StrCat("state.landmarks: ", info().name, " has ",
+                                                   info().num_landmarks, " landmarks, got ",
+                                                   state.landmarks.size()));
+  }
+  const bool goal_ok = info().has_goal ? (state.goal >= 0 && state.goal < info().num_landmarks)
+                                       : state.goal == -1;
+  if (!goal_ok) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "state.goal_landmark: ", info().name,
+        info().has_goal ? " needs a landmark index" : " has no goal (expected none)", ", got ",
+        state.goal));
+  }
+  world_.goal = state.goal;
+  for (int e = 0; e < world_.num_entities(); ++e) {
+    const bool is_agent = e < num_agents();
+    const EntityState& s = is_agent ? state.agents[e] : state.landmarks[e - num_agents()];
+    world_.pos[e] = s.pos;
+    world_.vel[e] = s.vel;
+    world_.color[e] = s.color;
+    if (is_agent) world_.comm[e] = s.comm;
+  }
+  StartEpisode();
+  return absl::OkStatus();
+}
+
+template <typename T>
+absl::Status Env::ValidateActions(absl::Span<const T> joint) const {
+  const size_t expected = static_cast<size_t>(num_agents()) * kActionDim;
+  if (joint.size() != expected) {
+    return absl::InvalidArgumentError(absl::StrCat("actions: expected ", expected, " values (",
+                                                   num_agents(), " agents x ", kActionDim,
+                                                   "), got ", joint.size()));
+  }
+  for (size_t j = 0; j < joint.size(); ++j) {
+    if (!std::isfinite(joint[j])) {
+      return absl::InvalidArgumentError(absl::StrCat("actions: agent ", j / kActionDim,
+                                                     " index ", j % kActionDim, " is ",
+                                                     static_cast<double>(joint[j])));
+    }
+  }
+  return absl::OkStatus();
+}
+template absl::Status Env::ValidateActions(absl::Span<const double>) const;
+template absl::Status Env::ValidateActions(absl::Span<const float>) const;
+
+absl::Status Env::Step(absl::Span<const double> joint) {
+  if (time_limit_reached()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "step: the episode reached its limit of ", options_.episode_limit, " steps; Reset()"));
+  }
+  if (absl::Status s = ValidateActions(joint); !s.ok()) return s;
+  DoStep(joint.data());
+  return absl::OkStatus();
+}
+
+absl::Status Env::Step(absl::Span<const float> joint) {
+  if (time_limit_reached()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "step: the episode reached its limit of ", options_.episode_limit, " steps; Reset()"));
+  }
+  if (absl::Status s = ValidateActions(joint); !s.ok()) return s;
+  DoStep(joint.data());
+  return absl::OkStatus();
+}
+
+template <typename T>
+void Env::DoStep(const T* joint) {
+  const int n = num_agents();
+  for (int i = 0; i < n; ++i) {
+    const T* a = joint + i * kActionDim;
+    // The difference is taken in T (float32 for MADDPG's actions), then widened.
+    const double dx = static_cast<T>(a[1] - a[2]);
+    const double dy = static_cast<T>(a[3] - a[4]);
+    const double sensitivity = world_.spec[i].sensitivity;
+    world_.action_u[i] = world_.spec[i].movable
+                             ? Vec2((0.0 + dx) * sensitivity, (0.0 + dy) * sensitivity)
+                             : Vec2::Zero();
+  }
+  world_.Step();
+  scenario_->IndividualRewards(world_, individual_.data());
+  if (info().shared_reward) {
+    double total = individual_[0];
+    for (int i = 1; i < n; ++i) total += individual_[i];
+    std::fill(rewards_.begin(), rewards_.end(), total);
+  } else {
+    std::copy(individual_.begin(), individual_.end(), rewards_.begin());
+  }
+  uncertainty_.Apply(rewards_.data(), noisy_.data(), n, noise_rng_);
+  ++episode_.steps;
+  for (int i = 0; i < n; ++i) {
+    episode_.true_return[i] += rewards_[i];
+    episode_.noisy_return[i] += noisy_[i];
+  }
+  if (options_.track_metrics) {
+    scenario_->UpdateMetrics(world_, episode_.steps, episode_.metrics.data());
+  }
+}
+template void Env::DoStep(const double*);
+template void Env::DoStep(const float*);
+
+void Env::Observe(int agent, double* out) const { scenario_->Observe(world_, agent, out); }
+
+void Env::Observe(int agent, float* out) const {
+  scenario_->Observe(world_, agent, obs_scratch_.data());
+  const int dim = info().agents[agent].obs_dim;
+  for (int j = 0; j < dim; ++j) out[j] = static_cast<float>(obs_scratch_[j]);
+}
+
+}  // namespace rmarl::envs

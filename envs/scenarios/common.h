@@ -1,0 +1,74 @@
+// Helpers shared by the scenario files (internal to envs).
+#ifndef RMARL_ENVS_SCENARIOS_COMMON_H_
+#define RMARL_ENVS_SCENARIOS_COMMON_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "envs/scenario.h"
+#include "envs/world.h"
+
+namespace rmarl::envs::internal {
+
+// Appends v (x, y) at out and returns the next write position.
+inline double* Put(double* out, const Vec2& v) {
+  out[0] = v.x();
+  out[1] = v.y();
+  return out + 2;
+}
+
+// Appends other - self.
+inline double* PutRel(double* out, const Vec2& other, const Vec2& self) {
+  out[0] = other.x() - self.x();
+  out[1] = other.y() - self.y();
+  return out + 2;
+}
+
+inline double* PutColor(double* out, const Color& c) {
+  out[0] = c[0];
+  out[1] = c[1];
+  out[2] = c[2];
+  return out + 3;
+}
+
+// The reference's is_collision: strict distance < sum of sizes.
+inline bool IsCollision(const World& w, int a, int b) {
+  return Distance(w.pos[a], w.pos[b]) < w.spec[a].size + w.spec[b].size;
+}
+
+// Zeroes every velocity and communication state (common to every reset).
+inline void ZeroMotion(World* w) {
+  for (auto& v : w->vel) v = Vec2::Zero();
+  for (auto& c : w->comm) c = {0.0, 0.0};
+}
+
+// Draws U(lo, hi)^2 (x then y) for entities [first, last).
+inline void UniformPositions(Rng& rng, double lo, double hi, int first, int last, World* w) {
+  for (int i = first; i < last; ++i) {
+    const double x = rng.Uniform(lo, hi);
+    const double y = rng.Uniform(lo, hi);
+    w->pos[i] = Vec2(x, y);
+  }
+}
+
+// An entity spec; sensitivity is the reference's `accel` (5.0 when unset).
+inline EntitySpec Spec(double size, bool movable, bool collide,
+                       std::optional<double> max_speed = std::nullopt, double sensitivity = 5.0) {
+  EntitySpec s;
+  s.size = size;
+  s.movable = movable;
+  s.collide = collide;
+  s.max_speed = max_speed;
+  s.sensitivity = sensitivity;
+  return s;
+}
+
+inline AgentInfo Agent(int index, bool adversary, int obs_dim, int benchmark_dim) {
+  return AgentInfo{absl::StrCat("agent ", index), adversary, obs_dim, benchmark_dim};
+}
+
+}  // namespace rmarl::envs::internal
+
+#endif  // RMARL_ENVS_SCENARIOS_COMMON_H_

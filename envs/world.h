@@ -1,0 +1,96 @@
+// World: the physics of OpenAI's multi-agent particle environments (MPE), in binary64.
+//
+// Entities are all agents (by index) followed by all landmarks (by index); that order drives
+// every loop, as in the reference. World::Step is the reference's world step: action forces,
+// pairwise contact forces (softplus penetration, applied at every distance), damping,
+// semi-implicit Euler integration and max-speed clipping, with the reference's exact
+// evaluation order so that results agree bit for bit (see shared SPEC §4, §8; this file must
+// be compiled without FMA contraction or fast-math).
+//
+// A World is a value: specs are fixed by the scenario at construction; state (positions,
+// velocities, communication, colors, goal) is mutated by Step, by the scenario's reset and by
+// Env::LoadState. Not thread-safe; one owner at a time.
+#ifndef RMARL_ENVS_WORLD_H_
+#define RMARL_ENVS_WORLD_H_
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "Eigen/Core"
+
+namespace rmarl::envs {
+
+using Vec2 = Eigen::Vector2d;
+using Color = std::array<double, 3>;
+
+// Static attributes of one entity (the reference's Entity/Agent/Landmark defaults).
+struct EntitySpec {
+  double size = 0.05;  // Radius used for contacts and collision tests.
+  double mass = 1.0;
+  bool movable = false;
+  bool collide = true;
+  std::optional<double> max_speed;  // None: no speed limit.
+  double sensitivity = 5.0;         // The agent's `accel`, 5.0 when unset.
+};
+
+inline constexpr double kDt = 0.1;
+inline constexpr double kDamping = 0.25;
+inline constexpr double kContactForce = 100.0;
+inline constexpr double kContactMargin = 1e-3;
+inline constexpr int kActionDim = 5;  // [no-op, +x, -x, +y, -y]
+inline constexpr int kCommDim = 2;
+
+// numpy's logaddexp(0, v), bit for bit with glibc: ln 2 at 0, log1p(exp(v)) below, and
+// v + log1p(exp(-v)) above. Uses log1p(x) == x for x < 2^-54 (checked exhaustively on a
+// dense grid by world_test) to skip log1p for distant pairs.
+double Softplus(double v);
+
+struct World {
+  World(std::vector<EntitySpec> agent_specs, std::vector<EntitySpec> landmark_specs);
+
+  int num_agents() const { return num_agents_; }
+  int num_landmarks() const { return static_cast<int>(spec.size()) - num_agents_; }
+  int num_entities() const { return static_cast<int>(spec.size()); }
+  int landmark(int k) const { return num_agents_ + k; }  // Entity index of landmark k.
+
+  // One physics step using action_u as the agents' physical actions.
+  void Step();
+
+  std::vector<EntitySpec> spec;  // Agents, then landmarks.
+  std::vector<Vec2> pos;
+  std::vector<Vec2> vel;
+  std::vector<Color> color;
+  std::vector<std::array<double, kCommDim>> comm;  // Agents only; silent agents keep zeros.
+  std::vector<Vec2> action_u;                      // Agents only: decoded, scaled action.
+  std::vector<Vec2> force;  // Total force of the last step per entity (0 for immovables).
+  int goal = -1;            // Goal landmark index (simple_push, simple_adversary), else -1.
+
+ private:
+  void ApplyContactForces();
+  void Integrate();
+
+  int num_agents_;
+  // Entity pairs (a < b, reference order) that both collide and of which one can move.
+  std::vector<std::pair<int, int>> contact_pairs_;
+};
+
+// Euclidean distance with the reference's evaluation order: sqrt(dx*dx + dy*dy), d = a - b.
+inline double Distance(const Vec2& a, const Vec2& b) {
+  const double dx = a.x() - b.x();
+  const double dy = a.y() - b.y();
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+// Squared distance, (a - b) squared and summed as numpy does for a 2-vector.
+inline double SquaredDistance(const Vec2& a, const Vec2& b) {
+  const double dx = a.x() - b.x();
+  const double dy = a.y() - b.y();
+  return dx * dx + dy * dy;
+}
+
+}  // namespace rmarl::envs
+
+#endif  // RMARL_ENVS_WORLD_H_

@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# One test binary per component keeps link times down on 2 cores.
+add_executable(envs_test
+  envs/rng_test.cc
+  envs/world_test.cc
+  envs/golden_test.cc
+  envs/conformance_test.cc
+  envs/reward_uncertainty_test.cc
+  envs/vector_env_test.cc
+  envs/bad_input_test.cc
+  envs/metrics_test.cc)
+target_link_libraries(envs_test PRIVATE rmarl_envs_golden GTest::gmock GTest::gtest_main rmarl_warnings)
+target_compile_options(envs_test PRIVATE -ffp-contract=off)
+target_compile_definitions(envs_test PRIVATE
+  RMARL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+gtest_discover_tests(envs_test DISCOVERY_TIMEOUT 60)
+
+# The command-line parity checker on the shipped files, and on a tampered one (must fail).
+file(GLOB RMARL_GOLDEN_FILES "${PROJECT_SOURCE_DIR}/tests/data/mpe_golden/*.json")
+add_test(NAME envcheck.passes_on_reference_files COMMAND rmarl-envcheck ${RMARL_GOLDEN_FILES})
+add_test(NAME envcheck.fails_on_tampered_file
+  COMMAND rmarl-envcheck "${PROJECT_SOURCE_DIR}/tests/data/envcheck/simple_tag_0_tampered.json")
+set_tests_properties(envcheck.fails_on_tampered_file PROPERTIES WILL_FAIL TRUE)
+add_test(NAME envcheck.fails_on_truncated_file
+  COMMAND rmarl-envcheck "${PROJECT_SOURCE_DIR}/tests/data/envcheck/truncated.json")
+set_tests_properties(envcheck.fails_on_truncated_file PROPERTIES WILL_FAIL TRUE)

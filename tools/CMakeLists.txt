@@ -1,0 +1,1 @@
+# rmarlctl arrives with the distributed service (status) and evaluation issues.
