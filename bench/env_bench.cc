@@ -1,1 +1,189 @@
-int main(){}
+// env_bench: single-thread throughput of the particle games, against the Python reference.
+//
+// For each scenario it times (a) one Env and (b) a VectorEnv of K games, both with resets every
+// 25 steps included in the timing (as the reference measurement does), observations written
+// for every agent every step, and actions drawn from a pre-generated pool of uniform [0, 1)
+// 5-vectors (so action generation is not timed, as in the reference). Each configuration runs
+// --reps times; the median is reported. Prints a table, then one JSON object on the last line.
+//
+// usage: env_bench [--steps=N] [--reps=R] [--envs=K] [--json_out=FILE]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "envs/env.h"
+#include "envs/rng.h"
+#include "envs/vector_env.h"
+
+namespace rmarl::envs {
+namespace {
+
+// Python MPE steps/s on this machine (shared/mpe/throughput.md, run 3 medians, train mode).
+double PythonStepsPerSecond(const std::string& scenario) {
+  if (scenario == "simple_spread") return 5932;
+  if (scenario == "simple_push") return 23120;
+  if (scenario == "simple_adversary") return 17431;
+  if (scenario == "simple_tag") return 4805;
+  return 0;
+}
+
+struct Flags {
+  int64_t steps = 2'000'000;  // Env steps per repetition (per configuration).
+  int reps = 5;
+  int envs = 64;
+  std::string json_out;
+};
+
+constexpr int kPool = 4096;
+
+std::vector<float> ActionPool(int values, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> pool(static_cast<size_t>(values));
+  for (float& v : pool) v = static_cast<float>(rng.Uniform());
+  return pool;
+}
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Steps/s of one Env over `steps` steps, resetting every episode_limit steps.
+double TimeSingle(const std::string& scenario, const EnvOptions& options, int64_t steps) {
+  std::unique_ptr<Env> env = *Env::Create(scenario, options);
+  const int n = env->num_agents();
+  const std::vector<float> pool = ActionPool(kPool * n * kActionDim, 7);
+  std::vector<float> obs(env->info().max_obs_dim());
+  double sink = 0;
+  const auto start = std::chrono::steady_clock::now();
+  env->Reset(1);
+  for (int64_t s = 0; s < steps; ++s) {
+    if (env->time_limit_reached()) env->Reset();
+    const float* a = &pool[(s % kPool) * n * kActionDim];
+    if (!env->Step(absl::MakeConstSpan(a, n * kActionDim)).ok()) std::abort();
+    for (int i = 0; i < n; ++i) env->Observe(i, obs.data());
+    sink += obs[0] + env->rewards()[0];
+  }
+  const double elapsed = Seconds(start);
+  if (sink == 12345.678) std::puts("");  // Keeps the work observable.
+  return static_cast<double>(steps) / elapsed;
+}
+
+// Env-steps/s of a VectorEnv of k games (k transitions per vector step).
+double TimeVector(const std::string& scenario, const EnvOptions& options, int k, int64_t steps) {
+  std::unique_ptr<VectorEnv> vec = *VectorEnv::Create(scenario, k, /*seed=*/1, options);
+  const int n = vec->num_agents();
+  const size_t per_agent = static_cast<size_t>(k) * kActionDim;
+  const std::vector<float> pool = ActionPool(static_cast<int>(64 * n * per_agent), 9);
+  std::vector<absl::Span<const float>> actions(n);
+  const int64_t vector_steps = std::max<int64_t>(1, steps / k);
+  double sink = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (int64_t s = 0; s < vector_steps; ++s) {
+    const float* base = &pool[(s % 64) * n * per_agent];
+    for (int i = 0; i < n; ++i) actions[i] = absl::MakeConstSpan(base + i * per_agent, per_agent);
+    if (!vec->Step(actions).ok()) std::abort();
+    sink += vec->obs(0)[0];
+    if (s % 256 == 0) vec->TakeFinishedEpisodes();
+  }
+  const double elapsed = Seconds(start);
+  if (sink == 12345.678) std::puts("");
+  return static_cast<double>(vector_steps * k) / elapsed;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+struct Row {
+  std::string scenario, mode;
+  double median = 0, min = 0, max = 0, python = 0;
+};
+
+template <typename F>
+Row Measure(const std::string& scenario, const std::string& mode, int reps, F run) {
+  std::vector<double> rates;
+  for (int r = 0; r < reps; ++r) rates.push_back(run());
+  Row row{scenario, mode, Median(rates), *std::min_element(rates.begin(), rates.end()),
+          *std::max_element(rates.begin(), rates.end()), PythonStepsPerSecond(scenario)};
+  std::fprintf(stderr, "%-17s %-22s %12.0f steps/s (min %.0f, max %.0f)  %6.0fx python\n",
+               scenario.c_str(), mode.c_str(), row.median, row.min, row.max,
+               row.median / row.python);
+  return row;
+}
+
+bool ParseFlags(int argc, char** argv, Flags* f) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    bool ok = true;
+    if (absl::StartsWith(a, "--steps=")) ok = absl::SimpleAtoi(a.substr(8), &f->steps) && f->steps > 0;
+    else if (absl::StartsWith(a, "--reps=")) ok = absl::SimpleAtoi(a.substr(7), &f->reps) && f->reps > 0;
+    else if (absl::StartsWith(a, "--envs=")) ok = absl::SimpleAtoi(a.substr(7), &f->envs) && f->envs > 0;
+    else if (absl::StartsWith(a, "--json_out=")) f->json_out = a.substr(11);
+    else ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "bad flag '%s'\nusage: env_bench [--steps=N] [--reps=R] [--envs=K] "
+                   "[--json_out=FILE]\n", a.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
+  std::string out = absl::StrFormat(
+      "{\"benchmark\":\"env_bench\",\"threads\":1,\"steps_per_rep\":%d,\"reps\":%d,"
+      "\"episode_limit\":25,\"results\":[", f.steps, f.reps);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    absl::StrAppendFormat(&out,
+                          "%s{\"scenario\":\"%s\",\"mode\":\"%s\",\"steps_per_s_median\":%.0f,"
+                          "\"steps_per_s_min\":%.0f,\"steps_per_s_max\":%.0f,"
+                          "\"python_steps_per_s\":%.0f,\"ratio_vs_python\":%.1f}",
+                          i ? "," : "", r.scenario, r.mode, r.median, r.min, r.max, r.python,
+                          r.median / r.python);
+  }
+  return out + "]}";
+}
+
+int Main(int argc, char** argv) {
+  Flags f;
+  if (!ParseFlags(argc, argv, &f)) return 2;
+  std::vector<Row> rows;
+  EnvOptions plain;  // lambda = 0: the reference has no reward noise.
+  EnvOptions noisy;
+  noisy.reward_uncertainty.lambda = 1.0;
+  const std::string vec_mode = absl::StrCat("vector_k", f.envs);
+  for (const char* sc : {"simple_spread", "simple_push", "simple_adversary", "simple_tag"}) {
+    rows.push_back(Measure(sc, "single", f.reps, [&] { return TimeSingle(sc, plain, f.steps); }));
+    rows.push_back(Measure(sc, vec_mode, f.reps,
+                           [&] { return TimeVector(sc, plain, f.envs, f.steps); }));
+    rows.push_back(Measure(sc, vec_mode + "_lambda1", f.reps,
+                           [&] { return TimeVector(sc, noisy, f.envs, f.steps); }));
+  }
+  const std::string json = ToJson(rows, f);
+  std::printf("%s\n", json.c_str());
+  if (!f.json_out.empty()) {
+    FILE* out = std::fopen(f.json_out.c_str(), "w");
+    if (out == nullptr) {
+      std::fprintf(stderr, "--json_out: cannot open '%s'\n", f.json_out.c_str());
+      return 1;
+    }
+    std::fprintf(out, "%s\n", json.c_str());
+    std::fclose(out);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace rmarl::envs
+
+int main(int argc, char** argv) { return rmarl::envs::Main(argc, argv); }
