@@ -10,7 +10,7 @@ add_executable(envs_test
   envs/vector_env_test.cc
   envs/bad_input_test.cc
   envs/metrics_test.cc)
-target_link_libraries(envs_test PRIVATE rmarl_envs_golden GTest::gmock GTest::gtest_main rmarl_warnings)
+target_link_libraries(envs_test PRIVATE rmarl_envs_golden nlohmann_json::nlohmann_json GTest::gmock GTest::gtest_main rmarl_warnings)
 target_compile_options(envs_test PRIVATE -ffp-contract=off)
 target_compile_definitions(envs_test PRIVATE
   RMARL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
