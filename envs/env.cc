@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "absl/strings/str_cat.h"
 
@@ -35,10 +36,10 @@ Env::Env(std::unique_ptr<Scenario> scenario, const EnvOptions& options)
       uncertainty_(options.reward_uncertainty),
       world_(scenario_->MakeWorld()) {
   const int n = num_agents();
+  if (n < 1 || n > kMaxAgents) std::abort();  // A scenario definition error, not input.
   individual_.assign(n, 0.0);
   rewards_.assign(n, 0.0);
   noisy_.assign(n, 0.0);
-  obs_scratch_.assign(info().max_obs_dim(), 0.0);
 }
 
 void Env::Reset(uint64_t seed) {
@@ -115,31 +116,27 @@ absl::Status Env::ValidateActions(absl::Span<const T> joint) const {
 template absl::Status Env::ValidateActions(absl::Span<const double>) const;
 template absl::Status Env::ValidateActions(absl::Span<const float>) const;
 
-absl::Status Env::Step(absl::Span<const double> joint) {
+template <typename T>
+absl::Status Env::CheckedStep(absl::Span<const T> joint) {
   if (time_limit_reached()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "step: the episode reached its limit of ", options_.episode_limit, " steps; Reset()"));
   }
   if (absl::Status s = ValidateActions(joint); !s.ok()) return s;
-  DoStep(joint.data());
+  std::array<const T*, kMaxAgents> agent_actions;
+  for (int i = 0; i < num_agents(); ++i) agent_actions[i] = joint.data() + i * kActionDim;
+  DoStep(agent_actions.data());
   return absl::OkStatus();
 }
 
-absl::Status Env::Step(absl::Span<const float> joint) {
-  if (time_limit_reached()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "step: the episode reached its limit of ", options_.episode_limit, " steps; Reset()"));
-  }
-  if (absl::Status s = ValidateActions(joint); !s.ok()) return s;
-  DoStep(joint.data());
-  return absl::OkStatus();
-}
+absl::Status Env::Step(absl::Span<const double> joint) { return CheckedStep(joint); }
+absl::Status Env::Step(absl::Span<const float> joint) { return CheckedStep(joint); }
 
 template <typename T>
-void Env::DoStep(const T* joint) {
+void Env::DoStep(const T* const* agent_actions) {
   const int n = num_agents();
   for (int i = 0; i < n; ++i) {
-    const T* a = joint + i * kActionDim;
+    const T* a = agent_actions[i];
     // The difference is taken in T (float32 for MADDPG's actions), then widened.
     const double dx = static_cast<T>(a[1] - a[2]);
     const double dy = static_cast<T>(a[3] - a[4]);
@@ -167,15 +164,11 @@ void Env::DoStep(const T* joint) {
     scenario_->UpdateMetrics(world_, episode_.steps, episode_.metrics.data());
   }
 }
-template void Env::DoStep(const double*);
-template void Env::DoStep(const float*);
+template void Env::DoStep(const double* const*);
+template void Env::DoStep(const float* const*);
 
 void Env::Observe(int agent, double* out) const { scenario_->Observe(world_, agent, out); }
 
-void Env::Observe(int agent, float* out) const {
-  scenario_->Observe(world_, agent, obs_scratch_.data());
-  const int dim = info().agents[agent].obs_dim;
-  for (int j = 0; j < dim; ++j) out[j] = static_cast<float>(obs_scratch_[j]);
-}
+void Env::Observe(int agent, float* out) const { scenario_->Observe(world_, agent, out); }
 
 }  // namespace rmarl::envs

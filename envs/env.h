@@ -28,6 +28,8 @@
 
 namespace rmarl::envs {
 
+inline constexpr int kMaxAgents = 16;  // Largest agent count a scenario may define.
+
 struct EnvOptions {
   int episode_limit = 25;  // Steps per episode (MADDPG's max_episode_len), >= 1.
   RewardUncertaintyOptions reward_uncertainty;
@@ -111,8 +113,11 @@ class Env {
   friend class VectorEnv;
   Env(std::unique_ptr<Scenario> scenario, const EnvOptions& options);
 
+  // Steps with agent i's 5 action values at agent_actions[i]; the input is already valid.
   template <typename T>
-  void DoStep(const T* joint);
+  void DoStep(const T* const* agent_actions);
+  template <typename T>
+  absl::Status CheckedStep(absl::Span<const T> joint);
   void StartEpisode();
 
   std::unique_ptr<Scenario> scenario_;
@@ -122,7 +127,6 @@ class Env {
   Rng reset_rng_;
   Rng noise_rng_;
   std::vector<double> individual_, rewards_, noisy_;
-  mutable std::vector<double> obs_scratch_;
   EpisodeSummary episode_;
 };
 

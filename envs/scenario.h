@@ -52,8 +52,10 @@ class Scenario {
   // Draws a fresh initial state (reference reset ranges, goal choice, colors).
   virtual void ResetWorld(Rng& rng, World* world) const = 0;
 
-  // Writes agent's observation (info().agents[agent].obs_dim values) to out.
+  // Writes agent's observation (info().agents[agent].obs_dim values) to out. The float
+  // version writes the double values rounded to float32 (for batched inference buffers).
   virtual void Observe(const World& world, int agent, double* out) const = 0;
+  virtual void Observe(const World& world, int agent, float* out) const = 0;
 
   // Writes every agent's individual (unshared) reward to out[0..num_agents).
   virtual void IndividualRewards(const World& world, double* out) const = 0;

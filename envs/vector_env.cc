@@ -37,7 +37,7 @@ VectorEnv::VectorEnv(std::vector<std::unique_ptr<Env>> envs) : envs_(std::move(e
   }
   dones_.assign(k, 0);
   time_limits_.assign(k, 0);
-  joint_.assign(static_cast<size_t>(num_agents()) * kActionDim, 0.0f);
+  agent_actions_.assign(num_agents(), nullptr);
 }
 
 void VectorEnv::Reset(uint64_t seed) {
@@ -77,10 +77,8 @@ absl::Status VectorEnv::Step(absl::Span<const absl::Span<const float>> actions) 
   const int n = num_agents();
   for (int k = 0; k < num_envs(); ++k) {
     Env& env = *envs_[k];
-    for (int i = 0; i < n; ++i) {
-      std::memcpy(&joint_[i * kActionDim], &actions[i][k * kActionDim], kActionDim * sizeof(float));
-    }
-    env.DoStep(joint_.data());
+    for (int i = 0; i < n; ++i) agent_actions_[i] = actions[i].data() + k * kActionDim;
+    env.DoStep(agent_actions_.data());
     for (int i = 0; i < n; ++i) {
       rewards_[i][k] = static_cast<float>(env.rewards()[i]);
       noisy_[i][k] = static_cast<float>(env.noisy_rewards()[i]);

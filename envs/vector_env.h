@@ -69,7 +69,7 @@ class VectorEnv {
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<std::vector<float>> obs_, next_obs_, rewards_, noisy_;
   std::vector<uint8_t> dones_, time_limits_;
-  std::vector<float> joint_;  // One game's joint action, gathered from the per-agent arrays.
+  std::vector<const float*> agent_actions_;  // One game's actions: row k of each agent's array.
   std::deque<EpisodeSummary> finished_;
   int64_t dropped_episodes_ = 0;
 };

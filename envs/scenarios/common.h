@@ -12,26 +12,52 @@
 
 namespace rmarl::envs::internal {
 
-// Appends v (x, y) at out and returns the next write position.
-inline double* Put(double* out, const Vec2& v) {
-  out[0] = v.x();
-  out[1] = v.y();
+// Observation writers for T = double or float: values are computed in double and rounded
+// once on store. Each appends at out and returns the next write position.
+template <typename T>
+T* Put(T* out, const Vec2& v) {
+  out[0] = static_cast<T>(v.x());
+  out[1] = static_cast<T>(v.y());
   return out + 2;
 }
 
 // Appends other - self.
-inline double* PutRel(double* out, const Vec2& other, const Vec2& self) {
-  out[0] = other.x() - self.x();
-  out[1] = other.y() - self.y();
+template <typename T>
+T* PutRel(T* out, const Vec2& other, const Vec2& self) {
+  out[0] = static_cast<T>(other.x() - self.x());
+  out[1] = static_cast<T>(other.y() - self.y());
   return out + 2;
 }
 
-inline double* PutColor(double* out, const Color& c) {
-  out[0] = c[0];
-  out[1] = c[1];
-  out[2] = c[2];
+template <typename T>
+T* PutColor(T* out, const Color& c) {
+  out[0] = static_cast<T>(c[0]);
+  out[1] = static_cast<T>(c[1]);
+  out[2] = static_cast<T>(c[2]);
   return out + 3;
 }
+
+template <typename T>
+T* PutComm(T* out, const std::array<double, kCommDim>& c) {
+  out[0] = static_cast<T>(c[0]);
+  out[1] = static_cast<T>(c[1]);
+  return out + 2;
+}
+
+// Implements both Observe overloads with the scenario's `template <class T> ObserveAs`.
+template <typename Derived>
+class ScenarioBase : public Scenario {
+ public:
+  void Observe(const World& w, int agent, double* out) const final {
+    static_cast<const Derived*>(this)->ObserveAs(w, agent, out);
+  }
+  void Observe(const World& w, int agent, float* out) const final {
+    static_cast<const Derived*>(this)->ObserveAs(w, agent, out);
+  }
+
+ protected:
+  using Scenario::Scenario;
+};
 
 // The reference's is_collision: strict distance < sum of sizes.
 inline bool IsCollision(const World& w, int a, int b) {

@@ -11,10 +11,10 @@ namespace {
 constexpr int kAgents = 3;
 constexpr int kLandmarks = 2;
 
-class SimpleAdversary final : public Scenario {
+class SimpleAdversary final : public internal::ScenarioBase<SimpleAdversary> {
  public:
   SimpleAdversary()
-      : Scenario(ScenarioInfo{"simple_adversary",
+      : ScenarioBase(ScenarioInfo{"simple_adversary",
                               "physical_deception",
                               {internal::Agent(0, true, 8, 1), internal::Agent(1, false, 10, 3),
                                internal::Agent(2, false, 10, 3)},
@@ -38,7 +38,8 @@ class SimpleAdversary final : public Scenario {
     internal::UniformPositions(rng, -1.0, 1.0, 0, w->num_entities(), w);
   }
 
-  void Observe(const World& w, int i, double* out) const override {
+  template <typename T>
+  void ObserveAs(const World& w, int i, T* out) const {
     const Vec2& self = w.pos[i];
     if (!info().agents[i].adversary) out = internal::PutRel(out, w.pos[w.landmark(w.goal)], self);
     for (int k = 0; k < kLandmarks; ++k) out = internal::PutRel(out, w.pos[w.landmark(k)], self);

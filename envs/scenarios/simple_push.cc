@@ -11,10 +11,10 @@ namespace {
 constexpr int kAgents = 2;
 constexpr int kLandmarks = 2;
 
-class SimplePush final : public Scenario {
+class SimplePush final : public internal::ScenarioBase<SimplePush> {
  public:
   SimplePush()
-      : Scenario(ScenarioInfo{"simple_push",
+      : ScenarioBase(ScenarioInfo{"simple_push",
                               "keep_away",
                               {internal::Agent(0, true, 8, 0), internal::Agent(1, false, 19, 0)},
                               kLandmarks,
@@ -42,7 +42,8 @@ class SimplePush final : public Scenario {
     internal::UniformPositions(rng, -1.0, 1.0, 0, w->num_entities(), w);
   }
 
-  void Observe(const World& w, int i, double* out) const override {
+  template <typename T>
+  void ObserveAs(const World& w, int i, T* out) const {
     const Vec2& self = w.pos[i];
     out = internal::Put(out, w.vel[i]);
     if (!info().agents[i].adversary) {

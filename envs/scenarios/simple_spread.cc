@@ -11,10 +11,10 @@ constexpr int kAgents = 3;
 constexpr int kLandmarks = 3;
 constexpr double kOccupiedDistance = 0.1;
 
-class SimpleSpread final : public Scenario {
+class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
  public:
   SimpleSpread()
-      : Scenario(ScenarioInfo{
+      : ScenarioBase(ScenarioInfo{
             "simple_spread",
             "cooperative_navigation",
             {internal::Agent(0, false, 18, 4), internal::Agent(1, false, 18, 4),
@@ -36,7 +36,8 @@ class SimpleSpread final : public Scenario {
     internal::UniformPositions(rng, -1.0, 1.0, 0, w->num_entities(), w);
   }
 
-  void Observe(const World& w, int i, double* out) const override {
+  template <typename T>
+  void ObserveAs(const World& w, int i, T* out) const {
     out = internal::Put(out, w.vel[i]);
     out = internal::Put(out, w.pos[i]);
     for (int k = 0; k < kLandmarks; ++k) out = internal::PutRel(out, w.pos[w.landmark(k)], w.pos[i]);
@@ -45,8 +46,7 @@ class SimpleSpread final : public Scenario {
     }
     for (int o = 0; o < kAgents; ++o) {
       if (o == i) continue;
-      *out++ = w.comm[o][0];
-      *out++ = w.comm[o][1];
+      out = internal::PutComm(out, w.comm[o]);
     }
   }
 

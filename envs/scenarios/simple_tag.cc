@@ -19,10 +19,10 @@ double BoundPenalty(double q) {
   return std::min(std::exp(2.0 * q - 2.0), 10.0);
 }
 
-class SimpleTag final : public Scenario {
+class SimpleTag final : public internal::ScenarioBase<SimpleTag> {
  public:
   SimpleTag()
-      : Scenario(ScenarioInfo{"simple_tag",
+      : ScenarioBase(ScenarioInfo{"simple_tag",
                               "predator_prey",
                               {internal::Agent(0, true, 16, 1), internal::Agent(1, true, 16, 1),
                                internal::Agent(2, true, 16, 1), internal::Agent(3, false, 14, 1)},
@@ -48,7 +48,8 @@ class SimpleTag final : public Scenario {
     internal::UniformPositions(rng, -0.9, 0.9, kAgents, w->num_entities(), w);
   }
 
-  void Observe(const World& w, int i, double* out) const override {
+  template <typename T>
+  void ObserveAs(const World& w, int i, T* out) const {
     const Vec2& self = w.pos[i];
     out = internal::Put(out, w.vel[i]);
     out = internal::Put(out, self);
