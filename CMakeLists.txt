@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(RMARL_SANITIZE "Sanitizers: '', 'address' (address+undefined) or 'thread'" "")
+set(RMARL_SANITIZE "" CACHE STRING "Sanitizers: empty, address (address+undefined) or thread")
 option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
 # The torch-based targets (core/models, learner, actor) arrive with later issues; the
 # find_package below already checks that the toolchain has everything they need.
