@@ -112,8 +112,12 @@ template <typename F>
 Row Measure(const std::string& scenario, const std::string& mode, int reps, F run) {
   std::vector<double> rates;
   for (int r = 0; r < reps; ++r) rates.push_back(run());
-  Row row{scenario, mode, Median(rates), *std::min_element(rates.begin(), rates.end()),
-          *std::max_element(rates.begin(), rates.end()), PythonStepsPerSecond(scenario)};
+  Row row{scenario,
+          mode,
+          Median(rates),
+          *std::min_element(rates.begin(), rates.end()),
+          *std::max_element(rates.begin(), rates.end()),
+          PythonStepsPerSecond(scenario)};
   std::fprintf(stderr, "%-17s %-22s %12.0f steps/s (min %.0f, max %.0f)  %6.0fx python\n",
                scenario.c_str(), mode.c_str(), row.median, row.min, row.max,
                row.median / row.python);
@@ -124,14 +128,21 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     bool ok = true;
-    if (absl::StartsWith(a, "--steps=")) ok = absl::SimpleAtoi(a.substr(8), &f->steps) && f->steps > 0;
-    else if (absl::StartsWith(a, "--reps=")) ok = absl::SimpleAtoi(a.substr(7), &f->reps) && f->reps > 0;
-    else if (absl::StartsWith(a, "--envs=")) ok = absl::SimpleAtoi(a.substr(7), &f->envs) && f->envs > 0;
-    else if (absl::StartsWith(a, "--json_out=")) f->json_out = a.substr(11);
-    else ok = false;
+    if (absl::StartsWith(a, "--steps="))
+      ok = absl::SimpleAtoi(a.substr(8), &f->steps) && f->steps > 0;
+    else if (absl::StartsWith(a, "--reps="))
+      ok = absl::SimpleAtoi(a.substr(7), &f->reps) && f->reps > 0;
+    else if (absl::StartsWith(a, "--envs="))
+      ok = absl::SimpleAtoi(a.substr(7), &f->envs) && f->envs > 0;
+    else if (absl::StartsWith(a, "--json_out="))
+      f->json_out = a.substr(11);
+    else
+      ok = false;
     if (!ok) {
-      std::fprintf(stderr, "bad flag '%s'\nusage: env_bench [--steps=N] [--reps=R] [--envs=K] "
-                   "[--json_out=FILE]\n", a.c_str());
+      std::fprintf(stderr,
+                   "bad flag '%s'\nusage: env_bench [--steps=N] [--reps=R] [--envs=K] "
+                   "[--json_out=FILE]\n",
+                   a.c_str());
       return false;
     }
   }
@@ -141,7 +152,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
 std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
   std::string out = absl::StrFormat(
       "{\"benchmark\":\"env_bench\",\"threads\":1,\"steps_per_rep\":%d,\"reps\":%d,"
-      "\"episode_limit\":25,\"results\":[", f.steps, f.reps);
+      "\"episode_limit\":25,\"results\":[",
+      f.steps, f.reps);
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     absl::StrAppendFormat(&out,
@@ -164,8 +176,8 @@ int Main(int argc, char** argv) {
   const std::string vec_mode = absl::StrCat("vector_k", f.envs);
   for (const char* sc : {"simple_spread", "simple_push", "simple_adversary", "simple_tag"}) {
     rows.push_back(Measure(sc, "single", f.reps, [&] { return TimeSingle(sc, plain, f.steps); }));
-    rows.push_back(Measure(sc, vec_mode, f.reps,
-                           [&] { return TimeVector(sc, plain, f.envs, f.steps); }));
+    rows.push_back(
+        Measure(sc, vec_mode, f.reps, [&] { return TimeVector(sc, plain, f.envs, f.steps); }));
     rows.push_back(Measure(sc, vec_mode + "_lambda1", f.reps,
                            [&] { return TimeVector(sc, noisy, f.envs, f.steps); }));
   }

@@ -9,8 +9,8 @@ absl::Status InitLogging(const std::string& level) {
   const spdlog::level::level_enum parsed = spdlog::level::from_str(level);
   // from_str maps unknown names to "off"; only accept "off" when it was asked for.
   if (parsed == spdlog::level::off && level != "off") {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--log_level: unknown level '", level, "' (trace, debug, info, warn, error, off)"));
+    return absl::InvalidArgumentError(absl::StrCat("--log_level: unknown level '", level,
+                                                   "' (trace, debug, info, warn, error, off)"));
   }
   spdlog::set_level(parsed);
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%L%$ [%n] %v");

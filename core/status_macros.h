@@ -9,9 +9,9 @@
 #include "absl/status/statusor.h"
 
 // Evaluates `expr` (an absl::Status); returns it from the enclosing function if not OK.
-#define RMARL_RETURN_IF_ERROR(expr)              \
-  do {                                           \
-    ::absl::Status rmarl_status_ = (expr);       \
+#define RMARL_RETURN_IF_ERROR(expr)                \
+  do {                                             \
+    ::absl::Status rmarl_status_ = (expr);         \
     if (!rmarl_status_.ok()) return rmarl_status_; \
   } while (0)
 
@@ -22,8 +22,8 @@
 #define RMARL_ASSIGN_OR_RETURN(lhs, expr) \
   RMARL_ASSIGN_OR_RETURN_IMPL_(RMARL_STATUS_CONCAT_(rmarl_statusor_, __LINE__), lhs, expr)
 
-#define RMARL_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr) \
-  auto statusor = (expr);                                 \
+#define RMARL_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr)  \
+  auto statusor = (expr);                                  \
   if (!statusor.ok()) return std::move(statusor).status(); \
   lhs = *std::move(statusor)
 

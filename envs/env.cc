@@ -75,13 +75,13 @@ absl::Status Env::LoadState(const WorldState& state) {
                                                    info().num_landmarks, " landmarks, got ",
                                                    state.landmarks.size()));
   }
-  const bool goal_ok = info().has_goal ? (state.goal >= 0 && state.goal < info().num_landmarks)
-                                       : state.goal == -1;
+  const bool goal_ok =
+      info().has_goal ? (state.goal >= 0 && state.goal < info().num_landmarks) : state.goal == -1;
   if (!goal_ok) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "state.goal_landmark: ", info().name,
-        info().has_goal ? " needs a landmark index" : " has no goal (expected none)", ", got ",
-        state.goal));
+    return absl::InvalidArgumentError(
+        absl::StrCat("state.goal_landmark: ", info().name,
+                     info().has_goal ? " needs a landmark index" : " has no goal (expected none)",
+                     ", got ", state.goal));
   }
   world_.goal = state.goal;
   for (int e = 0; e < world_.num_entities(); ++e) {
@@ -106,8 +106,8 @@ absl::Status Env::ValidateActions(absl::Span<const T> joint) const {
   }
   for (size_t j = 0; j < joint.size(); ++j) {
     if (!std::isfinite(joint[j])) {
-      return absl::InvalidArgumentError(absl::StrCat("actions: agent ", j / kActionDim,
-                                                     " index ", j % kActionDim, " is ",
+      return absl::InvalidArgumentError(absl::StrCat("actions: agent ", j / kActionDim, " index ",
+                                                     j % kActionDim, " is ",
                                                      static_cast<double>(joint[j])));
     }
   }
@@ -119,8 +119,8 @@ template absl::Status Env::ValidateActions(absl::Span<const float>) const;
 template <typename T>
 absl::Status Env::CheckedStep(absl::Span<const T> joint) {
   if (time_limit_reached()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "step: the episode reached its limit of ", options_.episode_limit, " steps; Reset()"));
+    return absl::FailedPreconditionError(absl::StrCat("step: the episode reached its limit of ",
+                                                      options_.episode_limit, " steps; Reset()"));
   }
   if (absl::Status s = ValidateActions(joint); !s.ok()) return s;
   std::array<const T*, kMaxAgents> agent_actions;

@@ -29,7 +29,8 @@ absl::StatusOr<const Json*> Member(const Json& obj, const std::string& path, con
 }
 
 absl::StatusOr<double> Number(const Json& j, const std::string& path) {
-  if (!j.is_number()) return FieldError(path, absl::StrCat("expected a number, got ", j.type_name()));
+  if (!j.is_number())
+    return FieldError(path, absl::StrCat("expected a number, got ", j.type_name()));
   return j.get<double>();
 }
 
@@ -41,13 +42,15 @@ absl::StatusOr<int64_t> Integer(const Json& j, const std::string& path) {
 }
 
 absl::StatusOr<bool> Bool(const Json& j, const std::string& path) {
-  if (!j.is_boolean()) return FieldError(path, absl::StrCat("expected a bool, got ", j.type_name()));
+  if (!j.is_boolean())
+    return FieldError(path, absl::StrCat("expected a bool, got ", j.type_name()));
   return j.get<bool>();
 }
 
 absl::StatusOr<const Json*> Array(const Json& j, const std::string& path,
                                   std::optional<size_t> size = std::nullopt) {
-  if (!j.is_array()) return FieldError(path, absl::StrCat("expected an array, got ", j.type_name()));
+  if (!j.is_array())
+    return FieldError(path, absl::StrCat("expected an array, got ", j.type_name()));
   if (size && j.size() != *size) {
     return FieldError(path, absl::StrCat("expected ", *size, " elements, got ", j.size()));
   }
@@ -90,7 +93,8 @@ absl::StatusOr<std::vector<std::vector<double>>> Matrix(const Json& j, const std
   RMARL_ASSIGN_OR_RETURN(const Json* arr, Array(j, path, rows));
   std::vector<std::vector<double>> out;
   for (size_t r = 0; r < rows; ++r) {
-    RMARL_ASSIGN_OR_RETURN(std::vector<double> row, Numbers((*arr)[r], absl::StrCat(path, "[", r, "]")));
+    RMARL_ASSIGN_OR_RETURN(std::vector<double> row,
+                           Numbers((*arr)[r], absl::StrCat(path, "[", r, "]")));
     out.push_back(std::move(row));
   }
   return out;
@@ -124,13 +128,14 @@ absl::StatusOr<GoldenEntity> ParseEntity(const Json& j, const std::string& path,
 
 absl::StatusOr<std::vector<GoldenEntity>> ParseEntities(const Json& root, const char* key,
                                                         bool agent) {
-  RMARL_ASSIGN_OR_RETURN(const Json* arr, Field(root, "", key, [](const Json& j, const std::string& p) {
-    return Array(j, p);
-  }));
+  RMARL_ASSIGN_OR_RETURN(
+      const Json* arr,
+      Field(root, "", key, [](const Json& j, const std::string& p) { return Array(j, p); }));
   if (arr->empty()) return FieldError(key, "must not be empty");
   std::vector<GoldenEntity> out;
   for (size_t i = 0; i < arr->size(); ++i) {
-    RMARL_ASSIGN_OR_RETURN(GoldenEntity e, ParseEntity((*arr)[i], absl::StrCat(key, "[", i, "]"), agent));
+    RMARL_ASSIGN_OR_RETURN(GoldenEntity e,
+                           ParseEntity((*arr)[i], absl::StrCat(key, "[", i, "]"), agent));
     out.push_back(std::move(e));
   }
   return out;
@@ -190,9 +195,8 @@ absl::StatusOr<std::vector<std::vector<double>>> ParseBenchmark(const Json& j,
   return out;
 }
 
-absl::StatusOr<std::vector<std::optional<Vec2>>> ParseForces(const Json& j,
-                                                              const std::string& path,
-                                                              size_t entities) {
+absl::StatusOr<std::vector<std::optional<Vec2>>> ParseForces(const Json& j, const std::string& path,
+                                                             size_t entities) {
   RMARL_ASSIGN_OR_RETURN(const Json* arr, Array(j, path, entities));
   std::vector<std::optional<Vec2>> out(entities);
   for (size_t e = 0; e < entities; ++e) {
@@ -253,8 +257,9 @@ absl::Status ParseInitialState(const Json& root, GoldenEpisode* ep) {
   RMARL_ASSIGN_OR_RETURN(ep->initial_state.agents,
                          ParseStates(*agents, p + ".agents", ep->agents.size(), true, true));
   RMARL_ASSIGN_OR_RETURN(const Json* landmarks, Member(*init, p, "landmarks"));
-  RMARL_ASSIGN_OR_RETURN(ep->initial_state.landmarks,
-                         ParseStates(*landmarks, p + ".landmarks", ep->landmarks.size(), false, true));
+  RMARL_ASSIGN_OR_RETURN(
+      ep->initial_state.landmarks,
+      ParseStates(*landmarks, p + ".landmarks", ep->landmarks.size(), false, true));
   RMARL_ASSIGN_OR_RETURN(const Json* obs, Member(root, "", "initial_observations"));
   RMARL_ASSIGN_OR_RETURN(ep->initial_observations,
                          ParseObservations(*obs, "initial_observations", ep->agents));
@@ -270,7 +275,8 @@ absl::Status ApplyOverrides(const Json& root, GoldenEpisode* ep) {
     RMARL_ASSIGN_OR_RETURN(int64_t t, Field((*arr)[k], p, "t", Integer));
     RMARL_ASSIGN_OR_RETURN(int64_t agent, Field((*arr)[k], p, "agent", Integer));
     RMARL_ASSIGN_OR_RETURN(double reward, Field((*arr)[k], p, "reward", Number));
-    if (t < 1 || t > static_cast<int64_t>(ep->steps.size())) return FieldError(p + ".t", "out of range");
+    if (t < 1 || t > static_cast<int64_t>(ep->steps.size()))
+      return FieldError(p + ".t", "out of range");
     if (agent < 0 || agent >= static_cast<int64_t>(ep->agents.size())) {
       return FieldError(p + ".agent", "out of range");
     }
@@ -303,7 +309,8 @@ absl::StatusOr<GoldenEpisode> ParseRoot(const Json& root) {
   for (size_t k = 0; k < arr->size(); ++k) {
     const std::string p = absl::StrCat("steps[", k, "]");
     RMARL_ASSIGN_OR_RETURN(GoldenStep s, ParseStep((*arr)[k], p, ep));
-    if (s.t != static_cast<int>(k) + 1) return FieldError(p + ".t", absl::StrCat("expected ", k + 1));
+    if (s.t != static_cast<int>(k) + 1)
+      return FieldError(p + ".t", absl::StrCat("expected ", k + 1));
     ep.steps.push_back(std::move(s));
   }
   RMARL_RETURN_IF_ERROR(ApplyOverrides(root, &ep));
@@ -317,7 +324,8 @@ absl::StatusOr<GoldenEpisode> ParseGoldenEpisode(std::string_view json_text) {
   try {
     root = Json::parse(json_text.begin(), json_text.end());
   } catch (const Json::parse_error& e) {
-    return absl::InvalidArgumentError(absl::StrCat("malformed JSON at byte ", e.byte, ": ", e.what()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("malformed JSON at byte ", e.byte, ": ", e.what()));
   }
   return ParseRoot(root);
 }

@@ -31,16 +31,16 @@ struct GoldenEntity {
 };
 
 struct GoldenStep {
-  int t = 0;                                     // 1-based.
-  std::vector<std::vector<double>> actions;      // [agent][5].
-  std::vector<std::optional<Vec2>> forces;       // Per entity; none for landmarks.
-  std::vector<EntityState> agents;               // Post-step p_pos, p_vel, c.
-  std::vector<EntityState> landmarks;            // Post-step p_pos, p_vel.
+  int t = 0;                                 // 1-based.
+  std::vector<std::vector<double>> actions;  // [agent][5].
+  std::vector<std::optional<Vec2>> forces;   // Per entity; none for landmarks.
+  std::vector<EntityState> agents;           // Post-step p_pos, p_vel, c.
+  std::vector<EntityState> landmarks;        // Post-step p_pos, p_vel.
   std::vector<std::vector<double>> observations;
-  std::vector<double> rewards;                   // Shared where the scenario shares.
+  std::vector<double> rewards;  // Shared where the scenario shares.
   std::vector<double> rewards_individual;
   std::vector<bool> dones;
-  std::vector<std::vector<double>> benchmark;    // [agent][values]; empty if the file has null.
+  std::vector<std::vector<double>> benchmark;  // [agent][values]; empty if the file has null.
 };
 
 struct GoldenEpisode {

@@ -18,7 +18,8 @@ class Tracker {
   void Compare(double expected, double actual, int t, int who, int index) {
     ++dev_.values;
     if (!(expected == actual)) ++dev_.not_identical;  // -0.0 == 0.0; NaN never equals.
-    const double d = std::isnan(expected) || std::isnan(actual) ? INFINITY : std::abs(expected - actual);
+    const double d =
+        std::isnan(expected) || std::isnan(actual) ? INFINITY : std::abs(expected - actual);
     if (d > dev_.max_abs || (dev_.worst_at.empty() && d > 0)) {
       dev_.max_abs = d;
       dev_.worst_at = absl::StrCat("t=", t, " entity/agent=", who, " index=", index);
@@ -62,7 +63,8 @@ absl::Status CheckStatics(const GoldenEpisode& ep, const Env& env) {
     if (g.movable != s.movable) return Mismatch(p + ".movable", g.movable, s.movable, info.name);
     if (g.collide != s.collide) return Mismatch(p + ".collide", g.collide, s.collide, info.name);
     if (OrNone(g.max_speed) != OrNone(s.max_speed)) {
-      return Mismatch(p + ".max_speed (-1 = none)", OrNone(g.max_speed), OrNone(s.max_speed), info.name);
+      return Mismatch(p + ".max_speed (-1 = none)", OrNone(g.max_speed), OrNone(s.max_speed),
+                      info.name);
     }
     if (!agent) continue;
     const AgentInfo& a = info.agents[e];
@@ -136,7 +138,8 @@ absl::StatusOr<ParityReport> CheckParity(const GoldenEpisode& ep, double toleran
     joint.clear();
     for (const auto& a : s.actions) joint.insert(joint.end(), a.begin(), a.end());
     if (absl::Status st = env->Step(joint); !st.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat("steps[", s.t - 1, "].actions: ", st.message()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("steps[", s.t - 1, "].actions: ", st.message()));
     }
     RMARL_RETURN_IF_ERROR(CompareStep(s, *env, &tr));
   }

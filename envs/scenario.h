@@ -27,12 +27,12 @@ struct AgentInfo {
 };
 
 struct ScenarioInfo {
-  std::string name;                  // Canonical MPE name, e.g. "simple_spread".
-  std::string paper_name;            // The paper's name, e.g. "cooperative_navigation".
-  std::vector<AgentInfo> agents;     // Adversaries first, as in MPE.
+  std::string name;               // Canonical MPE name, e.g. "simple_spread".
+  std::string paper_name;         // The paper's name, e.g. "cooperative_navigation".
+  std::vector<AgentInfo> agents;  // Adversaries first, as in MPE.
   int num_landmarks = 0;
-  bool shared_reward = false;        // Every agent receives the sum of individual rewards.
-  bool has_goal = false;             // A goal landmark is drawn at reset.
+  bool shared_reward = false;             // Every agent receives the sum of individual rewards.
+  bool has_goal = false;                  // A goal landmark is drawn at reset.
   std::vector<std::string> metric_names;  // Episode metrics, see Scenario::UpdateMetrics.
 
   int num_agents() const { return static_cast<int>(agents.size()); }

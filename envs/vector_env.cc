@@ -57,9 +57,9 @@ absl::Status VectorEnv::ValidateActions(absl::Span<const absl::Span<const float>
   for (int i = 0; i < num_agents(); ++i) {
     const absl::Span<const float> a = actions[i];
     if (a.size() != expected) {
-      return absl::InvalidArgumentError(absl::StrCat("actions[", i, "]: agent ", i,
-                                                     " expected [", num_envs(), ", ", kActionDim,
-                                                     "] = ", expected, " values, got ", a.size()));
+      return absl::InvalidArgumentError(absl::StrCat("actions[", i, "]: agent ", i, " expected [",
+                                                     num_envs(), ", ", kActionDim, "] = ", expected,
+                                                     " values, got ", a.size()));
     }
     for (size_t j = 0; j < a.size(); ++j) {
       if (!std::isfinite(a[j])) {

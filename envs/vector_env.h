@@ -30,8 +30,8 @@ namespace rmarl::envs {
 class VectorEnv {
  public:
   // InvalidArgument for an unknown scenario, num_envs < 1, or bad options.
-  static absl::StatusOr<std::unique_ptr<VectorEnv>> Create(std::string_view scenario,
-                                                           int num_envs, uint64_t seed,
+  static absl::StatusOr<std::unique_ptr<VectorEnv>> Create(std::string_view scenario, int num_envs,
+                                                           uint64_t seed,
                                                            const EnvOptions& options = {});
 
   const ScenarioInfo& info() const { return envs_[0]->info(); }

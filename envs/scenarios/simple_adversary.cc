@@ -14,14 +14,15 @@ constexpr int kLandmarks = 2;
 class SimpleAdversary final : public internal::ScenarioBase<SimpleAdversary> {
  public:
   SimpleAdversary()
-      : ScenarioBase(ScenarioInfo{"simple_adversary",
-                              "physical_deception",
-                              {internal::Agent(0, true, 8, 1), internal::Agent(1, false, 10, 3),
-                               internal::Agent(2, false, 10, 3)},
-                              kLandmarks,
-                              /*shared_reward=*/false,
-                              /*has_goal=*/true,
-                              {"agent_success", "adversary_success", "agent_min_dist_non_target"}}) {}
+      : ScenarioBase(
+            ScenarioInfo{"simple_adversary",
+                         "physical_deception",
+                         {internal::Agent(0, true, 8, 1), internal::Agent(1, false, 10, 3),
+                          internal::Agent(2, false, 10, 3)},
+                         kLandmarks,
+                         /*shared_reward=*/false,
+                         /*has_goal=*/true,
+                         {"agent_success", "adversary_success", "agent_min_dist_non_target"}}) {}
 
   World MakeWorld() const override {
     return World(std::vector<EntitySpec>(kAgents, internal::Spec(0.15, true, false)),
@@ -87,7 +88,8 @@ class SimpleAdversary final : public internal::ScenarioBase<SimpleAdversary> {
       }
       agent_success = agent_success || touches;
       for (int k = 0; k < kLandmarks; ++k) {
-        if (k != w.goal) non_target = std::min(non_target, Distance(w.pos[a], w.pos[w.landmark(k)]));
+        if (k != w.goal)
+          non_target = std::min(non_target, Distance(w.pos[a], w.pos[w.landmark(k)]));
       }
     }
     m[0] = agent_success;

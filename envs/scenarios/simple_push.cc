@@ -14,13 +14,14 @@ constexpr int kLandmarks = 2;
 class SimplePush final : public internal::ScenarioBase<SimplePush> {
  public:
   SimplePush()
-      : ScenarioBase(ScenarioInfo{"simple_push",
-                              "keep_away",
-                              {internal::Agent(0, true, 8, 0), internal::Agent(1, false, 19, 0)},
-                              kLandmarks,
-                              /*shared_reward=*/false,
-                              /*has_goal=*/true,
-                              {"agent_on_target_steps", "adversary_on_target_steps"}}) {}
+      : ScenarioBase(
+            ScenarioInfo{"simple_push",
+                         "keep_away",
+                         {internal::Agent(0, true, 8, 0), internal::Agent(1, false, 19, 0)},
+                         kLandmarks,
+                         /*shared_reward=*/false,
+                         /*has_goal=*/true,
+                         {"agent_on_target_steps", "adversary_on_target_steps"}}) {}
 
   World MakeWorld() const override {
     return World(std::vector<EntitySpec>(kAgents, internal::Spec(0.05, true, true)),

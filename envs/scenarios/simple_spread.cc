@@ -14,15 +14,15 @@ constexpr double kOccupiedDistance = 0.1;
 class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
  public:
   SimpleSpread()
-      : ScenarioBase(ScenarioInfo{
-            "simple_spread",
-            "cooperative_navigation",
-            {internal::Agent(0, false, 18, 4), internal::Agent(1, false, 18, 4),
-             internal::Agent(2, false, 18, 4)},
-            kLandmarks,
-            /*shared_reward=*/true,
-            /*has_goal=*/false,
-            {"success", "min_dist_sum", "occupied_landmarks", "collisions"}}) {}
+      : ScenarioBase(
+            ScenarioInfo{"simple_spread",
+                         "cooperative_navigation",
+                         {internal::Agent(0, false, 18, 4), internal::Agent(1, false, 18, 4),
+                          internal::Agent(2, false, 18, 4)},
+                         kLandmarks,
+                         /*shared_reward=*/true,
+                         /*has_goal=*/false,
+                         {"success", "min_dist_sum", "occupied_landmarks", "collisions"}}) {}
 
   World MakeWorld() const override {
     return World(std::vector<EntitySpec>(kAgents, internal::Spec(0.15, true, true)),
@@ -40,7 +40,8 @@ class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
   void ObserveAs(const World& w, int i, T* out) const {
     out = internal::Put(out, w.vel[i]);
     out = internal::Put(out, w.pos[i]);
-    for (int k = 0; k < kLandmarks; ++k) out = internal::PutRel(out, w.pos[w.landmark(k)], w.pos[i]);
+    for (int k = 0; k < kLandmarks; ++k)
+      out = internal::PutRel(out, w.pos[w.landmark(k)], w.pos[i]);
     for (int o = 0; o < kAgents; ++o) {
       if (o != i) out = internal::PutRel(out, w.pos[o], w.pos[i]);
     }
@@ -110,7 +111,8 @@ class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
   static void MinDistances(const World& w, double* out) {
     for (int k = 0; k < kLandmarks; ++k) {
       double best = std::numeric_limits<double>::infinity();
-      for (int a = 0; a < kAgents; ++a) best = std::min(best, Distance(w.pos[a], w.pos[w.landmark(k)]));
+      for (int a = 0; a < kAgents; ++a)
+        best = std::min(best, Distance(w.pos[a], w.pos[w.landmark(k)]));
       out[k] = best;
     }
   }

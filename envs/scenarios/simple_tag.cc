@@ -22,14 +22,15 @@ double BoundPenalty(double q) {
 class SimpleTag final : public internal::ScenarioBase<SimpleTag> {
  public:
   SimpleTag()
-      : ScenarioBase(ScenarioInfo{"simple_tag",
-                              "predator_prey",
-                              {internal::Agent(0, true, 16, 1), internal::Agent(1, true, 16, 1),
-                               internal::Agent(2, true, 16, 1), internal::Agent(3, false, 14, 1)},
-                              kLandmarks,
-                              /*shared_reward=*/false,
-                              /*has_goal=*/false,
-                              {"prey_touches"}}) {}
+      : ScenarioBase(
+            ScenarioInfo{"simple_tag",
+                         "predator_prey",
+                         {internal::Agent(0, true, 16, 1), internal::Agent(1, true, 16, 1),
+                          internal::Agent(2, true, 16, 1), internal::Agent(3, false, 14, 1)},
+                         kLandmarks,
+                         /*shared_reward=*/false,
+                         /*has_goal=*/false,
+                         {"prey_touches"}}) {}
 
   World MakeWorld() const override {
     std::vector<EntitySpec> agents(kAdversaries, internal::Spec(0.075, true, true, 1.0, 3.0));

@@ -64,15 +64,16 @@ TEST(BadInputTest, NonFiniteActionsNameAgentAndIndexAndNothingSteps) {
   const std::vector<double> before = State(*env);
   std::vector<double> joint(20, 0.25);
   joint[2 * 5 + 3] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THAT(env->Step(joint),
-              StatusIs(kInvalid, AllOf(HasSubstr("agent 2"), HasSubstr("index 3"), HasSubstr("nan"))));
+  EXPECT_THAT(env->Step(joint), StatusIs(kInvalid, AllOf(HasSubstr("agent 2"), HasSubstr("index 3"),
+                                                         HasSubstr("nan"))));
   joint[2 * 5 + 3] = 0.25;
   joint[3 * 5 + 0] = -std::numeric_limits<double>::infinity();
-  EXPECT_THAT(env->Step(joint),
-              StatusIs(kInvalid, AllOf(HasSubstr("agent 3"), HasSubstr("index 0"), HasSubstr("inf"))));
+  EXPECT_THAT(env->Step(joint), StatusIs(kInvalid, AllOf(HasSubstr("agent 3"), HasSubstr("index 0"),
+                                                         HasSubstr("inf"))));
   std::vector<float> fjoint(20, 0.25f);
   fjoint[7] = std::numeric_limits<float>::infinity();
-  EXPECT_THAT(env->Step(fjoint), StatusIs(kInvalid, AllOf(HasSubstr("agent 1"), HasSubstr("index 2"))));
+  EXPECT_THAT(env->Step(fjoint),
+              StatusIs(kInvalid, AllOf(HasSubstr("agent 1"), HasSubstr("index 2"))));
   EXPECT_EQ(State(*env), before);
 }
 
@@ -82,13 +83,14 @@ TEST(BadInputTest, VectorEnvRejectsBadActionsBeforeSteppingAnyGame) {
   std::vector<std::vector<float>> actions(2, std::vector<float>(15, 0.5f));
   actions[1][2 * 5 + 4] = std::numeric_limits<float>::quiet_NaN();  // Env 2, last game.
   std::vector<absl::Span<const float>> spans(actions.begin(), actions.end());
-  EXPECT_THAT(vec->Step(spans),
-              StatusIs(kInvalid, AllOf(HasSubstr("agent 1"), HasSubstr("env 2"), HasSubstr("index 4"))));
+  EXPECT_THAT(vec->Step(spans), StatusIs(kInvalid, AllOf(HasSubstr("agent 1"), HasSubstr("env 2"),
+                                                         HasSubstr("index 4"))));
   EXPECT_THAT(vec->Step(absl::MakeConstSpan(spans.data(), 1)),
               StatusIs(kInvalid, HasSubstr("one array per agent")));
   actions[1].pop_back();
   spans.assign(actions.begin(), actions.end());
-  EXPECT_THAT(vec->Step(spans), StatusIs(kInvalid, AllOf(HasSubstr("actions[1]"), HasSubstr("got 14"))));
+  EXPECT_THAT(vec->Step(spans),
+              StatusIs(kInvalid, AllOf(HasSubstr("actions[1]"), HasSubstr("got 14"))));
   for (int k = 0; k < 3; ++k) EXPECT_EQ(vec->env(k).steps(), 0);
   EXPECT_EQ(std::vector<float>(vec->obs(0).begin(), vec->obs(0).end()), first);
 }
@@ -145,7 +147,8 @@ TEST(BadInputTest, MalformedOrTruncatedGoldenFilesAreErrorsNotCrashes) {
 }
 
 TEST(BadInputTest, GoldenFieldErrorsNameTheJsonPath) {
-  EXPECT_THAT(Mutated([](auto& j) { j.erase("steps"); }), StatusIs(kInvalid, HasSubstr("steps: missing")));
+  EXPECT_THAT(Mutated([](auto& j) { j.erase("steps"); }),
+              StatusIs(kInvalid, HasSubstr("steps: missing")));
   EXPECT_THAT(Mutated([](auto& j) { j["steps"][3]["agents"][1]["p_vel"] = "fast"; }),
               StatusIs(kInvalid, HasSubstr("steps[3].agents[1].p_vel: expected an array")));
   EXPECT_THAT(Mutated([](auto& j) { j["steps"][4]["observations"][2].erase(0); }),
@@ -160,7 +163,9 @@ TEST(BadInputTest, GoldenFieldErrorsNameTheJsonPath) {
               StatusIs(kInvalid, HasSubstr("steps[5].t")));
   EXPECT_THAT(Mutated([](auto& j) { j["initial_state"]["goal_landmark"] = 7; }),
               StatusIs(kInvalid, HasSubstr("initial_state.goal_landmark")));
-  EXPECT_THAT(Mutated([](auto& j) { j["libm_exp_reward_overrides"] = {{{"t", 99}, {"agent", 0}, {"reward", 1.0}}}; }),
+  EXPECT_THAT(Mutated([](auto& j) {
+                j["libm_exp_reward_overrides"] = {{{"t", 99}, {"agent", 0}, {"reward", 1.0}}};
+              }),
               StatusIs(kInvalid, HasSubstr("libm_exp_reward_overrides[0].t")));
 }
 
@@ -179,7 +184,8 @@ TEST(BadInputTest, GoldenFileOfADifferentGameIsRejectedNamingTheAttribute) {
 
 TEST(BadInputTest, TamperedTrajectoryFailsTheParityCheckAtTheRightPlace) {
   nlohmann::json j = nlohmann::json::parse(ReadGolden("simple_push_1.json"));
-  j["steps"][10]["agents"][1]["p_pos"][0] = j["steps"][10]["agents"][1]["p_pos"][0].get<double>() + 1e-6;
+  j["steps"][10]["agents"][1]["p_pos"][0] =
+      j["steps"][10]["agents"][1]["p_pos"][0].get<double>() + 1e-6;
   absl::StatusOr<GoldenEpisode> ep = ParseGoldenEpisode(j.dump());
   ASSERT_TRUE(ep.ok()) << ep.status();
   absl::StatusOr<ParityReport> report = CheckParity(*ep);

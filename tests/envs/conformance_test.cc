@@ -15,11 +15,11 @@ namespace {
 
 // Observation dims and roles from the spec's dimension table (SPEC §6.5).
 const std::map<std::string, std::vector<int>>& ExpectedObsDims() {
-  static const auto* dims = new std::map<std::string, std::vector<int>>{
-      {"simple_spread", {18, 18, 18}},
-      {"simple_push", {8, 19}},
-      {"simple_adversary", {8, 10, 10}},
-      {"simple_tag", {16, 16, 16, 14}}};
+  static const auto* dims =
+      new std::map<std::string, std::vector<int>>{{"simple_spread", {18, 18, 18}},
+                                                  {"simple_push", {8, 19}},
+                                                  {"simple_adversary", {8, 10, 10}},
+                                                  {"simple_tag", {16, 16, 16, 14}}};
   return *dims;
 }
 const std::map<std::string, int>& ExpectedAdversaries() {

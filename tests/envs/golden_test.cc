@@ -1,9 +1,10 @@
 // Replays every reference trajectory in tests/data/mpe_golden through the engine.
+#include "envs/golden.h"
+
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "envs/golden.h"
 #include "envs/parity.h"
 #include "gtest/gtest.h"
 

@@ -38,7 +38,7 @@ TEST_P(SpreadMetricsTest, AgreeWithTheReferenceBenchmarkRecords) {
     // Reference tuples: (rew, collisions incl. self, min_dists, occupied_landmarks).
     double pair_count = 0;
     for (const auto& b : s.benchmark) pair_count += b[1] - 1;  // Drop the self-collision.
-    collisions += pair_count / 2;                                // Each pair counted twice.
+    collisions += pair_count / 2;                              // Each pair counted twice.
     occupied_sum += s.benchmark[0][3];
     const std::vector<double>& m = env.episode().metrics;
     EXPECT_EQ(m[0], s.benchmark[0][3] == 3 ? 1.0 : 0.0);
@@ -55,8 +55,8 @@ INSTANTIATE_TEST_SUITE_P(Files, SpreadMetricsTest,
 
 TEST(TagMetricsTest, PreyTouchesAgreeWithTheReferenceBenchmarkRecords) {
   double total = 0;
-  for (const char* file : {"simple_tag_0.json", "simple_tag_1.json", "simple_tag_7.json",
-                           "simple_tag_42.json"}) {
+  for (const char* file :
+       {"simple_tag_0.json", "simple_tag_1.json", "simple_tag_7.json", "simple_tag_42.json"}) {
     double touches = 0;
     Replay(Load(file), [&](const Env& env, const GoldenStep& s) {
       for (int a = 0; a < 3; ++a) touches += s.benchmark[a][0];  // Prey touching adversary a.
@@ -94,9 +94,9 @@ TEST(AdversaryMetricsTest, SuccessAtTheCurrentStepAndDistanceToTheNonTarget) {
   ASSERT_TRUE(env->LoadState(s).ok());
   ASSERT_TRUE(env->Step(std::vector<double>(15, 0.0)).ok());
   const std::vector<double>& m = env->episode().metrics;
-  EXPECT_EQ(m[0], 1.0);                 // Agent 1 is 0.1 from the goal (< 0.15 + 0.08).
-  EXPECT_EQ(m[1], 0.0);                 // The adversary is far from it.
-  EXPECT_NEAR(m[2], 0.6, 1e-12);        // Agent 2 to landmark 1.
+  EXPECT_EQ(m[0], 1.0);           // Agent 1 is 0.1 from the goal (< 0.15 + 0.08).
+  EXPECT_EQ(m[1], 0.0);           // The adversary is far from it.
+  EXPECT_NEAR(m[2], 0.6, 1e-12);  // Agent 2 to landmark 1.
   // The adversary moves onto the goal: success flips at the step it arrives.
   s.agents[0] = At(-0.6, 0.05);
   ASSERT_TRUE(env->LoadState(s).ok());
