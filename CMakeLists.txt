@@ -31,6 +31,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 if(RMARL_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
@@ -53,8 +54,10 @@ endif()
 
 include_directories(${PROJECT_SOURCE_DIR})
 
+add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(envs)
+add_subdirectory(replay)
 add_subdirectory(tools)
 add_subdirectory(bench)
 

@@ -1,6 +1,7 @@
-# rmarl_core: status helpers and logging shared by every component (no torch, no gRPC).
-add_library(rmarl_core logging.cc)
+# rmarl_core: config loading, columnar codec, status helpers, logging (no torch).
+add_library(rmarl_core logging.cc config.cc columnar.cc grpc_status.cc)
 target_link_libraries(rmarl_core
-  PUBLIC absl::status absl::statusor absl::strings spdlog::spdlog
+  PUBLIC rmarl_proto rmarl_envs absl::status absl::statusor absl::strings spdlog::spdlog
+         gRPC::grpc++
   PRIVATE rmarl_warnings)
 target_compile_definitions(rmarl_core PUBLIC SPDLOG_ACTIVE_LEVEL=SPDLOG_LEVEL_DEBUG)

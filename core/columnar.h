@@ -1,0 +1,60 @@
+// Columnar transition codec: the column layout implied by a schema, validation of incoming
+// chunks against it, and in-place allocation of outgoing columns. Columns are raw
+// little-endian float32 bytes inside the protos (this project only targets little-endian
+// hosts; columnar.cc refuses to build elsewhere), so nothing is converted per transition.
+// Pure functions; thread-safe.
+#ifndef RMARL_CORE_COLUMNAR_H_
+#define RMARL_CORE_COLUMNAR_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "envs/scenario.h"
+#include "rmarl/v1/transition.pb.h"
+
+namespace rmarl {
+
+struct ColumnSpec {
+  std::string name;  // "agent0.obs", "agent0.action", "agent0.reward", "agent0.next_obs", ...,
+                     // "done", "time_limit".
+  int width = 0;     // float32 values per transition.
+};
+
+// The columns of a schema, in wire order: per agent obs, action, reward, next_obs; then done,
+// time_limit.
+std::vector<ColumnSpec> ColumnsOf(const v1::Schema& schema);
+
+// Bytes of one transition across all columns.
+int64_t BytesPerTransition(const v1::Schema& schema);
+
+// The schema of a scenario's transitions (action_dim 5 for every agent).
+v1::Schema SchemaOf(const envs::ScenarioInfo& info);
+
+// InvalidArgument naming the difference if `got` is not `expected`.
+absl::Status CheckSchema(const v1::Schema& expected, const v1::Schema& got,
+                         const std::string& field = "schema");
+
+// Read-only view of a validated chunk: one pointer per ColumnsOf() column, to rows * width
+// float32 values (not necessarily aligned: copy with memcpy). Valid while the proto lives.
+struct ColumnsView {
+  int64_t rows = 0;
+  std::vector<const char*> columns;
+};
+
+// Validates `columns` against `schema` (shapes, byte sizes, rows in [1, max_rows], every value
+// finite) and returns a view. InvalidArgument naming the field, e.g.
+// "columns.agents[1].next_obs: shape [64, 17] does not match [rows, 18]".
+absl::StatusOr<ColumnsView> ViewColumns(const v1::Schema& schema,
+                                        const v1::TransitionColumns& columns, int64_t max_rows);
+
+// Sets every column of `out` to shape [rows, width] (or [rows]) with uninitialized data of the
+// right size and returns one writable pointer per column.
+std::vector<char*> AllocateColumns(const v1::Schema& schema, int64_t rows,
+                                   v1::TransitionColumns* out);
+
+}  // namespace rmarl
+
+#endif  // RMARL_CORE_COLUMNAR_H_

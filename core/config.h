@@ -1,0 +1,48 @@
+// The one loader of rmarl.v1.ExperimentConfig: protobuf text format over the built-in
+// defaults and the chosen algorithm preset, then flag overrides, then range checks. Every
+// error is InvalidArgument naming the field (and the line for parse errors). Pure functions;
+// thread-safe.
+#ifndef RMARL_CORE_CONFIG_H_
+#define RMARL_CORE_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "rmarl/v1/config.pb.h"
+
+namespace rmarl {
+
+// The hyperparameters of a named preset: "openai-tf" (the default) or "robust-marl-pytorch".
+// InvalidArgument naming algorithm.preset if unknown.
+absl::StatusOr<v1::AlgorithmConfig> AlgorithmPreset(const std::string& name);
+
+// Every field at its default: simple_spread, R-MADDPG for both teams, lambda = 1, the
+// openai-tf preset, the reference replay schedule, loopback addresses.
+v1::ExperimentConfig DefaultExperimentConfig();
+
+// Parses `text` (source_name is used in messages) over the defaults and the preset it names,
+// then applies `overrides`, each "field.path=value" (e.g. "replay.capacity=5000",
+// "env.scenario=simple_tag", "algorithm.agents=MADDPG"), then validates.
+absl::StatusOr<v1::ExperimentConfig> ParseExperimentConfig(
+    const std::string& text, const std::vector<std::string>& overrides = {},
+    const std::string& source_name = "config");
+
+// Reads the file at `path` (NotFound if unreadable) and parses it as above.
+absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
+    const std::string& path, const std::vector<std::string>& overrides = {});
+
+// Applies one "field.path=value" override. InvalidArgument naming the path on an unknown
+// field, a message or repeated field, or a value of the wrong type.
+absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* config);
+
+// Range checks; InvalidArgument naming the first bad field and its value.
+absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& config);
+
+// Text format of a config (for status pages, logs and run directories).
+std::string ConfigToText(const v1::ExperimentConfig& config);
+
+}  // namespace rmarl
+
+#endif  // RMARL_CORE_CONFIG_H_

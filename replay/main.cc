@@ -1,0 +1,72 @@
+// rmarl-replay: the replay server.
+//   rmarl-replay [--config=FILE] [--listen=127.0.0.1:50051] [--checkpoint_dir=DIR] [--fresh]
+//                [--set=field.path=value,...] [--port_file=FILE] [--log_level=info]
+// SIGTERM / SIGINT: graceful shutdown with a final checkpoint, exit 0.
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "core/config.h"
+#include "core/logging.h"
+#include "replay/server.h"
+
+ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
+ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "Address to serve on (port 0: any free port)");
+ABSL_FLAG(std::string, checkpoint_dir, "", "Checkpoint directory (default: <checkpoint.dir>/replay)");
+ABSL_FLAG(bool, fresh, false, "Start empty even if a checkpoint exists (it is moved aside)");
+ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
+ABSL_FLAG(std::string, port_file, "", "Write the port actually bound to this file");
+ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
+
+namespace {
+
+int Fail(const absl::Status& status) {
+  rmarl::GetLogger("replay")->error("{}", status.ToString());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage("rmarl replay server");
+  absl::ParseCommandLine(argc, argv);
+  if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) return Fail(s);
+  // Block the stop signals before any thread starts; main waits for them below.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  const std::string config_path = absl::GetFlag(FLAGS_config);
+  const std::vector<std::string> overrides = absl::GetFlag(FLAGS_set);
+  absl::StatusOr<rmarl::v1::ExperimentConfig> config =
+      config_path.empty() ? rmarl::ParseExperimentConfig("", overrides, "defaults")
+                          : rmarl::LoadExperimentConfig(config_path, overrides);
+  if (!config.ok()) return Fail(config.status());
+
+  rmarl::replay::ReplayServerOptions options;
+  options.config = *config;
+  options.listen = absl::GetFlag(FLAGS_listen);
+  options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
+  options.fresh = absl::GetFlag(FLAGS_fresh);
+  absl::StatusOr<std::unique_ptr<rmarl::replay::ReplayServer>> server =
+      rmarl::replay::ReplayServer::Start(options);
+  if (!server.ok()) return Fail(server.status());
+  if (const std::string port_file = absl::GetFlag(FLAGS_port_file); !port_file.empty()) {
+    const std::string tmp = port_file + ".tmp";
+    std::ofstream(tmp) << (*server)->port() << "\n";
+    std::rename(tmp.c_str(), port_file.c_str());
+  }
+  int signal = 0;
+  sigwait(&stop_signals, &signal);
+  rmarl::GetLogger("replay")->info("signal {}: shutting down", signal);
+  if (absl::Status s = (*server)->Shutdown(); !s.ok()) return Fail(s);
+  rmarl::GetLogger("replay")->info("stopped cleanly");
+  return 0;
+}

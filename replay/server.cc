@@ -1,0 +1,135 @@
+#include "replay/server.h"
+
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "core/columnar.h"
+#include "core/logging.h"
+#include "core/status_macros.h"
+#include "envs/scenario.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/server_builder.h"
+#include "replay/checkpoint.h"
+
+namespace rmarl::replay {
+
+absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& config) {
+  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
+                         envs::CreateScenario(config.env().scenario()));
+  TableOptions t;
+  t.schema = SchemaOf(scenario->info());
+  t.capacity = config.replay().capacity();
+  t.max_chunk_transitions = config.replay().max_chunk_transitions();
+  t.rate_limiter.samples_per_insert = config.replay().rate_limiter().samples_per_insert();
+  t.rate_limiter.min_size_to_sample = config.replay().rate_limiter().min_size_to_sample();
+  t.rate_limiter.error_buffer = config.replay().rate_limiter().error_buffer();
+  t.seed = config.seed();
+  RMARL_RETURN_IF_ERROR(t.Validate());
+  return t;
+}
+
+absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
+    const ReplayServerOptions& options) {
+  auto server = std::unique_ptr<ReplayServer>(new ReplayServer());
+  server->dir_ = options.checkpoint_dir.empty()
+                     ? absl::StrCat(options.config.checkpoint().dir(), "/replay")
+                     : options.checkpoint_dir;
+  RMARL_ASSIGN_OR_RETURN(TableOptions table_options, TableOptionsFromConfig(options.config));
+  RMARL_ASSIGN_OR_RETURN(server->table_, Table::Create(table_options));
+  RMARL_RETURN_IF_ERROR(server->Restore(options.fresh));
+  ReplayServer* self = server.get();
+  server->service_ = std::make_unique<ReplayServiceImpl>(
+      server->table_.get(), absl::Milliseconds(options.config.replay().rate_limiter().timeout_ms()),
+      [self] { return self->Checkpoint(); },
+      [self](v1::ReplayInfo* info) {
+        absl::MutexLock lock(&self->checkpoint_mu_);
+        *info->mutable_last_checkpoint() = self->last_checkpoint_;
+        info->set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - self->started_));
+        info->set_restored(self->restored_);
+      });
+  const int64_t chunk_bytes =
+      options.config.replay().max_chunk_transitions() * BytesPerTransition(table_options.schema);
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &server->port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(chunk_bytes * 2 + (1 << 20), INT32_MAX)));
+  builder.SetMaxSendMessageSize(-1);
+  builder.RegisterService(server->service_.get());
+  server->server_ = builder.BuildAndStart();
+  if (server->server_ == nullptr || server->port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("--listen: cannot listen on '", options.listen, "'"));
+  }
+  const int64_t interval = options.config.replay().checkpoint_interval_s();
+  if (interval > 0) {
+    server->checkpointer_ = std::thread([self, interval] { self->CheckpointLoop(absl::Seconds(interval)); });
+  }
+  GetLogger("replay")->info("serving {} (capacity {}, {} bytes per transition) on port {}{}",
+                            table_options.schema.scenario(), table_options.capacity,
+                            BytesPerTransition(table_options.schema), server->port_,
+                            server->restored_ ? ", restored from checkpoint" : "");
+  return server;
+}
+
+absl::Status ReplayServer::Restore(bool fresh) {
+  const std::string path = absl::StrCat(dir_, "/", kCheckpointFile);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return absl::OkStatus();
+  if (fresh) {
+    const std::string aside =
+        absl::StrCat(path, ".discarded-", absl::ToUnixMillis(absl::Now()));
+    std::filesystem::rename(path, aside, ec);
+    if (ec) return absl::InternalError(absl::StrCat("--fresh: cannot move ", path, ": ", ec.message()));
+    GetLogger("replay")->warn("--fresh: starting empty; the old checkpoint is kept as {}", aside);
+    return absl::OkStatus();
+  }
+  const absl::Time start = absl::Now();
+  absl::Status s = RestoreCheckpoint(path, table_.get());
+  if (!s.ok()) {
+    return absl::Status(s.code(), absl::StrCat(s.message(),
+                                               " (refusing to start; --fresh starts empty and "
+                                               "keeps the file aside)"));
+  }
+  restored_ = true;
+  GetLogger("replay")->info("restored {} transitions from {} in {} ms", table_->size(), path,
+                            absl::ToInt64Milliseconds(absl::Now() - start));
+  return absl::OkStatus();
+}
+
+void ReplayServer::CheckpointLoop(absl::Duration interval) {
+  while (!stop_.WaitForNotificationWithTimeout(interval)) {
+    absl::StatusOr<v1::CheckpointInfo> info = Checkpoint();
+    if (!info.ok()) GetLogger("replay")->error("periodic checkpoint failed: {}", info.status().ToString());
+  }
+}
+
+absl::StatusOr<v1::CheckpointInfo> ReplayServer::Checkpoint() {
+  absl::MutexLock lock(&checkpoint_mu_);
+  RMARL_ASSIGN_OR_RETURN(v1::CheckpointInfo info, WriteCheckpoint(*table_, dir_));
+  last_checkpoint_ = info;
+  GetLogger("replay")->info("checkpoint: {} transitions, {} MB in {} ms (longest table lock {} us)",
+                            info.transitions(), info.bytes() >> 20, info.duration_ms(),
+                            info.max_lock_hold_us());
+  return info;
+}
+
+absl::Status ReplayServer::Shutdown() {
+  {
+    absl::MutexLock lock(&shutdown_mu_);
+    if (shut_down_) return absl::OkStatus();
+    shut_down_ = true;
+  }
+  stop_.Notify();
+  if (checkpointer_.joinable()) checkpointer_.join();
+  table_->Close();
+  server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  server_->Wait();
+  absl::StatusOr<v1::CheckpointInfo> final_checkpoint = Checkpoint();
+  return final_checkpoint.status();
+}
+
+ReplayServer::~ReplayServer() {
+  if (absl::Status s = Shutdown(); !s.ok()) {
+    GetLogger("replay")->error("final checkpoint failed: {}", s.ToString());
+  }
+}
+
+}  // namespace rmarl::replay

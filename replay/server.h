@@ -1,0 +1,72 @@
+// ReplayServer: a Table served over gRPC, restored from and checkpointed to disk.
+//
+// Start restores dir/replay.ckpt if present (a corrupt or mismatched file is an error, never
+// ignored; `fresh` moves it aside as replay.ckpt.discarded-<unix_ms> and starts empty), then
+// listens and checkpoints every checkpoint_interval_s. Shutdown is graceful: blocked calls are
+// released, the gRPC server stops, and a final checkpoint holds every acked transition.
+// Thread-safe.
+#ifndef RMARL_REPLAY_SERVER_H_
+#define RMARL_REPLAY_SERVER_H_
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
+#include "grpcpp/server.h"
+#include "replay/service.h"
+#include "replay/table.h"
+#include "rmarl/v1/config.pb.h"
+
+namespace rmarl::replay {
+
+struct ReplayServerOptions {
+  v1::ExperimentConfig config;
+  std::string listen = "127.0.0.1:50051";  // Port 0 picks a free port (see port()).
+  std::string checkpoint_dir;              // Empty: config.checkpoint.dir + "/replay".
+  bool fresh = false;
+};
+
+// The table options a config implies (schema of its scenario, capacity, limiter, seed).
+absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& config);
+
+class ReplayServer {
+ public:
+  static absl::StatusOr<std::unique_ptr<ReplayServer>> Start(const ReplayServerOptions& options);
+  ~ReplayServer();
+
+  int port() const { return port_; }
+  bool restored() const { return restored_; }
+  Table& table() { return *table_; }
+
+  // Writes a checkpoint now (serialized with the periodic and final ones).
+  absl::StatusOr<v1::CheckpointInfo> Checkpoint();
+
+  // Graceful stop; idempotent. Returns the final checkpoint's status.
+  absl::Status Shutdown();
+
+ private:
+  ReplayServer() = default;
+  absl::Status Restore(bool fresh);
+  void CheckpointLoop(absl::Duration interval);
+
+  std::string dir_;
+  std::unique_ptr<Table> table_;
+  std::unique_ptr<ReplayServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool restored_ = false;
+  absl::Time started_ = absl::Now();
+  absl::Notification stop_;
+  std::thread checkpointer_;
+  absl::Mutex checkpoint_mu_;
+  v1::CheckpointInfo last_checkpoint_ ABSL_GUARDED_BY(checkpoint_mu_);
+  absl::Mutex shutdown_mu_;
+  bool shut_down_ ABSL_GUARDED_BY(shutdown_mu_) = false;
+};
+
+}  // namespace rmarl::replay
+
+#endif  // RMARL_REPLAY_SERVER_H_
