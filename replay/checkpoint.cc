@@ -78,8 +78,10 @@ class Reader {
       left -= static_cast<size_t>(r);
     }
     crc_ = crc32_z(crc_, static_cast<const Bytef*>(data), n);
+    offset_ += static_cast<int64_t>(n);
     return absl::OkStatus();
   }
+  int64_t offset() const { return offset_; }
   absl::Status ReadMessage(google::protobuf::Message* m, const char* what, uint64_t limit) {
     uint64_t len = 0;
     RMARL_RETURN_IF_ERROR(Read(&len, sizeof(len), what));
@@ -89,7 +91,7 @@ class Reader {
     std::string bytes(len, '\0');
     RMARL_RETURN_IF_ERROR(Read(bytes.data(), len, what));
     if (!m->ParseFromString(bytes)) {
-      return absl::DataLossError(absl::StrCat(path_, ": ", what, " does not parse"));
+      return absl::DataLossError(absl::StrCat(path_, ": ", what, " does not parse (corrupt)"));
     }
     return absl::OkStatus();
   }
@@ -99,6 +101,7 @@ class Reader {
   int fd_;
   std::string path_;
   uLong crc_ = crc32(0L, Z_NULL, 0);
+  int64_t offset_ = 0;
 };
 
 absl::Status WriteBlocks(const Table& table, const TableSnapshot& snap, int64_t rows_per_block,
@@ -164,7 +167,9 @@ absl::StatusOr<v1::CheckpointInfo> WriteCheckpoint(const Table& table, const std
   if (s.ok()) s = WriteBlocks(table, snap, rows_per_block, &w, &trailer, &max_hold_us);
   if (s.ok()) {
     trailer.set_crc32(w.crc());
-    s = w.WriteMessage(trailer);
+    const std::string bytes = trailer.SerializeAsString();
+    s = w.Write(bytes.data(), bytes.size());
+    if (s.ok()) s = w.WriteU64(bytes.size());
   }
   if (s.ok()) s = w.Write(kEndMagic, 8);
   if (s.ok() && ::fsync(fd) != 0) s = Errno("fsync", tmp);
@@ -220,14 +225,15 @@ absl::Status CheckCompatible(const v1::ReplayCheckpointHeader& h, const Table& t
   return absl::OkStatus();
 }
 
-// Reads the trailer (which gives the row count) from the end of the file.
-absl::StatusOr<v1::ReplayCheckpointTrailer> ReadTrailer(int fd, const std::string& path) {
+// Reads the trailer (which gives the row count) from the end of the file and where it starts.
+absl::StatusOr<std::pair<v1::ReplayCheckpointTrailer, int64_t>> ReadTrailer(
+    int fd, const std::string& path) {
   struct stat st;
   if (::fstat(fd, &st) != 0) return Errno("stat", path);
   const int64_t size = st.st_size;
   char tail[16];
   if (size < 32 || ::pread(fd, tail, 16, size - 16) != 16 || std::memcmp(tail + 8, kEndMagic, 8) != 0) {
-    return absl::DataLossError(absl::StrCat(path, ": truncated or not a replay checkpoint (no end marker)"));
+    return absl::DataLossError(absl::StrCat(path, ": truncated or not a replay checkpoint (no end marker; corrupt)"));
   }
   uint64_t len;
   std::memcpy(&len, tail, 8);
@@ -238,9 +244,9 @@ absl::StatusOr<v1::ReplayCheckpointTrailer> ReadTrailer(int fd, const std::strin
   v1::ReplayCheckpointTrailer trailer;
   if (::pread(fd, bytes.data(), len, size - 16 - static_cast<int64_t>(len)) != static_cast<ssize_t>(len) ||
       !trailer.ParseFromString(bytes)) {
-    return absl::DataLossError(absl::StrCat(path, ": trailer does not parse"));
+    return absl::DataLossError(absl::StrCat(path, ": trailer does not parse (corrupt)"));
   }
-  return trailer;
+  return std::make_pair(trailer, size - 16 - static_cast<int64_t>(len));
 }
 
 absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointTrailer& trailer, Table* table,
@@ -282,24 +288,27 @@ absl::Status RestoreCheckpoint(const std::string& path, Table* table) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return absl::NotFoundError(absl::StrCat(path, ": ", std::strerror(errno)));
   absl::Status s = [&]() -> absl::Status {
-    RMARL_ASSIGN_OR_RETURN(v1::ReplayCheckpointTrailer trailer, ReadTrailer(fd, path));
+    RMARL_ASSIGN_OR_RETURN(auto trailer_at, ReadTrailer(fd, path));
+    const v1::ReplayCheckpointTrailer& trailer = trailer_at.first;
     Reader r(fd, path);
     char magic[8];
     RMARL_RETURN_IF_ERROR(r.Read(magic, 8, "magic"));
     if (std::memcmp(magic, kMagic, 8) != 0) {
-      return absl::DataLossError(absl::StrCat(path, ": not a replay checkpoint (bad magic)"));
+      return absl::DataLossError(absl::StrCat(path, ": not a replay checkpoint (bad magic; corrupt)"));
     }
     v1::ReplayCheckpointHeader header;
     RMARL_RETURN_IF_ERROR(r.ReadMessage(&header, "header", kMaxHeaderBytes));
     RMARL_RETURN_IF_ERROR(CheckCompatible(header, *table, path));
     if (trailer.blocks() == 0) table->BeginRestore(header.total_inserts());
     RMARL_RETURN_IF_ERROR(ReadBlocks(r, trailer, table, path));
-    const uint32_t crc = r.crc();
-    v1::ReplayCheckpointTrailer again;
-    RMARL_RETURN_IF_ERROR(r.ReadMessage(&again, "trailer", 1024));
-    if (crc != again.crc32()) {
-      return absl::DataLossError(absl::StrCat(path, ": CRC-32 mismatch (file ", again.crc32(),
-                                              ", computed ", crc, "): the checkpoint is corrupt"));
+    if (r.offset() != trailer_at.second) {
+      return absl::DataLossError(absl::StrCat(path, ": rows end at byte ", r.offset(),
+                                              ", the trailer starts at ", trailer_at.second,
+                                              " (corrupt)"));
+    }
+    if (r.crc() != trailer.crc32()) {
+      return absl::DataLossError(absl::StrCat(path, ": CRC-32 mismatch (file ", trailer.crc32(),
+                                              ", computed ", r.crc(), "): the checkpoint is corrupt"));
     }
     return table->RestoreCounters(header);
   }();

@@ -58,6 +58,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
   if (server->server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(absl::StrCat("--listen: cannot listen on '", options.listen, "'"));
   }
+  server->serving_ = true;
   const int64_t interval = options.config.replay().checkpoint_interval_s();
   if (interval > 0) {
     server->checkpointer_ = std::thread([self, interval] { self->CheckpointLoop(absl::Seconds(interval)); });
@@ -117,10 +118,16 @@ absl::Status ReplayServer::Shutdown() {
     if (shut_down_) return absl::OkStatus();
     shut_down_ = true;
   }
+  // A server that never started serving (e.g. its checkpoint did not restore) must not
+  // overwrite the checkpoint on disk with its empty table.
+  if (!serving_) return absl::OkStatus();
   stop_.Notify();
   if (checkpointer_.joinable()) checkpointer_.join();
-  table_->Close();
-  server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  table_->Close();  // Releases every handler blocked in the rate limiter.
+  // Handlers finish within milliseconds once the table is closed; the deadline only bounds
+  // how long idle client connections may hold the shutdown up. A chunk stored but not yet
+  // acked when its stream is cancelled is resent by its writer and dropped as a duplicate.
+  server_->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(250));
   server_->Wait();
   absl::StatusOr<v1::CheckpointInfo> final_checkpoint = Checkpoint();
   return final_checkpoint.status();

@@ -58,6 +58,7 @@ class ReplayServer {
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   bool restored_ = false;
+  bool serving_ = false;  // Start completed: Shutdown may checkpoint.
   absl::Time started_ = absl::Now();
   absl::Notification stop_;
   std::thread checkpointer_;

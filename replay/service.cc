@@ -44,6 +44,7 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
       ack.set_next_expected_sequence(result->next_expected_sequence);
     } else {
       status = result.status();
+      ack.set_next_expected_sequence(table_->NextExpectedSequence(key.actor_id, key.incarnation));
     }
   } else {
     table_->CountRejected();

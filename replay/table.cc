@@ -201,6 +201,13 @@ void Table::CountRejected() {
   ++rejected_chunks_;
 }
 
+uint64_t Table::NextExpectedSequence(uint64_t actor_id, uint64_t incarnation) const {
+  absl::MutexLock lock(&mu_);
+  auto it = actors_.find(actor_id);
+  if (it == actors_.end() || it->second.incarnation != incarnation) return 0;
+  return it->second.last_sequence + 1;
+}
+
 int64_t Table::size() const {
   absl::MutexLock lock(&mu_);
   return size_;

@@ -86,6 +86,9 @@ class Table {
   // Counts a chunk rejected before it reached Insert (bad schema or columns).
   void CountRejected();
 
+  // The sequence the table expects next from (actor_id, incarnation); 0 if unknown.
+  uint64_t NextExpectedSequence(uint64_t actor_id, uint64_t incarnation) const;
+
   void FillInfo(v1::ReplayInfo* info) const;
   int64_t size() const;
 

@@ -25,3 +25,19 @@ set_tests_properties(envcheck.fails_on_tampered_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME envcheck.fails_on_truncated_file
   COMMAND rmarl-envcheck "${PROJECT_SOURCE_DIR}/tests/data/envcheck/truncated.json")
 set_tests_properties(envcheck.fails_on_truncated_file PROPERTIES WILL_FAIL TRUE)
+
+add_executable(core_test core/config_test.cc)
+target_link_libraries(core_test PRIVATE rmarl_core GTest::gmock GTest::gtest_main rmarl_warnings)
+target_compile_definitions(core_test PRIVATE RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(core_test DISCOVERY_TIMEOUT 60)
+
+add_executable(replay_test
+  replay/rate_limiter_test.cc
+  replay/table_test.cc
+  replay/checkpoint_test.cc
+  replay/service_test.cc
+  replay/process_test.cc)
+target_link_libraries(replay_test PRIVATE rmarl_replay GTest::gmock GTest::gtest_main rmarl_warnings)
+target_compile_definitions(replay_test PRIVATE RMARL_REPLAY_BINARY="$<TARGET_FILE:rmarl-replay>")
+add_dependencies(replay_test rmarl-replay)
+gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,46 @@
+#include "replay/client.h"
+
+#include "core/grpc_status.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "grpcpp/support/channel_arguments.h"
+
+namespace rmarl::replay {
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(-1);
+  args.SetMaxSendMessageSize(-1);
+  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+}
+
+ReplayClient::ReplayClient(const std::string& address)
+    : channel_(MakeChannel(address)), stub_(v1::ReplayService::NewStub(channel_)) {}
+
+absl::StatusOr<v1::ReplayInfo> ReplayClient::Info(absl::Duration timeout) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+  v1::ReplayInfo info;
+  grpc::Status s = stub_->Info(&context, v1::InfoRequest(), &info);
+  if (!s.ok()) return FromGrpcStatus(s);
+  return info;
+}
+
+absl::StatusOr<v1::CheckpointInfo> ReplayClient::Checkpoint(absl::Duration timeout) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+  v1::CheckpointInfo info;
+  grpc::Status s = stub_->Checkpoint(&context, v1::CheckpointRequest(), &info);
+  if (!s.ok()) return FromGrpcStatus(s);
+  return info;
+}
+
+absl::Status ReplayClient::WaitReady(absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  if (!channel_->WaitForConnected(absl::ToChronoTime(deadline))) {
+    return absl::UnavailableError("replay server did not become reachable in time");
+  }
+  return Info(deadline - absl::Now()).status();
+}
+
+}  // namespace rmarl::replay

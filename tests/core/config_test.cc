@@ -1,0 +1,116 @@
+#include "core/config.h"
+
+#include <filesystem>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/status_matchers.h"
+
+namespace rmarl {
+namespace {
+
+using ::rmarl::testing::StatusIs;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+constexpr auto kInvalid = absl::StatusCode::kInvalidArgument;
+
+TEST(ConfigTest, DefaultsAreValidAndFollowTheReferenceSchedule) {
+  const v1::ExperimentConfig c = DefaultExperimentConfig();
+  EXPECT_TRUE(ValidateExperimentConfig(c).ok()) << ValidateExperimentConfig(c);
+  EXPECT_EQ(c.env().scenario(), "simple_spread");
+  EXPECT_EQ(c.algorithm().agents(), v1::RMADDPG);
+  EXPECT_EQ(c.env().reward_uncertainty().lambda(), 1.0);
+  EXPECT_EQ(c.replay().capacity(), 1'000'000);
+  EXPECT_DOUBLE_EQ(c.replay().rate_limiter().samples_per_insert(), 10.24);
+  EXPECT_EQ(c.replay().rate_limiter().min_size_to_sample(), 25'600);
+  EXPECT_EQ(c.addresses().replay(), "127.0.0.1:50051");  // Loopback by default.
+}
+
+TEST(ConfigTest, EveryShippedConfigLoadsAndNamesItsScenario) {
+  int count = 0;
+  for (const auto& e : std::filesystem::directory_iterator(RMARL_SOURCE_DIR "/deploy/configs")) {
+    if (e.path().extension() != ".textproto") continue;
+    absl::StatusOr<v1::ExperimentConfig> c = LoadExperimentConfig(e.path().string());
+    ASSERT_TRUE(c.ok()) << e.path() << ": " << c.status();
+    EXPECT_EQ(c->env().scenario(), e.path().stem().string());
+    ++count;
+  }
+  EXPECT_EQ(count, 4);
+}
+
+TEST(ConfigTest, PresetFillsHyperparametersAndTheFileWinsOverIt) {
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "algorithm { preset: 'robust-marl-pytorch' lr_critic: 0.005 }");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->algorithm().lr_actor(), 1e-4);
+  EXPECT_EQ(c->algorithm().lr_critic(), 0.005);
+  EXPECT_EQ(c->algorithm().grad_clip(), v1::GLOBAL_NORM);
+  EXPECT_TRUE(c->algorithm().target_init_copy());
+  EXPECT_EQ(c->algorithm().agents(), v1::RMADDPG);  // Not part of the preset.
+  absl::StatusOr<v1::ExperimentConfig> tf = ParseExperimentConfig("");
+  EXPECT_EQ(tf->algorithm().lr_actor(), 1e-2);
+  EXPECT_EQ(tf->algorithm().grad_clip(), v1::PER_TENSOR);
+}
+
+TEST(ConfigTest, UnknownFieldsAndBadSyntaxNameFieldAndLine) {
+  EXPECT_THAT(ParseExperimentConfig("env { scenario: 'simple_tag' }\nreplay { capcity: 5 }", {}, "x.textproto"),
+              StatusIs(kInvalid, AllOf(HasSubstr("x.textproto:2:"), HasSubstr("capcity"))));
+  EXPECT_THAT(ParseExperimentConfig("env { scenario: 'simple_tag' "),
+              StatusIs(kInvalid, HasSubstr("config:1:")));
+  EXPECT_THAT(ParseExperimentConfig("algorithm { agents: DQN }"), StatusIs(kInvalid, HasSubstr("DQN")));
+  EXPECT_THAT(LoadExperimentConfig("/nonexistent.textproto"),
+              StatusIs(absl::StatusCode::kNotFound, HasSubstr("--config")));
+}
+
+TEST(ConfigTest, OutOfRangeValuesNameTheField) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"replay { capacity: -5 }", "replay.capacity"},
+      {"env { scenario: 'simple_world' }", "env.scenario"},
+      {"env { reward_uncertainty { lambda: -1 } }", "env.reward_uncertainty.lambda"},
+      {"env { reward_uncertainty { kappa: 0 } }", "env.reward_uncertainty.kappa"},
+      {"env { episode_limit: 0 }", "env.episode_limit"},
+      {"algorithm { gamma: 1.5 }", "algorithm.gamma"},
+      {"algorithm { lr_actor: 0 }", "algorithm.lr_actor"},
+      {"algorithm { preset: 'keras' }", "algorithm.preset"},
+      {"algorithm { batch_size: 0 }", "algorithm.batch_size"},
+      {"replay { rate_limiter { samples_per_insert: 0 } }", "replay.rate_limiter.samples_per_insert"},
+      {"replay { rate_limiter { min_size_to_sample: 2000000 } }", "replay.rate_limiter.min_size_to_sample"},
+      {"replay { rate_limiter { error_buffer: 10 } }", "replay.rate_limiter.error_buffer"},
+      {"actors { chunk_transitions: 100000 }", "actors.chunk_transitions"},
+      {"addresses { replay: 'localhost' }", "addresses.replay"},
+      {"checkpoint { dir: '' }", "checkpoint.dir"},
+  };
+  for (const auto& [text, field] : cases) {
+    EXPECT_THAT(ParseExperimentConfig(text), StatusIs(kInvalid, HasSubstr(field + ":"))) << text;
+  }
+}
+
+TEST(ConfigTest, FlagOverridesApplyAfterTheFileAndCheckTypes) {
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "replay { capacity: 50000 }", {"replay.capacity=60000", "env.scenario=simple_tag",
+                                     "algorithm.adversaries=MADDPG", "algorithm.preset=robust-marl-pytorch",
+                                     "env.reward_uncertainty.lambda=3"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->replay().capacity(), 60000);
+  EXPECT_EQ(c->env().scenario(), "simple_tag");
+  EXPECT_EQ(c->algorithm().adversaries(), v1::MADDPG);
+  EXPECT_EQ(c->algorithm().lr_actor(), 1e-4);  // The overridden preset applies.
+  EXPECT_EQ(c->env().reward_uncertainty().lambda(), 3.0);
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capcity=1"}),
+              StatusIs(kInvalid, AllOf(HasSubstr("replay.capcity"), HasSubstr("no field"))));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=many"}),
+              StatusIs(kInvalid, AllOf(HasSubstr("replay.capacity"), HasSubstr("many"))));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay=1"}), StatusIs(kInvalid, HasSubstr("is a message")));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity"}), StatusIs(kInvalid, HasSubstr("field.path=value")));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=-2"}), StatusIs(kInvalid, HasSubstr("replay.capacity:")));
+}
+
+TEST(ConfigTest, TextRoundTrips) {
+  const v1::ExperimentConfig c = DefaultExperimentConfig();
+  absl::StatusOr<v1::ExperimentConfig> again = ParseExperimentConfig(ConfigToText(c));
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->DebugString(), c.DebugString());
+}
+
+}  // namespace
+}  // namespace rmarl

@@ -1,0 +1,181 @@
+#include "replay/checkpoint.h"
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "absl/synchronization/notification.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/replay/test_util.h"
+#include "tests/testing/status_matchers.h"
+
+namespace rmarl::replay {
+namespace {
+
+using ::rmarl::testing::StatusIs;
+using ::testing::HasSubstr;
+using namespace ::rmarl::replay::testing;
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "rmarl_ckpt_" + name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+absl::Time Soon() { return absl::Now() + absl::Seconds(10); }
+
+// Capacity 50 filled past wrap-around by two actors, with samples drawn.
+std::unique_ptr<Table> FilledTable() {
+  auto table = *Table::Create(SmallTable(50));
+  const v1::Schema& schema = table->options().schema;
+  float value = 0;
+  for (uint64_t seq = 0; seq < 13; ++seq) {
+    for (uint64_t actor : {3u, 9u}) {
+      const int64_t rows = 1 + static_cast<int64_t>((seq + actor) % 7);
+      const v1::TransitionChunk c = MakeChunk(schema, actor, seq, rows, value);
+      value += rows;
+      EXPECT_TRUE(table->Insert({actor, 1, seq}, false, View(c), Soon()).ok());
+    }
+  }
+  Batch batch(table->columns(), 20);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(table->Sample(20, Soon(), batch.ptrs).ok());
+  return table;
+}
+
+// Every live row of a table, oldest first, as bytes per column.
+std::vector<std::vector<char>> Rows(const Table& t) {
+  const TableSnapshot s = t.Snapshot();
+  const int64_t n = static_cast<int64_t>(s.end_row - s.first_row);
+  std::vector<std::vector<char>> cols;
+  std::vector<char*> dest;
+  for (const ColumnSpec& c : t.columns()) {
+    cols.emplace_back(n * c.width * sizeof(float));
+    dest.push_back(cols.back().data());
+  }
+  EXPECT_EQ(t.CopyRows(s.first_row, s.end_row, n, dest).second, n);
+  return cols;
+}
+
+v1::ReplayInfo InfoWithoutTimers(const Table& t) {
+  v1::ReplayInfo info;
+  t.FillInfo(&info);
+  info.mutable_rate_limiter()->clear_insert_blocked_ns();
+  info.mutable_rate_limiter()->clear_sample_blocked_ns();
+  return info;
+}
+
+TEST(CheckpointTest, RoundTripRestoresRowsCountersLimiterAndSequences) {
+  const std::string dir = TempDir("roundtrip");
+  auto table = FilledTable();
+  absl::StatusOr<v1::CheckpointInfo> info = WriteCheckpoint(*table, dir, /*rows_per_block=*/7);
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->transitions(), 50);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/replay.ckpt.tmp"));
+  auto restored = *Table::Create(SmallTable(50));
+  ASSERT_TRUE(RestoreCheckpoint(info->path(), restored.get()).ok());
+  EXPECT_EQ(InfoWithoutTimers(*restored).DebugString(), InfoWithoutTimers(*table).DebugString());
+  EXPECT_EQ(Rows(*restored), Rows(*table));
+  // The restored sequence table still drops duplicates and the limiter goes on counting.
+  const v1::TransitionChunk again = MakeChunk(restored->options().schema, 3, 12, 2, 0.0f);
+  EXPECT_TRUE((*restored->Insert({3, 1, 12}, false, View(again), Soon())).duplicate);
+}
+
+TEST(CheckpointTest, EmptyTableRoundTrips) {
+  const std::string dir = TempDir("empty");
+  auto table = *Table::Create(SmallTable(10));
+  ASSERT_TRUE(WriteCheckpoint(*table, dir).ok());
+  auto restored = *Table::Create(SmallTable(10));
+  const absl::Status s = RestoreCheckpoint(dir + "/replay.ckpt", restored.get());
+  ASSERT_TRUE(s.ok()) << s;
+  EXPECT_EQ(restored->size(), 0);
+}
+
+void FlipByte(const std::string& path, int64_t offset) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekg(offset);
+  char c;
+  f.get(c);
+  f.seekp(offset);
+  f.put(static_cast<char>(c ^ 0x20));
+}
+
+TEST(CheckpointTest, CorruptOrTruncatedFilesAreDataLossNeverSilentlyUsed) {
+  const std::string dir = TempDir("corrupt");
+  auto table = FilledTable();
+  const std::string path = WriteCheckpoint(*table, dir)->path();
+  const int64_t size = static_cast<int64_t>(std::filesystem::file_size(path));
+  std::filesystem::copy_file(path, path + ".orig");
+
+  FlipByte(path, size / 2);  // Inside the rows.
+  auto t1 = *Table::Create(SmallTable(50));
+  EXPECT_THAT(RestoreCheckpoint(path, t1.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("CRC-32")));
+
+  std::filesystem::copy_file(path + ".orig", path, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(path, size - 100);
+  auto t2 = *Table::Create(SmallTable(50));
+  EXPECT_THAT(RestoreCheckpoint(path, t2.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("truncated")));
+
+  std::filesystem::copy_file(path + ".orig", path, std::filesystem::copy_options::overwrite_existing);
+  FlipByte(path, 0);  // The magic.
+  auto t3 = *Table::Create(SmallTable(50));
+  EXPECT_THAT(RestoreCheckpoint(path, t3.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("magic")));
+
+  std::ofstream(path, std::ios::trunc) << "not a checkpoint";
+  auto t4 = *Table::Create(SmallTable(50));
+  EXPECT_THAT(RestoreCheckpoint(path, t4.get()), StatusIs(absl::StatusCode::kDataLoss));
+  EXPECT_THAT(RestoreCheckpoint(dir + "/missing", t4.get()), StatusIs(absl::StatusCode::kNotFound));
+}
+
+TEST(CheckpointTest, MismatchedSchemaOrCapacityIsAClearError) {
+  const std::string dir = TempDir("mismatch");
+  auto table = FilledTable();
+  const std::string path = WriteCheckpoint(*table, dir)->path();
+  auto bigger = *Table::Create(SmallTable(60));
+  EXPECT_THAT(RestoreCheckpoint(path, bigger.get()),
+              StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("checkpoint.capacity 50")));
+  TableOptions tag = SmallTable(50);
+  tag.schema = SchemaFor("simple_tag");
+  auto other = *Table::Create(tag);
+  EXPECT_THAT(RestoreCheckpoint(path, other.get()),
+              StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("checkpoint.schema.scenario")));
+}
+
+TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {
+  const std::string dir = TempDir("concurrent");
+  constexpr int64_t kCapacity = 200'000;  // About 100 MB of simple_spread transitions.
+  auto table = *Table::Create(SmallTable(kCapacity));
+  const v1::Schema& schema = table->options().schema;
+  const v1::TransitionChunk chunk = MakeChunk(schema, 1, 0, 4096, 0.0f);
+  uint64_t seq = 0;
+  for (; seq * 4096 < kCapacity; ++seq) {
+    ASSERT_TRUE(table->Insert({1, 1, seq}, false, View(chunk), Soon()).ok());
+  }
+  absl::Notification done;
+  absl::StatusOr<v1::CheckpointInfo> info;
+  std::thread writer([&] {
+    info = WriteCheckpoint(*table, dir);
+    done.Notify();
+  });
+  const v1::TransitionChunk small = MakeChunk(schema, 2, 0, 64, 0.0f);
+  Batch batch(table->columns(), 1024);
+  int inserts_during = 0, samples_during = 0;
+  for (uint64_t s = 0; s < 100'000 && !done.HasBeenNotified(); ++s) {
+    ASSERT_TRUE(table->Insert({2, 1, s}, false, View(small), Soon()).ok());
+    ++inserts_during;
+    if (s % 8 == 0 && table->Sample(1024, Soon(), batch.ptrs).ok()) ++samples_during;
+  }
+  writer.join();
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_GT(inserts_during, 0);
+  EXPECT_GT(samples_during, 0);
+  EXPECT_LT(info->max_lock_hold_us(), 100'000) << "the table must never be locked for long";
+  // The checkpoint holds the snapshot's rows (those evicted meanwhile excepted).
+  EXPECT_GT(info->transitions(), kCapacity - 64 * inserts_during - 1);
+  auto restored = *Table::Create(SmallTable(kCapacity));
+  ASSERT_TRUE(RestoreCheckpoint(info->path(), restored.get()).ok());
+  EXPECT_EQ(restored->size(), info->transitions());
+}
+
+}  // namespace
+}  // namespace rmarl::replay
