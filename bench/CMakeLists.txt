@@ -1,2 +1,15 @@
 add_executable(env_bench env_bench.cc)
 target_link_libraries(env_bench PRIVATE rmarl_envs rmarl_warnings)
+
+add_library(rmarl_bench_echo echo.proto)
+protobuf_generate(TARGET rmarl_bench_echo LANGUAGE cpp
+  IMPORT_DIRS "${CMAKE_CURRENT_SOURCE_DIR}" PROTOC_OUT_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+protobuf_generate(TARGET rmarl_bench_echo LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS "${CMAKE_CURRENT_SOURCE_DIR}" PROTOC_OUT_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+target_include_directories(rmarl_bench_echo PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
+target_link_libraries(rmarl_bench_echo PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+add_executable(replay_bench replay_bench.cc)
+target_link_libraries(replay_bench PRIVATE rmarl_replay rmarl_bench_echo rmarl_warnings)

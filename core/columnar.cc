@@ -144,10 +144,44 @@ absl::StatusOr<ColumnsView> ViewColumns(const v1::Schema& schema,
   return view;
 }
 
+namespace {
+
+// True if `out` already has every column at the right shape (a reused batch message).
+bool HasLayout(const v1::Schema& schema, int64_t rows, const v1::TransitionColumns& out) {
+  if (out.agents_size() != schema.agents_size()) return false;
+  auto fits = [rows](const v1::Tensor& t, int width) {
+    return t.shape_size() == (width == 1 ? 1 : 2) && t.shape(0) == rows &&
+           (width == 1 || t.shape(1) == width) &&
+           t.data().size() == static_cast<size_t>(rows) * width * sizeof(float);
+  };
+  for (int i = 0; i < schema.agents_size(); ++i) {
+    const v1::AgentColumns& a = out.agents(i);
+    const int obs = schema.agents(i).obs_dim(), act = schema.agents(i).action_dim();
+    if (!fits(a.obs(), obs) || !fits(a.action(), act) || !fits(a.reward(), 1) ||
+        !fits(a.next_obs(), obs)) {
+      return false;
+    }
+  }
+  return fits(out.done(), 1) && fits(out.time_limit(), 1);
+}
+
+}  // namespace
+
 std::vector<char*> AllocateColumns(const v1::Schema& schema, int64_t rows,
                                    v1::TransitionColumns* out) {
-  out->Clear();
   std::vector<char*> ptrs;
+  if (HasLayout(schema, rows, *out)) {  // Reuse the buffers: no reallocation, no zero fill.
+    for (int i = 0; i < out->agents_size(); ++i) {
+      v1::AgentColumns* a = out->mutable_agents(i);
+      for (v1::Tensor* t : {a->mutable_obs(), a->mutable_action(), a->mutable_reward(), a->mutable_next_obs()}) {
+        ptrs.push_back(t->mutable_data()->data());
+      }
+    }
+    ptrs.push_back(out->mutable_done()->mutable_data()->data());
+    ptrs.push_back(out->mutable_time_limit()->mutable_data()->data());
+    return ptrs;
+  }
+  out->Clear();
   auto fill = [&](v1::Tensor* t, int width) {
     t->add_shape(rows);
     if (width != 1) t->add_shape(width);

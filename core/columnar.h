@@ -50,8 +50,9 @@ struct ColumnsView {
 absl::StatusOr<ColumnsView> ViewColumns(const v1::Schema& schema,
                                         const v1::TransitionColumns& columns, int64_t max_rows);
 
-// Sets every column of `out` to shape [rows, width] (or [rows]) with uninitialized data of the
-// right size and returns one writable pointer per column.
+// Sets every column of `out` to shape [rows, width] (or [rows]) with data of the right size
+// (contents unspecified: a message that already has this layout keeps its buffers) and returns
+// one writable pointer per column, in ColumnsOf() order.
 std::vector<char*> AllocateColumns(const v1::Schema& schema, int64_t rows,
                                    v1::TransitionColumns* out);
 

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/columnar.h"
+#include "replay/batch_prefetcher.h"
 #include "core/grpc_status.h"
 #include "core/logging.h"
 
@@ -83,18 +84,15 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                         request->num_batches() < 0 ? "num_batches: must be >= 0"
                                                    : "timeout_ms: must be >= 0");
   }
-  v1::SampleBatch batch;
+  const int64_t timeout_ms = request->timeout_ms();
+  BatchPrefetcher prefetcher(table_, request->batch_size(), request->num_batches(),
+                             [this, context, timeout_ms] { return Deadline(context, timeout_ms); });
   for (int64_t sent = 0; request->num_batches() == 0 || sent < request->num_batches(); ++sent) {
     if (context->IsCancelled()) return grpc::Status::CANCELLED;
-    *batch.mutable_schema() = table_->options().schema;
-    const std::vector<char*> dest =
-        AllocateColumns(table_->options().schema, request->batch_size(), batch.mutable_columns());
-    absl::StatusOr<std::pair<uint64_t, int64_t>> drawn =
-        table_->Sample(request->batch_size(), Deadline(context, request->timeout_ms()), dest);
-    if (!drawn.ok()) return ToGrpcStatus(drawn.status());
-    batch.set_table_inserts(drawn->first);
-    batch.set_table_size(drawn->second);
-    if (!writer->Write(batch)) return grpc::Status::CANCELLED;
+    absl::StatusOr<const v1::SampleBatch*> batch =
+        prefetcher.Next([context] { return context->IsCancelled(); });
+    if (!batch.ok()) return ToGrpcStatus(batch.status());
+    if (!writer->Write(**batch)) return grpc::Status::CANCELLED;
   }
   return grpc::Status::OK;
 }

@@ -52,7 +52,8 @@ bool Table::InsertReady(Wait* w) ABSL_NO_THREAD_SAFETY_ANALYSIS {
 }
 
 bool Table::SampleReady(Wait* w) ABSL_NO_THREAD_SAFETY_ANALYSIS {
-  return w->table->closed_ || w->table->limiter_.CanSample(w->n, w->table->size_);
+  return w->table->closed_ || (w->cancelled != nullptr && w->cancelled->load()) ||
+         w->table->limiter_.CanSample(w->n, w->table->size_);
 }
 
 absl::Status Table::AwaitOrTimeout(bool (*ready)(Wait*), Wait* wait, absl::Time deadline,
@@ -129,7 +130,7 @@ absl::StatusOr<InsertResult> Table::Insert(const ChunkKey& key, bool accept_gap,
       return result;
     }
     if (pass == 0) {
-      Wait wait{this, chunk.rows};
+      Wait wait{this, chunk.rows, nullptr};
       RMARL_RETURN_IF_ERROR(AwaitOrTimeout(&InsertReady, &wait, deadline, /*insert=*/true));
     }
   }
@@ -162,7 +163,8 @@ void Table::WriteRows(const std::vector<const char*>& src, int64_t rows) {
 }
 
 absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time deadline,
-                                                           const std::vector<char*>& dest) {
+                                                           const std::vector<char*>& dest,
+                                                           const std::atomic<bool>* cancelled) {
   if (n < 1 || n > options_.capacity) {
     return absl::InvalidArgumentError(absl::StrCat(
         "batch_size: must be in [1, capacity = ", options_.capacity, "], got ", n));
@@ -173,27 +175,37 @@ absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time
   }
   absl::MutexLock lock(&mu_);
   if (closed_) return absl::UnavailableError("replay table is closed (server shutting down)");
-  Wait wait{this, n};
+  Wait wait{this, n, cancelled};
   RMARL_RETURN_IF_ERROR(AwaitOrTimeout(&SampleReady, &wait, deadline, /*insert=*/false));
+  if (cancelled != nullptr && cancelled->load()) return absl::CancelledError("sample: cancelled");
   const int64_t cap = options_.capacity;
   const int64_t oldest =
       static_cast<int64_t>((total_inserts_ - static_cast<uint64_t>(size_)) % static_cast<uint64_t>(cap));
   slots_.resize(n);
   sampler_->Sample(oldest, size_, cap, n, rng_, slots_.data());
-  for (size_t c = 0; c < columns_.size(); ++c) {
-    const size_t row_bytes = columns_[c].width * sizeof(float);
-    const char* column = data_[c].get();
-    char* out = dest[c];
-    for (int64_t k = 0; k < n; ++k) std::memcpy(out + k * row_bytes, column + slots_[k] * row_bytes, row_bytes);
-  }
+  CopySlots(slots_.data(), n, dest);
   limiter_.Sampled(n);
   total_sampled_ += n;
   return std::make_pair(total_inserts_, size_);
 }
 
+void Table::CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const {
+  for (size_t c = 0; c < columns_.size(); ++c) {
+    const size_t row_bytes = columns_[c].width * sizeof(float);
+    const char* column = data_[c].get();
+    char* out = dest[c];
+    for (int64_t k = 0; k < n; ++k) std::memcpy(out + k * row_bytes, column + slots[k] * row_bytes, row_bytes);
+  }
+}
+
 void Table::Close() {
   absl::MutexLock lock(&mu_);
   closed_ = true;
+}
+
+void Table::Wake() const {
+  // Releasing the mutex re-evaluates every waiter's condition (e.g. a cancellation flag).
+  absl::MutexLock lock(&mu_);
 }
 
 void Table::CountRejected() {

@@ -11,6 +11,7 @@
 #ifndef RMARL_REPLAY_TABLE_H_
 #define RMARL_REPLAY_TABLE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -75,10 +76,15 @@ class Table {
                                       const ColumnsView& chunk, absl::Time deadline);
 
   // Draws `n` rows into `dest` (one pointer per column, n * width float32 each). Errors:
-  // InvalidArgument for n < 1 or n > capacity, DeadlineExceeded, Unavailable after Close.
-  // Returns the total inserts and size at the draw.
+  // InvalidArgument for n < 1 or n > capacity, DeadlineExceeded, Unavailable after Close,
+  // Cancelled once *cancelled is set (followed by Wake()). Returns the total inserts and the
+  // size at the draw.
   absl::StatusOr<std::pair<uint64_t, int64_t>> Sample(int64_t n, absl::Time deadline,
-                                                      const std::vector<char*>& dest);
+                                                      const std::vector<char*>& dest,
+                                                      const std::atomic<bool>* cancelled = nullptr);
+
+  // Makes blocked calls re-check their conditions (after setting a cancellation flag).
+  void Wake() const;
 
   // Wakes every waiter with Unavailable and refuses new calls.
   void Close();
@@ -116,6 +122,7 @@ class Table {
   struct Wait {
     const Table* table;
     int64_t n;
+    const std::atomic<bool>* cancelled;
   };
   static bool InsertReady(Wait* w);
   static bool SampleReady(Wait* w);
@@ -124,6 +131,8 @@ class Table {
   absl::Status CheckSequence(const ChunkKey& key, bool accept_gap, InsertResult* result) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void WriteRows(const std::vector<const char*>& src, int64_t rows) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status AwaitOrTimeout(bool (*ready)(Wait*), Wait* wait, absl::Time deadline,
                               bool insert) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 

@@ -204,6 +204,31 @@ TEST_F(ReplayServiceTest, SamplesTheLimiterHoldsEndWithDeadlineExceeded) {
   EXPECT_EQ(Info().rate_limiter().sample_timeouts(), 1u);
 }
 
+TEST_F(ReplayServiceTest, CancellingABlockedSampleStreamReleasesTheServerAtOnce) {
+  grpc::ClientContext context;
+  v1::SampleRequest request;
+  request.set_batch_size(5);
+  request.set_timeout_ms(60'000);  // The limiter would hold it for a minute.
+  auto reader = client_->stub().Sample(&context, request);
+  bool waiting = false;
+  for (int i = 0; i < 2000 && !waiting; ++i) {  // Bounded: up to ~10 s.
+    waiting = Info().rate_limiter().samples_waiting() == 1;
+    if (!waiting) absl::SleepFor(absl::Milliseconds(5));
+  }
+  ASSERT_TRUE(waiting);
+  const absl::Time start = absl::Now();
+  context.TryCancel();
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  bool released = false;
+  for (int i = 0; i < 2000 && !released; ++i) {
+    released = Info().rate_limiter().samples_waiting() == 0;
+    if (!released) absl::SleepFor(absl::Milliseconds(5));
+  }
+  EXPECT_TRUE(released);
+  EXPECT_LT(absl::Now() - start, absl::Seconds(5));
+  EXPECT_EQ(Info().rate_limiter().sample_timeouts(), 0u);
+}
+
 TEST_F(ReplayServiceTest, CheckpointRpcWritesAFileWhileServing) {
   InsertAll({Request(1, 0, 30, 0)});
   absl::StatusOr<v1::CheckpointInfo> info = client_->Checkpoint();
