@@ -288,6 +288,15 @@ int Main(int argc, char** argv) {
     absl::StrAppendFormat(&table_json, ",\"table_sample_batches_per_s\":%.0f", in_process);
   }
 
+  // A checkpoint of the full table while nothing else runs: its cost and the longest lock.
+  absl::StatusOr<v1::CheckpointInfo> ckpt = client.Checkpoint(absl::Minutes(5));
+  if (ckpt.ok()) {
+    std::fprintf(stderr, "checkpoint: %lld transitions, %.0f MiB in %lld ms, longest table lock %lld us\n",
+                 static_cast<long long>(ckpt->transitions()), ckpt->bytes() / double(1 << 20),
+                 static_cast<long long>(ckpt->duration_ms()), static_cast<long long>(ckpt->max_lock_hold_us()));
+    absl::StrAppendFormat(&table_json, ",\"checkpoint\":{\"transitions\":%d,\"bytes\":%d,\"duration_ms\":%d,\"max_lock_hold_us\":%d}",
+                          ckpt->transitions(), ckpt->bytes(), ckpt->duration_ms(), ckpt->max_lock_hold_us());
+  }
   std::string json = absl::StrFormat(
       "{\"benchmark\":\"replay_bench\",\"transport\":\"loopback gRPC\",\"scenario\":\"%s\","
       "\"bytes_per_transition\":%d,\"chunk_transitions\":%d,\"chunk_bytes\":%d,\"batch\":%d,"

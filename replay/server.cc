@@ -42,7 +42,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
       server->table_.get(), absl::Milliseconds(options.config.replay().rate_limiter().timeout_ms()),
       [self] { return self->Checkpoint(); },
       [self](v1::ReplayInfo* info) {
-        absl::MutexLock lock(&self->checkpoint_mu_);
+        absl::MutexLock lock(&self->info_mu_);
         *info->mutable_last_checkpoint() = self->last_checkpoint_;
         info->set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - self->started_));
         info->set_restored(self->restored_);
@@ -105,7 +105,10 @@ void ReplayServer::CheckpointLoop(absl::Duration interval) {
 absl::StatusOr<v1::CheckpointInfo> ReplayServer::Checkpoint() {
   absl::MutexLock lock(&checkpoint_mu_);
   RMARL_ASSIGN_OR_RETURN(v1::CheckpointInfo info, WriteCheckpoint(*table_, dir_));
-  last_checkpoint_ = info;
+  {
+    absl::MutexLock info_lock(&info_mu_);
+    last_checkpoint_ = info;
+  }
   GetLogger("replay")->info("checkpoint: {} transitions, {} MB in {} ms (longest table lock {} us)",
                             info.transitions(), info.bytes() >> 20, info.duration_ms(),
                             info.max_lock_hold_us());

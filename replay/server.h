@@ -62,8 +62,9 @@ class ReplayServer {
   absl::Time started_ = absl::Now();
   absl::Notification stop_;
   std::thread checkpointer_;
-  absl::Mutex checkpoint_mu_;
-  v1::CheckpointInfo last_checkpoint_ ABSL_GUARDED_BY(checkpoint_mu_);
+  absl::Mutex checkpoint_mu_;  // Serializes checkpoints (held while one is written).
+  absl::Mutex info_mu_;        // Never held for long: Info must answer during a checkpoint.
+  v1::CheckpointInfo last_checkpoint_ ABSL_GUARDED_BY(info_mu_);
   absl::Mutex shutdown_mu_;
   bool shut_down_ ABSL_GUARDED_BY(shutdown_mu_) = false;
 };

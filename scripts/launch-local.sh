@@ -6,8 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 echo
-echo "launch-local: the distributed training service (replay, learner, actors) is not yet"
-echo "available in this version of rmarl. What runs today: the particle-game engine —"
+echo "launch-local: the distributed training service is not yet available in this version"
+echo "of rmarl (the learner and actors land with issue 5). What runs today:"
 echo "  build/envs/rmarl-envcheck tests/data/mpe_golden/*.json   # parity with OpenAI's MPE"
-echo "  build/bench/env_bench                                      # env throughput (JSON)"
+echo "  build/replay/rmarl-replay --config=deploy/configs/simple_spread.textproto"
+echo "  build/bench/env_bench; build/bench/replay_bench           # throughput (JSON)"
 exit 3
