@@ -20,12 +20,12 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
-#include "absl/strings/ascii.h"
 #include "core/columnar.h"
 #include "core/config.h"
 #include "echo.grpc.pb.h"
@@ -48,7 +48,8 @@ struct Flags {
 
 class EchoService final : public Echo::Service {
  public:
-  grpc::Status Push(grpc::ServerContext*, grpc::ServerReaderWriter<BlobAck, Blob>* stream) override {
+  grpc::Status Push(grpc::ServerContext*,
+                    grpc::ServerReaderWriter<BlobAck, Blob>* stream) override {
     Blob blob;
     BlobAck ack;
     while (stream->Read(&blob)) {
@@ -116,8 +117,8 @@ double InsertRate(replay::ReplayClient& client, const v1::InsertRequest& prototy
   return static_cast<double>(chunks_per_stream * streams * rows) / elapsed;
 }
 
-double EchoPushRate(Echo::Stub& stub, int64_t bytes, int64_t rows, int streams,
-                    int64_t transitions, int64_t window) {
+double EchoPushRate(Echo::Stub& stub, int64_t bytes, int64_t rows, int streams, int64_t transitions,
+                    int64_t window) {
   const int64_t chunks_per_stream = std::max<int64_t>(1, transitions / rows / streams);
   std::vector<std::thread> threads;
   const auto start = std::chrono::steady_clock::now();
@@ -146,7 +147,8 @@ double SampleRate(replay::ReplayClient& client, int64_t batch, int64_t batches) 
   int64_t got = 0;
   while (reader->Read(&out)) ++got;
   const grpc::Status s = reader->Finish();
-  if (!s.ok() || got != batches) std::fprintf(stderr, "sample run failed: %s\n", s.error_message().c_str());
+  if (!s.ok() || got != batches)
+    std::fprintf(stderr, "sample run failed: %s\n", s.error_message().c_str());
   return static_cast<double>(got) / Seconds(start);
 }
 
@@ -186,19 +188,30 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const size_t eq = a.find('=');
-    const std::string key = a.substr(0, eq), value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    const std::string key = a.substr(0, eq),
+                      value = eq == std::string::npos ? "" : a.substr(eq + 1);
     bool ok = eq != std::string::npos;
-    if (key == "--transitions") ok = ok && absl::SimpleAtoi(value, &f->transitions) && f->transitions > 0;
-    else if (key == "--chunk") ok = ok && absl::SimpleAtoi(value, &f->chunk) && f->chunk > 0;
-    else if (key == "--batch") ok = ok && absl::SimpleAtoi(value, &f->batch) && f->batch > 0;
-    else if (key == "--batches") ok = ok && absl::SimpleAtoi(value, &f->batches) && f->batches > 0;
-    else if (key == "--reps") ok = ok && absl::SimpleAtoi(value, &f->reps) && f->reps > 0;
-    else if (key == "--window") ok = ok && absl::SimpleAtoi(value, &f->window) && f->window > 0;
-    else if (key == "--json_out") f->json_out = value;
-    else ok = false;
+    if (key == "--transitions")
+      ok = ok && absl::SimpleAtoi(value, &f->transitions) && f->transitions > 0;
+    else if (key == "--chunk")
+      ok = ok && absl::SimpleAtoi(value, &f->chunk) && f->chunk > 0;
+    else if (key == "--batch")
+      ok = ok && absl::SimpleAtoi(value, &f->batch) && f->batch > 0;
+    else if (key == "--batches")
+      ok = ok && absl::SimpleAtoi(value, &f->batches) && f->batches > 0;
+    else if (key == "--reps")
+      ok = ok && absl::SimpleAtoi(value, &f->reps) && f->reps > 0;
+    else if (key == "--window")
+      ok = ok && absl::SimpleAtoi(value, &f->window) && f->window > 0;
+    else if (key == "--json_out")
+      f->json_out = value;
+    else
+      ok = false;
     if (!ok) {
-      std::fprintf(stderr, "bad flag '%s'\nusage: replay_bench [--transitions=N] [--chunk=640] "
-                   "[--batch=1024] [--batches=N] [--reps=3] [--window=8] [--json_out=FILE]\n", a.c_str());
+      std::fprintf(stderr,
+                   "bad flag '%s'\nusage: replay_bench [--transitions=N] [--chunk=640] "
+                   "[--batch=1024] [--batches=N] [--reps=3] [--window=8] [--json_out=FILE]\n",
+                   a.c_str());
       return false;
     }
   }
@@ -220,8 +233,8 @@ int Main(int argc, char** argv) {
   absl::StatusOr<v1::ExperimentConfig> config = ParseExperimentConfig(
       "", {"replay.capacity=1000000", absl::StrCat("replay.max_chunk_transitions=", f.chunk),
            absl::StrCat("actors.chunk_transitions=", f.chunk), "replay.checkpoint_interval_s=0",
-           "replay.rate_limiter.samples_per_insert=1", "replay.rate_limiter.min_size_to_sample=1024",
-           "replay.rate_limiter.error_buffer=1e15"});
+           "replay.rate_limiter.samples_per_insert=1",
+           "replay.rate_limiter.min_size_to_sample=1024", "replay.rate_limiter.error_buffer=1e15"});
   if (!config.ok()) {
     std::fprintf(stderr, "%s\n", config.status().ToString().c_str());
     return 1;
@@ -261,10 +274,12 @@ int Main(int argc, char** argv) {
     for (int64_t r = 0; r < f.reps; ++r) {
       rep.push_back(InsertRate(client, prototype, streams, f.transitions, f.window, actor));
       actor += streams;
-      raw.push_back(EchoPushRate(*echo_stub, chunk_bytes, f.chunk, streams, f.transitions, f.window));
+      raw.push_back(
+          EchoPushRate(*echo_stub, chunk_bytes, f.chunk, streams, f.transitions, f.window));
       ratio.push_back(rep.back() / raw.back());
     }
-    figures.push_back({absl::StrCat("insert_", streams, "_streams"), Median(rep), Median(raw), Median(ratio), "transitions/s"});
+    figures.push_back({absl::StrCat("insert_", streams, "_streams"), Median(rep), Median(raw),
+                       Median(ratio), "transitions/s"});
   }
   const int64_t stored = (*server)->table().size();
   const int64_t rss = ResidentBytes();
@@ -275,7 +290,8 @@ int Main(int argc, char** argv) {
     raw.push_back(EchoPullRate(*echo_stub, batch_bytes, f.batches));
     ratio.push_back(rep.back() / raw.back());
   }
-  figures.push_back({absl::StrCat("sample_batch_", f.batch), Median(rep), Median(raw), Median(ratio), "batches/s"});
+  figures.push_back({absl::StrCat("sample_batch_", f.batch), Median(rep), Median(raw),
+                     Median(ratio), "batches/s"});
   {  // The table alone, in process: how much of a Sample's time is the draw itself.
     v1::TransitionColumns columns;
     const std::vector<char*> dest = AllocateColumns(schema, f.batch, &columns);
@@ -284,35 +300,47 @@ int Main(int argc, char** argv) {
       if (!(*server)->table().Sample(f.batch, absl::Now() + absl::Seconds(10), dest).ok()) return 1;
     }
     const double in_process = f.batches / Seconds(start);
-    std::fprintf(stderr, "%-20s table alone %9.0f batches/s (no gRPC)\n", "sample_in_process", in_process);
+    std::fprintf(stderr, "%-20s table alone %9.0f batches/s (no gRPC)\n", "sample_in_process",
+                 in_process);
     absl::StrAppendFormat(&table_json, ",\"table_sample_batches_per_s\":%.0f", in_process);
   }
 
   // A checkpoint of the full table while nothing else runs: its cost and the longest lock.
   absl::StatusOr<v1::CheckpointInfo> ckpt = client.Checkpoint(absl::Minutes(5));
   if (ckpt.ok()) {
-    std::fprintf(stderr, "checkpoint: %lld transitions, %.0f MiB in %lld ms, longest table lock %lld us\n",
+    std::fprintf(stderr,
+                 "checkpoint: %lld transitions, %.0f MiB in %lld ms, longest table lock %lld us\n",
                  static_cast<long long>(ckpt->transitions()), ckpt->bytes() / double(1 << 20),
-                 static_cast<long long>(ckpt->duration_ms()), static_cast<long long>(ckpt->max_lock_hold_us()));
-    absl::StrAppendFormat(&table_json, ",\"checkpoint\":{\"transitions\":%d,\"bytes\":%d,\"duration_ms\":%d,\"max_lock_hold_us\":%d}",
-                          ckpt->transitions(), ckpt->bytes(), ckpt->duration_ms(), ckpt->max_lock_hold_us());
+                 static_cast<long long>(ckpt->duration_ms()),
+                 static_cast<long long>(ckpt->max_lock_hold_us()));
+    absl::StrAppendFormat(&table_json,
+                          ",\"checkpoint\":{\"transitions\":%d,\"bytes\":%d,\"duration_ms\":%d,"
+                          "\"max_lock_hold_us\":%d}",
+                          ckpt->transitions(), ckpt->bytes(), ckpt->duration_ms(),
+                          ckpt->max_lock_hold_us());
   }
   std::string json = absl::StrFormat(
       "{\"benchmark\":\"replay_bench\",\"transport\":\"loopback gRPC\",\"scenario\":\"%s\","
       "\"bytes_per_transition\":%d,\"chunk_transitions\":%d,\"chunk_bytes\":%d,\"batch\":%d,"
-      "\"reps\":%d,\"results\":[", schema.scenario(), row_bytes, f.chunk, chunk_bytes, f.batch, f.reps);
+      "\"reps\":%d,\"results\":[",
+      schema.scenario(), row_bytes, f.chunk, chunk_bytes, f.batch, f.reps);
   for (size_t i = 0; i < figures.size(); ++i) {
     const Figure& g = figures[i];
     std::fprintf(stderr, "%-20s replay %12.0f %-14s raw gRPC %12.0f   ratio %.2f\n", g.name.c_str(),
                  g.replay, g.unit.c_str(), g.raw, g.ratio);
-    absl::StrAppendFormat(&json, "%s{\"name\":\"%s\",\"unit\":\"%s\",\"replay\":%.0f,\"raw_grpc\":%.0f,\"ratio\":%.3f}",
-                          i ? "," : "", g.name, g.unit, g.replay, g.raw, g.ratio);
+    absl::StrAppendFormat(
+        &json,
+        "%s{\"name\":\"%s\",\"unit\":\"%s\",\"replay\":%.0f,\"raw_grpc\":%.0f,\"ratio\":%.3f}",
+        i ? "," : "", g.name, g.unit, g.replay, g.raw, g.ratio);
   }
   const double payload = static_cast<double>(stored) * row_bytes;
-  std::fprintf(stderr, "memory: %lld transitions stored, payload %.1f MiB, process RSS %.1f MiB (%.3fx)\n",
-               static_cast<long long>(stored), payload / (1 << 20), rss / double(1 << 20), rss / payload);
-  absl::StrAppendFormat(&json, "]%s,\"memory\":{\"stored_transitions\":%d,\"payload_bytes\":%.0f,"
-                        "\"process_rss_bytes\":%d,\"rss_over_payload\":%.3f}}", table_json, stored, payload, rss, rss / payload);
+  std::fprintf(
+      stderr, "memory: %lld transitions stored, payload %.1f MiB, process RSS %.1f MiB (%.3fx)\n",
+      static_cast<long long>(stored), payload / (1 << 20), rss / double(1 << 20), rss / payload);
+  absl::StrAppendFormat(&json,
+                        "]%s,\"memory\":{\"stored_transitions\":%d,\"payload_bytes\":%.0f,"
+                        "\"process_rss_bytes\":%d,\"rss_over_payload\":%.3f}}",
+                        table_json, stored, payload, rss, rss / payload);
   std::printf("%s\n", json.c_str());
   if (!f.json_out.empty()) std::ofstream(f.json_out) << json << "\n";
   echo_server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(250));

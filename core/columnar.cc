@@ -38,15 +38,14 @@ absl::Status CheckTensor(const std::string& field, const v1::Tensor& t, int64_t 
   const bool vector_ok = width == 1 && t.shape_size() == 1 && t.shape(0) == rows;
   const bool matrix_ok = t.shape_size() == 2 && t.shape(0) == rows && t.shape(1) == width;
   if (!vector_ok && !matrix_ok) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": shape ", ShapeString(t),
-                                                   " does not match [rows=", rows,
-                                                   width == 1 ? "]" : absl::StrCat(", ", width, "]")));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": shape ", ShapeString(t), " does not match [rows=", rows,
+                     width == 1 ? "]" : absl::StrCat(", ", width, "]")));
   }
   const uint64_t bytes = static_cast<uint64_t>(rows) * width * sizeof(float);
   if (t.data().size() != bytes) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": data has ", t.data().size(),
-                                                   " bytes, shape ", ShapeString(t), " needs ",
-                                                   bytes));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": data has ", t.data().size(), " bytes, shape ", ShapeString(t), " needs ", bytes));
   }
   const char* p = t.data().data();
   for (uint64_t k = 0; k < bytes / sizeof(float); ++k) {
@@ -96,22 +95,20 @@ v1::Schema SchemaOf(const envs::ScenarioInfo& info) {
 absl::Status CheckSchema(const v1::Schema& expected, const v1::Schema& got,
                          const std::string& field) {
   if (got.scenario() != expected.scenario()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".scenario: expected '",
-                                                   expected.scenario(), "', got '",
-                                                   got.scenario(), "'"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".scenario: expected '", expected.scenario(), "', got '", got.scenario(), "'"));
   }
   if (got.agents_size() != expected.agents_size()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".agents: expected ",
-                                                   expected.agents_size(), " agents, got ",
-                                                   got.agents_size()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".agents: expected ", expected.agents_size(), " agents, got ", got.agents_size()));
   }
   for (int i = 0; i < got.agents_size(); ++i) {
     const v1::AgentSchema& e = expected.agents(i);
     const v1::AgentSchema& g = got.agents(i);
     if (g.obs_dim() != e.obs_dim() || g.action_dim() != e.action_dim()) {
       return absl::InvalidArgumentError(absl::StrCat(
-          field, ".agents[", i, "]: expected obs_dim ", e.obs_dim(), " action_dim ",
-          e.action_dim(), ", got obs_dim ", g.obs_dim(), " action_dim ", g.action_dim()));
+          field, ".agents[", i, "]: expected obs_dim ", e.obs_dim(), " action_dim ", e.action_dim(),
+          ", got obs_dim ", g.obs_dim(), " action_dim ", g.action_dim()));
     }
   }
   return absl::OkStatus();
@@ -120,17 +117,16 @@ absl::Status CheckSchema(const v1::Schema& expected, const v1::Schema& got,
 absl::StatusOr<ColumnsView> ViewColumns(const v1::Schema& schema,
                                         const v1::TransitionColumns& columns, int64_t max_rows) {
   if (columns.agents_size() != schema.agents_size()) {
-    return absl::InvalidArgumentError(absl::StrCat("columns.agents: expected ",
-                                                   schema.agents_size(), " agents, got ",
-                                                   columns.agents_size()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "columns.agents: expected ", schema.agents_size(), " agents, got ", columns.agents_size()));
   }
   const std::vector<ColumnSpec> specs = ColumnsOf(schema);
   const auto tensors = Tensors(columns);
   const v1::Tensor& done = columns.done();
   const int64_t rows = done.shape_size() >= 1 ? done.shape(0) : 0;
   if (rows < 1 || rows > max_rows) {
-    return absl::InvalidArgumentError(absl::StrCat("columns.done: ", rows,
-                                                   " transitions; a chunk holds 1 to ", max_rows));
+    return absl::InvalidArgumentError(
+        absl::StrCat("columns.done: ", rows, " transitions; a chunk holds 1 to ", max_rows));
   }
   ColumnsView view;
   view.rows = rows;
@@ -173,7 +169,8 @@ std::vector<char*> AllocateColumns(const v1::Schema& schema, int64_t rows,
   if (HasLayout(schema, rows, *out)) {  // Reuse the buffers: no reallocation, no zero fill.
     for (int i = 0; i < out->agents_size(); ++i) {
       v1::AgentColumns* a = out->mutable_agents(i);
-      for (v1::Tensor* t : {a->mutable_obs(), a->mutable_action(), a->mutable_reward(), a->mutable_next_obs()}) {
+      for (v1::Tensor* t :
+           {a->mutable_obs(), a->mutable_action(), a->mutable_reward(), a->mutable_next_obs()}) {
         ptrs.push_back(t->mutable_data()->data());
       }
     }

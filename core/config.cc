@@ -62,12 +62,12 @@ absl::Status ValidateEnv(const v1::EnvConfig& env) {
       !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
   }
-  RMARL_RETURN_IF_ERROR(Require(env.episode_limit() >= 1, "env.episode_limit",
-                                env.episode_limit(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(
+      Require(env.episode_limit() >= 1, "env.episode_limit", env.episode_limit(), ">= 1"));
   const double lambda = env.reward_uncertainty().lambda();
   const double kappa = env.reward_uncertainty().kappa();
-  RMARL_RETURN_IF_ERROR(Require(Finite(lambda) && lambda >= 0,
-                                "env.reward_uncertainty.lambda", lambda, "finite and >= 0"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(lambda) && lambda >= 0, "env.reward_uncertainty.lambda",
+                                lambda, "finite and >= 0"));
   return Require(kappa > 0, "env.reward_uncertainty.kappa", kappa, "> 0");
 }
 
@@ -88,25 +88,21 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
   RMARL_RETURN_IF_ERROR(
       Require(a.tau() > 0 && a.tau() <= 1, "algorithm.tau", a.tau(), "in (0, 1]"));
   RMARL_RETURN_IF_ERROR(Require(a.batch_size() >= 1 && a.batch_size() <= capacity,
-                                "algorithm.batch_size", a.batch_size(),
-                                "in [1, replay.capacity]"));
+                                "algorithm.batch_size", a.batch_size(), "in [1, replay.capacity]"));
   RMARL_RETURN_IF_ERROR(Require(a.hidden_units() >= 1 && a.hidden_units() <= 65536,
                                 "algorithm.hidden_units", a.hidden_units(), "in [1, 65536]"));
   RMARL_RETURN_IF_ERROR(Require(Finite(a.grad_clip_norm()) && a.grad_clip_norm() > 0,
                                 "algorithm.grad_clip_norm", a.grad_clip_norm(), "> 0"));
-  RMARL_RETURN_IF_ERROR(Require(a.grad_clip() != v1::GRAD_CLIP_UNSPECIFIED,
-                                "algorithm.grad_clip", v1::GradClip_Name(a.grad_clip()),
-                                "PER_TENSOR or GLOBAL_NORM"));
-  RMARL_RETURN_IF_ERROR(Require(Finite(a.actor_reg()) && a.actor_reg() >= 0,
-                                "algorithm.actor_reg", a.actor_reg(), ">= 0"));
-  RMARL_RETURN_IF_ERROR(Require(a.update_every_env_steps() >= 1,
-                                "algorithm.update_every_env_steps", a.update_every_env_steps(),
-                                ">= 1"));
-  RMARL_RETURN_IF_ERROR(Require(a.learning_starts() >= a.batch_size(),
-                                "algorithm.learning_starts", a.learning_starts(),
-                                ">= algorithm.batch_size"));
-  RMARL_RETURN_IF_ERROR(Require(a.m3ddpg_adv_eps() >= 0, "algorithm.m3ddpg_adv_eps",
-                                a.m3ddpg_adv_eps(), ">= 0"));
+  RMARL_RETURN_IF_ERROR(Require(a.grad_clip() != v1::GRAD_CLIP_UNSPECIFIED, "algorithm.grad_clip",
+                                v1::GradClip_Name(a.grad_clip()), "PER_TENSOR or GLOBAL_NORM"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(a.actor_reg()) && a.actor_reg() >= 0, "algorithm.actor_reg",
+                                a.actor_reg(), ">= 0"));
+  RMARL_RETURN_IF_ERROR(Require(a.update_every_env_steps() >= 1, "algorithm.update_every_env_steps",
+                                a.update_every_env_steps(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(a.learning_starts() >= a.batch_size(), "algorithm.learning_starts",
+                                a.learning_starts(), ">= algorithm.batch_size"));
+  RMARL_RETURN_IF_ERROR(
+      Require(a.m3ddpg_adv_eps() >= 0, "algorithm.m3ddpg_adv_eps", a.m3ddpg_adv_eps(), ">= 0"));
   RMARL_RETURN_IF_ERROR(Require(a.m3ddpg_adv_eps_s() >= 0, "algorithm.m3ddpg_adv_eps_s",
                                 a.m3ddpg_adv_eps_s(), ">= 0"));
   return Require(a.nature_form() != v1::NATURE_FORM_UNSPECIFIED, "algorithm.nature_form",
@@ -118,25 +114,24 @@ absl::Status ValidateReplay(const v1::ReplayConfig& r, int batch_size) {
                                 "replay.capacity", r.capacity(), "in [1, 2^32]"));
   const v1::RateLimiterConfig& l = r.rate_limiter();
   RMARL_RETURN_IF_ERROR(Require(Finite(l.samples_per_insert()) && l.samples_per_insert() > 0,
-                                "replay.rate_limiter.samples_per_insert",
-                                l.samples_per_insert(), "finite and > 0"));
-  RMARL_RETURN_IF_ERROR(Require(l.min_size_to_sample() >= 1 &&
-                                    l.min_size_to_sample() <= r.capacity(),
-                                "replay.rate_limiter.min_size_to_sample",
-                                l.min_size_to_sample(), "in [1, replay.capacity]"));
-  RMARL_RETURN_IF_ERROR(Require(l.timeout_ms() >= 1, "replay.rate_limiter.timeout_ms",
-                                l.timeout_ms(), ">= 1"));
-  RMARL_RETURN_IF_ERROR(Require(r.max_chunk_transitions() >= 1 &&
-                                    r.max_chunk_transitions() <= r.capacity(),
-                                "replay.max_chunk_transitions", r.max_chunk_transitions(),
-                                "in [1, replay.capacity]"));
+                                "replay.rate_limiter.samples_per_insert", l.samples_per_insert(),
+                                "finite and > 0"));
+  RMARL_RETURN_IF_ERROR(Require(
+      l.min_size_to_sample() >= 1 && l.min_size_to_sample() <= r.capacity(),
+      "replay.rate_limiter.min_size_to_sample", l.min_size_to_sample(), "in [1, replay.capacity]"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.timeout_ms() >= 1, "replay.rate_limiter.timeout_ms", l.timeout_ms(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(
+      r.max_chunk_transitions() >= 1 && r.max_chunk_transitions() <= r.capacity(),
+      "replay.max_chunk_transitions", r.max_chunk_transitions(), "in [1, replay.capacity]"));
   // Both an insert of the largest chunk and a sample of one batch must stay possible, or the
   // limiter could block both sides forever.
   const double needed = (l.samples_per_insert() * r.max_chunk_transitions() + batch_size) / 2;
   RMARL_RETURN_IF_ERROR(Require(Finite(l.error_buffer()) && l.error_buffer() >= needed,
                                 "replay.rate_limiter.error_buffer", l.error_buffer(),
                                 absl::StrCat(">= (samples_per_insert * max_chunk_transitions + "
-                                             "batch_size) / 2 = ", needed)
+                                             "batch_size) / 2 = ",
+                                             needed)
                                     .c_str()));
   return Require(r.checkpoint_interval_s() >= 0, "replay.checkpoint_interval_s",
                  r.checkpoint_interval_s(), ">= 0");
@@ -144,30 +139,28 @@ absl::Status ValidateReplay(const v1::ReplayConfig& r, int batch_size) {
 
 absl::Status ValidateProcesses(const v1::ExperimentConfig& c) {
   const v1::ActorsConfig& a = c.actors();
-  RMARL_RETURN_IF_ERROR(
-      Require(a.num_actors() >= 1, "actors.num_actors", a.num_actors(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(a.num_actors() >= 1, "actors.num_actors", a.num_actors(), ">= 1"));
   RMARL_RETURN_IF_ERROR(Require(a.envs_per_actor() >= 1 && a.envs_per_actor() <= 65536,
                                 "actors.envs_per_actor", a.envs_per_actor(), "in [1, 65536]"));
-  RMARL_RETURN_IF_ERROR(Require(a.chunk_transitions() >= 1 &&
-                                    a.chunk_transitions() <= c.replay().max_chunk_transitions(),
-                                "actors.chunk_transitions", a.chunk_transitions(),
-                                "in [1, replay.max_chunk_transitions]"));
+  RMARL_RETURN_IF_ERROR(Require(
+      a.chunk_transitions() >= 1 && a.chunk_transitions() <= c.replay().max_chunk_transitions(),
+      "actors.chunk_transitions", a.chunk_transitions(), "in [1, replay.max_chunk_transitions]"));
   RMARL_RETURN_IF_ERROR(Require(a.max_unacked_chunks() >= 1, "actors.max_unacked_chunks",
                                 a.max_unacked_chunks(), ">= 1"));
   const v1::LearnerConfig& l = c.learner();
   RMARL_RETURN_IF_ERROR(Require(l.publish_every_updates() >= 1, "learner.publish_every_updates",
                                 l.publish_every_updates(), ">= 1"));
   RMARL_RETURN_IF_ERROR(Require(l.checkpoint_every_updates() >= 1,
-                                "learner.checkpoint_every_updates",
-                                l.checkpoint_every_updates(), ">= 1"));
+                                "learner.checkpoint_every_updates", l.checkpoint_every_updates(),
+                                ">= 1"));
   RMARL_RETURN_IF_ERROR(
       Require(l.max_env_steps() >= 1, "learner.max_env_steps", l.max_env_steps(), ">= 1"));
-  RMARL_RETURN_IF_ERROR(Require(l.actor_timeout_s() >= 1, "learner.actor_timeout_s",
-                                l.actor_timeout_s(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.actor_timeout_s() >= 1, "learner.actor_timeout_s", l.actor_timeout_s(), ">= 1"));
   for (const auto& [name, addr] : {std::pair{"addresses.replay", c.addresses().replay()},
                                    std::pair{"addresses.learner", c.addresses().learner()}}) {
-    RMARL_RETURN_IF_ERROR(Require(addr.rfind(':') != std::string::npos && addr.back() != ':',
-                                  name, absl::StrCat("'", addr, "'"), "host:port"));
+    RMARL_RETURN_IF_ERROR(Require(addr.rfind(':') != std::string::npos && addr.back() != ':', name,
+                                  absl::StrCat("'", addr, "'"), "host:port"));
   }
   return Require(!c.checkpoint().dir().empty(), "checkpoint.dir", "''", "a directory");
 }
@@ -206,8 +199,8 @@ absl::StatusOr<v1::AlgorithmConfig> AlgorithmPreset(const std::string& name) {
     a.set_train_with_softmax_actions(true);
     return a;
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "algorithm.preset: unknown preset '", name, "' (openai-tf, robust-marl-pytorch)"));
+  return absl::InvalidArgumentError(absl::StrCat("algorithm.preset: unknown preset '", name,
+                                                 "' (openai-tf, robust-marl-pytorch)"));
 }
 
 v1::ExperimentConfig DefaultExperimentConfig() {
@@ -258,8 +251,8 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
     const Descriptor* d = msg->GetDescriptor();
     const FieldDescriptor* f = d->FindFieldByName(parts[i]);
     if (f == nullptr) {
-      return absl::InvalidArgumentError(absl::StrCat("override ", path, ": ", d->full_name(),
-                                                     " has no field '", parts[i], "'"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": ", d->full_name(), " has no field '", parts[i], "'"));
     }
     if (f->is_repeated()) {
       return absl::InvalidArgumentError(
@@ -282,8 +275,8 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
                                  ? absl::StrCat("\"", absl::CEscape(value), "\"")
                                  : value;
     if (!TextFormat::ParseFieldValueFromString(text, f, msg)) {
-      return absl::InvalidArgumentError(absl::StrCat("override ", path, ": '", value,
-                                                     "' is not a valid ", f->type_name()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": '", value, "' is not a valid ", f->type_name()));
     }
   }
   return absl::OkStatus();

@@ -123,7 +123,8 @@ absl::Status WriteBlocks(const Table& table, const TableSnapshot& snap, int64_t 
     RMARL_RETURN_IF_ERROR(w->WriteU64(static_cast<uint64_t>(n)));
     RMARL_RETURN_IF_ERROR(w->WriteU64(first));
     for (size_t c = 0; c < cols.size(); ++c) {
-      RMARL_RETURN_IF_ERROR(w->Write(dest[c], static_cast<size_t>(n) * cols[c].width * sizeof(float)));
+      RMARL_RETURN_IF_ERROR(
+          w->Write(dest[c], static_cast<size_t>(n) * cols[c].width * sizeof(float)));
     }
     next = first + static_cast<uint64_t>(n);
     rows += n;
@@ -196,8 +197,8 @@ namespace {
 absl::Status CheckCompatible(const v1::ReplayCheckpointHeader& h, const Table& table,
                              const std::string& path) {
   if (h.format_version() != kFormatVersion) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        path, ": format_version ", h.format_version(), " is not ", kFormatVersion));
+    return absl::FailedPreconditionError(
+        absl::StrCat(path, ": format_version ", h.format_version(), " is not ", kFormatVersion));
   }
   if (absl::Status s = CheckSchema(table.options().schema, h.schema(), "checkpoint.schema");
       !s.ok()) {
@@ -210,16 +211,14 @@ absl::Status CheckCompatible(const v1::ReplayCheckpointHeader& h, const Table& t
   }
   const std::vector<ColumnSpec>& cols = table.columns();
   if (h.columns_size() != static_cast<int>(cols.size())) {
-    return absl::FailedPreconditionError(absl::StrCat(path, ": checkpoint.columns has ",
-                                                      h.columns_size(), " columns, expected ",
-                                                      cols.size()));
+    return absl::FailedPreconditionError(absl::StrCat(
+        path, ": checkpoint.columns has ", h.columns_size(), " columns, expected ", cols.size()));
   }
   for (size_t c = 0; c < cols.size(); ++c) {
     if (h.columns(c).name() != cols[c].name || h.columns(c).width() != cols[c].width) {
-      return absl::FailedPreconditionError(absl::StrCat(path, ": checkpoint.columns[", c,
-                                                        "] is ", h.columns(c).name(), "/",
-                                                        h.columns(c).width(), ", expected ",
-                                                        cols[c].name, "/", cols[c].width));
+      return absl::FailedPreconditionError(
+          absl::StrCat(path, ": checkpoint.columns[", c, "] is ", h.columns(c).name(), "/",
+                       h.columns(c).width(), ", expected ", cols[c].name, "/", cols[c].width));
     }
   }
   return absl::OkStatus();
@@ -232,8 +231,10 @@ absl::StatusOr<std::pair<v1::ReplayCheckpointTrailer, int64_t>> ReadTrailer(
   if (::fstat(fd, &st) != 0) return Errno("stat", path);
   const int64_t size = st.st_size;
   char tail[16];
-  if (size < 32 || ::pread(fd, tail, 16, size - 16) != 16 || std::memcmp(tail + 8, kEndMagic, 8) != 0) {
-    return absl::DataLossError(absl::StrCat(path, ": truncated or not a replay checkpoint (no end marker; corrupt)"));
+  if (size < 32 || ::pread(fd, tail, 16, size - 16) != 16 ||
+      std::memcmp(tail + 8, kEndMagic, 8) != 0) {
+    return absl::DataLossError(
+        absl::StrCat(path, ": truncated or not a replay checkpoint (no end marker; corrupt)"));
   }
   uint64_t len;
   std::memcpy(&len, tail, 8);
@@ -242,7 +243,8 @@ absl::StatusOr<std::pair<v1::ReplayCheckpointTrailer, int64_t>> ReadTrailer(
   }
   std::string bytes(len, '\0');
   v1::ReplayCheckpointTrailer trailer;
-  if (::pread(fd, bytes.data(), len, size - 16 - static_cast<int64_t>(len)) != static_cast<ssize_t>(len) ||
+  if (::pread(fd, bytes.data(), len, size - 16 - static_cast<int64_t>(len)) !=
+          static_cast<ssize_t>(len) ||
       !trailer.ParseFromString(bytes)) {
     return absl::DataLossError(absl::StrCat(path, ": trailer does not parse (corrupt)"));
   }
@@ -277,7 +279,8 @@ absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointTrailer& trailer, T
     expected_first = first + n;
   }
   if (rows != trailer.rows()) {
-    return absl::DataLossError(absl::StrCat(path, ": ", rows, " rows, trailer says ", trailer.rows()));
+    return absl::DataLossError(
+        absl::StrCat(path, ": ", rows, " rows, trailer says ", trailer.rows()));
   }
   return absl::OkStatus();
 }
@@ -294,7 +297,8 @@ absl::Status RestoreCheckpoint(const std::string& path, Table* table) {
     char magic[8];
     RMARL_RETURN_IF_ERROR(r.Read(magic, 8, "magic"));
     if (std::memcmp(magic, kMagic, 8) != 0) {
-      return absl::DataLossError(absl::StrCat(path, ": not a replay checkpoint (bad magic; corrupt)"));
+      return absl::DataLossError(
+          absl::StrCat(path, ": not a replay checkpoint (bad magic; corrupt)"));
     }
     v1::ReplayCheckpointHeader header;
     RMARL_RETURN_IF_ERROR(r.ReadMessage(&header, "header", kMaxHeaderBytes));
@@ -308,7 +312,8 @@ absl::Status RestoreCheckpoint(const std::string& path, Table* table) {
     }
     if (r.crc() != trailer.crc32()) {
       return absl::DataLossError(absl::StrCat(path, ": CRC-32 mismatch (file ", trailer.crc32(),
-                                              ", computed ", r.crc(), "): the checkpoint is corrupt"));
+                                              ", computed ", r.crc(),
+                                              "): the checkpoint is corrupt"));
     }
     return table->RestoreCounters(header);
   }();

@@ -17,7 +17,8 @@
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
 ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "Address to serve on (port 0: any free port)");
-ABSL_FLAG(std::string, checkpoint_dir, "", "Checkpoint directory (default: <checkpoint.dir>/replay)");
+ABSL_FLAG(std::string, checkpoint_dir, "",
+          "Checkpoint directory (default: <checkpoint.dir>/replay)");
 ABSL_FLAG(bool, fresh, false, "Start empty even if a checkpoint exists (it is moved aside)");
 ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
 ABSL_FLAG(std::string, port_file, "", "Write the port actually bound to this file");

@@ -13,8 +13,8 @@ absl::Status RateLimiterOptions::Validate() const {
         "rate_limiter.samples_per_insert: must be finite and > 0, got ", samples_per_insert));
   }
   if (min_size_to_sample < 1) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "rate_limiter.min_size_to_sample: must be >= 1, got ", min_size_to_sample));
+    return absl::InvalidArgumentError(
+        absl::StrCat("rate_limiter.min_size_to_sample: must be >= 1, got ", min_size_to_sample));
   }
   if (!(error_buffer >= 0) || !std::isfinite(error_buffer)) {
     return absl::InvalidArgumentError(

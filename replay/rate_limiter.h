@@ -45,7 +45,9 @@ class RateLimiter {
   uint64_t samples() const { return samples_; }
   double min_diff() const { return min_diff_; }
   double max_diff() const { return max_diff_; }
-  double diff() const { return static_cast<double>(inserts_) * options_.samples_per_insert - samples_; }
+  double diff() const {
+    return static_cast<double>(inserts_) * options_.samples_per_insert - samples_;
+  }
 
  private:
   RateLimiterOptions options_;

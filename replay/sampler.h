@@ -20,8 +20,8 @@ class Sampler {
   virtual void OnInsert(int64_t first_slot, int64_t n) = 0;
   // Writes n slot indices drawn from the `size` live rows, the oldest at slot `oldest`
   // (slots wrap at `capacity`).
-  virtual void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n,
-                      envs::Rng& rng, int64_t* slots) = 0;
+  virtual void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, envs::Rng& rng,
+                      int64_t* slots) = 0;
   // Drops all state (used before a restore).
   virtual void Clear() = 0;
 };

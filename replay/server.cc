@@ -51,17 +51,20 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
       options.config.replay().max_chunk_transitions() * BytesPerTransition(table_options.schema);
   grpc::ServerBuilder builder;
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &server->port_);
-  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(chunk_bytes * 2 + (1 << 20), INT32_MAX)));
+  builder.SetMaxReceiveMessageSize(
+      static_cast<int>(std::min<int64_t>(chunk_bytes * 2 + (1 << 20), INT32_MAX)));
   builder.SetMaxSendMessageSize(-1);
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
-    return absl::UnavailableError(absl::StrCat("--listen: cannot listen on '", options.listen, "'"));
+    return absl::UnavailableError(
+        absl::StrCat("--listen: cannot listen on '", options.listen, "'"));
   }
   server->serving_ = true;
   const int64_t interval = options.config.replay().checkpoint_interval_s();
   if (interval > 0) {
-    server->checkpointer_ = std::thread([self, interval] { self->CheckpointLoop(absl::Seconds(interval)); });
+    server->checkpointer_ =
+        std::thread([self, interval] { self->CheckpointLoop(absl::Seconds(interval)); });
   }
   GetLogger("replay")->info("serving {} (capacity {}, {} bytes per transition) on port {}{}",
                             table_options.schema.scenario(), table_options.capacity,
@@ -75,10 +78,10 @@ absl::Status ReplayServer::Restore(bool fresh) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return absl::OkStatus();
   if (fresh) {
-    const std::string aside =
-        absl::StrCat(path, ".discarded-", absl::ToUnixMillis(absl::Now()));
+    const std::string aside = absl::StrCat(path, ".discarded-", absl::ToUnixMillis(absl::Now()));
     std::filesystem::rename(path, aside, ec);
-    if (ec) return absl::InternalError(absl::StrCat("--fresh: cannot move ", path, ": ", ec.message()));
+    if (ec)
+      return absl::InternalError(absl::StrCat("--fresh: cannot move ", path, ": ", ec.message()));
     GetLogger("replay")->warn("--fresh: starting empty; the old checkpoint is kept as {}", aside);
     return absl::OkStatus();
   }
@@ -98,7 +101,8 @@ absl::Status ReplayServer::Restore(bool fresh) {
 void ReplayServer::CheckpointLoop(absl::Duration interval) {
   while (!stop_.WaitForNotificationWithTimeout(interval)) {
     absl::StatusOr<v1::CheckpointInfo> info = Checkpoint();
-    if (!info.ok()) GetLogger("replay")->error("periodic checkpoint failed: {}", info.status().ToString());
+    if (!info.ok())
+      GetLogger("replay")->error("periodic checkpoint failed: {}", info.status().ToString());
   }
 }
 

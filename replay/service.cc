@@ -2,9 +2,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/columnar.h"
-#include "replay/batch_prefetcher.h"
 #include "core/grpc_status.h"
 #include "core/logging.h"
+#include "replay/batch_prefetcher.h"
 
 namespace rmarl::replay {
 
@@ -35,11 +35,13 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
   if (status.ok()) {
     view = ViewColumns(table_->options().schema, chunk.columns(),
                        table_->options().max_chunk_transitions);
-    if (!view.ok()) status = absl::Status(view.status().code(), absl::StrCat("chunk.", view.status().message()));
+    if (!view.ok())
+      status = absl::Status(view.status().code(), absl::StrCat("chunk.", view.status().message()));
   }
   if (status.ok()) {
     const ChunkKey key{chunk.actor_id(), chunk.incarnation(), chunk.sequence()};
-    absl::StatusOr<InsertResult> result = table_->Insert(key, request.accept_gap(), *view, deadline);
+    absl::StatusOr<InsertResult> result =
+        table_->Insert(key, request.accept_gap(), *view, deadline);
     if (result.ok()) {
       ack.set_duplicate(result->duplicate);
       ack.set_next_expected_sequence(result->next_expected_sequence);
@@ -56,13 +58,15 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
 }
 
 grpc::Status ReplayServiceImpl::Insert(
-    grpc::ServerContext* context, grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
   v1::InsertRequest request;
   while (stream->Read(&request)) {
     const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0));
-    if (ack.status().code() != 0 && ack.status().code() != static_cast<int>(absl::StatusCode::kDeadlineExceeded)) {
-      GetLogger("replay")->warn("insert from actor {} sequence {} rejected: {}",
-                                ack.actor_id(), ack.sequence(), ack.status().message());
+    if (ack.status().code() != 0 &&
+        ack.status().code() != static_cast<int>(absl::StatusCode::kDeadlineExceeded)) {
+      GetLogger("replay")->warn("insert from actor {} sequence {} rejected: {}", ack.actor_id(),
+                                ack.sequence(), ack.status().message());
     }
     if (!stream->Write(ack)) break;
     if (context->IsCancelled()) break;
@@ -80,9 +84,9 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                                      request->batch_size()));
   }
   if (request->num_batches() < 0 || request->timeout_ms() < 0) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        request->num_batches() < 0 ? "num_batches: must be >= 0"
-                                                   : "timeout_ms: must be >= 0");
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, request->num_batches() < 0
+                                                                ? "num_batches: must be >= 0"
+                                                                : "timeout_ms: must be >= 0");
   }
   const int64_t timeout_ms = request->timeout_ms();
   BatchPrefetcher prefetcher(table_, request->batch_size(), request->num_batches(),

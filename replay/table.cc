@@ -14,9 +14,8 @@ absl::Status TableOptions::Validate() const {
         absl::StrCat("replay.capacity: must be >= 1, got ", capacity));
   }
   if (max_chunk_transitions < 1 || max_chunk_transitions > capacity) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("replay.max_chunk_transitions: must be in [1, capacity], got ",
-                     max_chunk_transitions));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "replay.max_chunk_transitions: must be in [1, capacity], got ", max_chunk_transitions));
   }
   if (schema.agents_size() < 1) {
     return absl::InvalidArgumentError("schema.agents: a table needs at least one agent");
@@ -71,8 +70,7 @@ absl::Status Table::AwaitOrTimeout(bool (*ready)(Wait*), Wait* wait, absl::Time 
       return absl::DeadlineExceededError(absl::StrCat(
           insert ? "insert" : "sample", ": the rate limiter held the call until its deadline (",
           insert ? "samplers are behind" : "inserts are behind", "; diff ", limiter_.diff(),
-          " not within [", limiter_.min_diff(), ", ", limiter_.max_diff(), "], size ", size_,
-          ")"));
+          " not within [", limiter_.min_diff(), ", ", limiter_.max_diff(), "], size ", size_, ")"));
     }
   }
   if (closed_) return absl::UnavailableError("replay table is closed (server shutting down)");
@@ -86,8 +84,8 @@ absl::Status Table::CheckSequence(const ChunkKey& key, bool accept_gap,
   auto it = actors_.find(key.actor_id);
   if (it == actors_.end()) {
     if (static_cast<int64_t>(actors_.size()) >= options_.max_actors) {
-      return absl::ResourceExhaustedError(absl::StrCat(
-          "actor_id: the sequence table is full (", options_.max_actors, " actors)"));
+      return absl::ResourceExhaustedError(
+          absl::StrCat("actor_id: the sequence table is full (", options_.max_actors, " actors)"));
     }
     return absl::OkStatus();
   }
@@ -101,8 +99,8 @@ absl::Status Table::CheckSequence(const ChunkKey& key, bool accept_gap,
   if (key.sequence > a.last_sequence + 1 && !accept_gap) {
     result->next_expected_sequence = a.last_sequence + 1;
     return absl::OutOfRangeError(absl::StrCat(
-        "sequence: gap for actor ", key.actor_id, " incarnation ", key.incarnation,
-        ": expected ", a.last_sequence + 1, ", got ", key.sequence,
+        "sequence: gap for actor ", key.actor_id, " incarnation ", key.incarnation, ": expected ",
+        a.last_sequence + 1, ", got ", key.sequence,
         "; resend from the expected sequence, or set accept_gap if those chunks are lost"));
   }
   return absl::OkStatus();
@@ -166,12 +164,12 @@ absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time
                                                            const std::vector<char*>& dest,
                                                            const std::atomic<bool>* cancelled) {
   if (n < 1 || n > options_.capacity) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "batch_size: must be in [1, capacity = ", options_.capacity, "], got ", n));
+    return absl::InvalidArgumentError(
+        absl::StrCat("batch_size: must be in [1, capacity = ", options_.capacity, "], got ", n));
   }
   if (dest.size() != columns_.size()) {
-    return absl::InvalidArgumentError(absl::StrCat("sample: expected ", columns_.size(),
-                                                   " column buffers, got ", dest.size()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("sample: expected ", columns_.size(), " column buffers, got ", dest.size()));
   }
   absl::MutexLock lock(&mu_);
   if (closed_) return absl::UnavailableError("replay table is closed (server shutting down)");
@@ -179,8 +177,8 @@ absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time
   RMARL_RETURN_IF_ERROR(AwaitOrTimeout(&SampleReady, &wait, deadline, /*insert=*/false));
   if (cancelled != nullptr && cancelled->load()) return absl::CancelledError("sample: cancelled");
   const int64_t cap = options_.capacity;
-  const int64_t oldest =
-      static_cast<int64_t>((total_inserts_ - static_cast<uint64_t>(size_)) % static_cast<uint64_t>(cap));
+  const int64_t oldest = static_cast<int64_t>((total_inserts_ - static_cast<uint64_t>(size_)) %
+                                              static_cast<uint64_t>(cap));
   slots_.resize(n);
   sampler_->Sample(oldest, size_, cap, n, rng_, slots_.data());
   CopySlots(slots_.data(), n, dest);
@@ -194,7 +192,8 @@ void Table::CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>&
     const size_t row_bytes = columns_[c].width * sizeof(float);
     const char* column = data_[c].get();
     char* out = dest[c];
-    for (int64_t k = 0; k < n; ++k) std::memcpy(out + k * row_bytes, column + slots[k] * row_bytes, row_bytes);
+    for (int64_t k = 0; k < n; ++k)
+      std::memcpy(out + k * row_bytes, column + slots[k] * row_bytes, row_bytes);
   }
 }
 
@@ -250,12 +249,16 @@ void Table::FillInfo(v1::ReplayInfo* info) const {
   l->set_samples_waiting(samples_waiting_);
   l->set_insert_timeouts(insert_timeouts_);
   l->set_sample_timeouts(sample_timeouts_);
+  FillActors(info->mutable_actors());
+}
+
+void Table::FillActors(google::protobuf::RepeatedPtrField<v1::ActorSequence>* out) const {
   std::vector<uint64_t> ids;
   for (const auto& [id, unused] : actors_) ids.push_back(id);
   std::sort(ids.begin(), ids.end());
   for (uint64_t id : ids) {
     const ActorState& a = actors_.at(id);
-    v1::ActorSequence* s = info->add_actors();
+    v1::ActorSequence* s = out->Add();
     s->set_actor_id(id);
     s->set_incarnation(a.incarnation);
     s->set_last_sequence(a.last_sequence);
@@ -280,14 +283,7 @@ TableSnapshot Table::Snapshot() const {
   h.set_evictions(evictions_);
   h.set_limiter_inserts(limiter_.inserts());
   h.set_limiter_samples(limiter_.samples());
-  for (const auto& [id, a] : actors_) {
-    v1::ActorSequence* s = h.add_actors();
-    s->set_actor_id(id);
-    s->set_incarnation(a.incarnation);
-    s->set_last_sequence(a.last_sequence);
-    s->set_chunks(a.chunks);
-    s->set_transitions(a.transitions);
-  }
+  FillActors(h.mutable_actors());
   snap.first_row = total_inserts_ - static_cast<uint64_t>(size_);
   snap.end_row = total_inserts_;
   return snap;
@@ -307,7 +303,8 @@ std::pair<uint64_t, int64_t> Table::CopyRows(uint64_t from, uint64_t end, int64_
     const size_t row_bytes = columns_[c].width * sizeof(float);
     std::memcpy(dest[c], data_[c].get() + slot * row_bytes, first_part * row_bytes);
     if (rows > first_part) {
-      std::memcpy(dest[c] + first_part * row_bytes, data_[c].get(), (rows - first_part) * row_bytes);
+      std::memcpy(dest[c] + first_part * row_bytes, data_[c].get(),
+                  (rows - first_part) * row_bytes);
     }
   }
   return {start, rows};
@@ -325,7 +322,8 @@ void Table::AppendRows(const std::vector<const char*>& src, int64_t rows) {
   for (int64_t done = 0; done < rows;) {
     const int64_t n = std::min(rows - done, options_.capacity);
     std::vector<const char*> part(src.size());
-    for (size_t c = 0; c < src.size(); ++c) part[c] = src[c] + done * columns_[c].width * sizeof(float);
+    for (size_t c = 0; c < src.size(); ++c)
+      part[c] = src[c] + done * columns_[c].width * sizeof(float);
     WriteRows(part, n);
     done += n;
   }
@@ -334,16 +332,16 @@ void Table::AppendRows(const std::vector<const char*>& src, int64_t rows) {
 absl::Status Table::RestoreCounters(const v1::ReplayCheckpointHeader& h) {
   absl::MutexLock lock(&mu_);
   if (total_inserts_ != h.total_inserts()) {
-    return absl::DataLossError(absl::StrCat("checkpoint: rows end at global index ",
-                                            total_inserts_, ", header says total_inserts ",
-                                            h.total_inserts()));
+    return absl::DataLossError(absl::StrCat("checkpoint: rows end at global index ", total_inserts_,
+                                            ", header says total_inserts ", h.total_inserts()));
   }
   total_sampled_ = h.total_sampled();
   evictions_ = h.evictions();
   limiter_.Restore(h.limiter_inserts(), h.limiter_samples());
   actors_.clear();
   for (const v1::ActorSequence& s : h.actors()) {
-    actors_[s.actor_id()] = ActorState{s.incarnation(), s.last_sequence(), s.chunks(), s.transitions()};
+    actors_[s.actor_id()] =
+        ActorState{s.incarnation(), s.last_sequence(), s.chunks(), s.transitions()};
   }
   return absl::OkStatus();
 }

@@ -130,11 +130,14 @@ class Table {
   explicit Table(TableOptions options);
   absl::Status CheckSequence(const ChunkKey& key, bool accept_gap, InsertResult* result) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void WriteRows(const std::vector<const char*>& src, int64_t rows) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void WriteRows(const std::vector<const char*>& src, int64_t rows)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void FillActors(google::protobuf::RepeatedPtrField<v1::ActorSequence>* out) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  absl::Status AwaitOrTimeout(bool (*ready)(Wait*), Wait* wait, absl::Time deadline,
-                              bool insert) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status AwaitOrTimeout(bool (*ready)(Wait*), Wait* wait, absl::Time deadline, bool insert)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const TableOptions options_;
   const std::vector<ColumnSpec> columns_;

@@ -39,8 +39,8 @@ TEST(ConfigTest, EveryShippedConfigLoadsAndNamesItsScenario) {
 }
 
 TEST(ConfigTest, PresetFillsHyperparametersAndTheFileWinsOverIt) {
-  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
-      "algorithm { preset: 'robust-marl-pytorch' lr_critic: 0.005 }");
+  absl::StatusOr<v1::ExperimentConfig> c =
+      ParseExperimentConfig("algorithm { preset: 'robust-marl-pytorch' lr_critic: 0.005 }");
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_EQ(c->algorithm().lr_actor(), 1e-4);
   EXPECT_EQ(c->algorithm().lr_critic(), 0.005);
@@ -53,11 +53,13 @@ TEST(ConfigTest, PresetFillsHyperparametersAndTheFileWinsOverIt) {
 }
 
 TEST(ConfigTest, UnknownFieldsAndBadSyntaxNameFieldAndLine) {
-  EXPECT_THAT(ParseExperimentConfig("env { scenario: 'simple_tag' }\nreplay { capcity: 5 }", {}, "x.textproto"),
+  EXPECT_THAT(ParseExperimentConfig("env { scenario: 'simple_tag' }\nreplay { capcity: 5 }", {},
+                                    "x.textproto"),
               StatusIs(kInvalid, AllOf(HasSubstr("x.textproto:2:"), HasSubstr("capcity"))));
   EXPECT_THAT(ParseExperimentConfig("env { scenario: 'simple_tag' "),
               StatusIs(kInvalid, HasSubstr("config:1:")));
-  EXPECT_THAT(ParseExperimentConfig("algorithm { agents: DQN }"), StatusIs(kInvalid, HasSubstr("DQN")));
+  EXPECT_THAT(ParseExperimentConfig("algorithm { agents: DQN }"),
+              StatusIs(kInvalid, HasSubstr("DQN")));
   EXPECT_THAT(LoadExperimentConfig("/nonexistent.textproto"),
               StatusIs(absl::StatusCode::kNotFound, HasSubstr("--config")));
 }
@@ -73,8 +75,10 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"algorithm { lr_actor: 0 }", "algorithm.lr_actor"},
       {"algorithm { preset: 'keras' }", "algorithm.preset"},
       {"algorithm { batch_size: 0 }", "algorithm.batch_size"},
-      {"replay { rate_limiter { samples_per_insert: 0 } }", "replay.rate_limiter.samples_per_insert"},
-      {"replay { rate_limiter { min_size_to_sample: 2000000 } }", "replay.rate_limiter.min_size_to_sample"},
+      {"replay { rate_limiter { samples_per_insert: 0 } }",
+       "replay.rate_limiter.samples_per_insert"},
+      {"replay { rate_limiter { min_size_to_sample: 2000000 } }",
+       "replay.rate_limiter.min_size_to_sample"},
       {"replay { rate_limiter { error_buffer: 10 } }", "replay.rate_limiter.error_buffer"},
       {"actors { chunk_transitions: 100000 }", "actors.chunk_transitions"},
       {"addresses { replay: 'localhost' }", "addresses.replay"},
@@ -87,9 +91,9 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
 
 TEST(ConfigTest, FlagOverridesApplyAfterTheFileAndCheckTypes) {
   absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
-      "replay { capacity: 50000 }", {"replay.capacity=60000", "env.scenario=simple_tag",
-                                     "algorithm.adversaries=MADDPG", "algorithm.preset=robust-marl-pytorch",
-                                     "env.reward_uncertainty.lambda=3"});
+      "replay { capacity: 50000 }",
+      {"replay.capacity=60000", "env.scenario=simple_tag", "algorithm.adversaries=MADDPG",
+       "algorithm.preset=robust-marl-pytorch", "env.reward_uncertainty.lambda=3"});
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_EQ(c->replay().capacity(), 60000);
   EXPECT_EQ(c->env().scenario(), "simple_tag");
@@ -100,9 +104,12 @@ TEST(ConfigTest, FlagOverridesApplyAfterTheFileAndCheckTypes) {
               StatusIs(kInvalid, AllOf(HasSubstr("replay.capcity"), HasSubstr("no field"))));
   EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=many"}),
               StatusIs(kInvalid, AllOf(HasSubstr("replay.capacity"), HasSubstr("many"))));
-  EXPECT_THAT(ParseExperimentConfig("", {"replay=1"}), StatusIs(kInvalid, HasSubstr("is a message")));
-  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity"}), StatusIs(kInvalid, HasSubstr("field.path=value")));
-  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=-2"}), StatusIs(kInvalid, HasSubstr("replay.capacity:")));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay=1"}),
+              StatusIs(kInvalid, HasSubstr("is a message")));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity"}),
+              StatusIs(kInvalid, HasSubstr("field.path=value")));
+  EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=-2"}),
+              StatusIs(kInvalid, HasSubstr("replay.capacity:")));
 }
 
 TEST(ConfigTest, TextRoundTrips) {

@@ -109,17 +109,22 @@ TEST(CheckpointTest, CorruptOrTruncatedFilesAreDataLossNeverSilentlyUsed) {
 
   FlipByte(path, size / 2);  // Inside the rows.
   auto t1 = *Table::Create(SmallTable(50));
-  EXPECT_THAT(RestoreCheckpoint(path, t1.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("CRC-32")));
+  EXPECT_THAT(RestoreCheckpoint(path, t1.get()),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("CRC-32")));
 
-  std::filesystem::copy_file(path + ".orig", path, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(path + ".orig", path,
+                             std::filesystem::copy_options::overwrite_existing);
   std::filesystem::resize_file(path, size - 100);
   auto t2 = *Table::Create(SmallTable(50));
-  EXPECT_THAT(RestoreCheckpoint(path, t2.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("truncated")));
+  EXPECT_THAT(RestoreCheckpoint(path, t2.get()),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("truncated")));
 
-  std::filesystem::copy_file(path + ".orig", path, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(path + ".orig", path,
+                             std::filesystem::copy_options::overwrite_existing);
   FlipByte(path, 0);  // The magic.
   auto t3 = *Table::Create(SmallTable(50));
-  EXPECT_THAT(RestoreCheckpoint(path, t3.get()), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("magic")));
+  EXPECT_THAT(RestoreCheckpoint(path, t3.get()),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("magic")));
 
   std::ofstream(path, std::ios::trunc) << "not a checkpoint";
   auto t4 = *Table::Create(SmallTable(50));
@@ -137,8 +142,9 @@ TEST(CheckpointTest, MismatchedSchemaOrCapacityIsAClearError) {
   TableOptions tag = SmallTable(50);
   tag.schema = SchemaFor("simple_tag");
   auto other = *Table::Create(tag);
-  EXPECT_THAT(RestoreCheckpoint(path, other.get()),
-              StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("checkpoint.schema.scenario")));
+  EXPECT_THAT(
+      RestoreCheckpoint(path, other.get()),
+      StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("checkpoint.schema.scenario")));
 }
 
 TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {

@@ -29,14 +29,15 @@ class Child {
   bool Start(const std::string& dir, std::vector<std::string> extra = {}) {
     const std::string port_file = dir + "/port";
     std::filesystem::remove(port_file);
-    std::vector<std::string> args = {RMARL_REPLAY_BINARY, "--listen=127.0.0.1:0",
-                                     "--checkpoint_dir=" + dir + "/ckpt", "--port_file=" + port_file,
-                                     "--set=replay.capacity=5000,replay.checkpoint_interval_s=0,"
-                                     "replay.max_chunk_transitions=500,"
-                                     "replay.rate_limiter.samples_per_insert=1,"
-                                     "replay.rate_limiter.min_size_to_sample=10,"
-                                     "replay.rate_limiter.error_buffer=1e9,actors.chunk_transitions=100,"
-                                     "algorithm.batch_size=10,algorithm.learning_starts=10"};
+    std::vector<std::string> args = {
+        RMARL_REPLAY_BINARY, "--listen=127.0.0.1:0", "--checkpoint_dir=" + dir + "/ckpt",
+        "--port_file=" + port_file,
+        "--set=replay.capacity=5000,replay.checkpoint_interval_s=0,"
+        "replay.max_chunk_transitions=500,"
+        "replay.rate_limiter.samples_per_insert=1,"
+        "replay.rate_limiter.min_size_to_sample=10,"
+        "replay.rate_limiter.error_buffer=1e9,actors.chunk_transitions=100,"
+        "algorithm.batch_size=10,algorithm.learning_starts=10"};
     args.insert(args.end(), extra.begin(), extra.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
@@ -44,7 +45,8 @@ class Child {
     log_ = dir + "/stderr.log";
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND,
+                                     0644);
     const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) return false;

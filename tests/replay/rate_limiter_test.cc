@@ -22,7 +22,7 @@ TEST(RateLimiterTest, WarmUpAdmitsInsertsUntilMinSizeAndHoldsSamples) {
   EXPECT_FALSE(l.CanSample(1, /*table_size=*/9));
   l.Inserted(10);
   EXPECT_FALSE(l.CanSample(1, 10));  // diff 20 - 1 < min_diff 20 with no buffer.
-  EXPECT_FALSE(l.CanInsert(1, 10));          // (11 * 2) - 0 = 22 > max_diff 20.
+  EXPECT_FALSE(l.CanInsert(1, 10));  // (11 * 2) - 0 = 22 > max_diff 20.
 }
 
 TEST(RateLimiterTest, KeepsTheSampleToInsertDiffWithinTheErrorBuffer) {
@@ -36,7 +36,7 @@ TEST(RateLimiterTest, KeepsTheSampleToInsertDiffWithinTheErrorBuffer) {
   EXPECT_TRUE(l.CanInsert(2, 10));   // 24 <= 25.
   EXPECT_FALSE(l.CanInsert(3, 10));  // 26 > 25.
   l.Sampled(5);
-  EXPECT_TRUE(l.CanInsert(5, 10));   // 30 - 5 = 25.
+  EXPECT_TRUE(l.CanInsert(5, 10));  // 30 - 5 = 25.
   EXPECT_FALSE(l.CanSample(1, 10));
 }
 

@@ -20,15 +20,12 @@ using ::testing::HasSubstr;
 using namespace ::rmarl::replay::testing;
 
 v1::ExperimentConfig SmallConfig(int64_t capacity = 10'000) {
-  return *ParseExperimentConfig("", {"replay.capacity=" + std::to_string(capacity),
-                                     "replay.max_chunk_transitions=1000",
-                                     "replay.rate_limiter.samples_per_insert=1",
-                                     "replay.rate_limiter.min_size_to_sample=10",
-                                     "replay.rate_limiter.error_buffer=1e9",
-                                     "replay.rate_limiter.timeout_ms=5000",
-                                     "replay.checkpoint_interval_s=0",
-                                     "actors.chunk_transitions=100",
-                                     "algorithm.batch_size=10", "algorithm.learning_starts=10"});
+  return *ParseExperimentConfig(
+      "", {"replay.capacity=" + std::to_string(capacity), "replay.max_chunk_transitions=1000",
+           "replay.rate_limiter.samples_per_insert=1", "replay.rate_limiter.min_size_to_sample=10",
+           "replay.rate_limiter.error_buffer=1e9", "replay.rate_limiter.timeout_ms=5000",
+           "replay.checkpoint_interval_s=0", "actors.chunk_transitions=100",
+           "algorithm.batch_size=10", "algorithm.learning_starts=10"});
 }
 
 class ReplayServiceTest : public ::testing::Test {
@@ -129,14 +126,16 @@ TEST_F(ReplayServiceTest, BadChunksGetAClearStatusAndTheStreamAndDataSurvive) {
   expected.push_back("chunk.schema.agents[1]: expected obs_dim 18");
   // Schema right, but a column shaped wrong.
   bad.push_back(Request(1, 1, 5, 0));
-  bad.back().mutable_chunk()->mutable_columns()->mutable_agents(2)->mutable_next_obs()->set_shape(1, 17);
+  bad.back().mutable_chunk()->mutable_columns()->mutable_agents(2)->mutable_next_obs()->set_shape(
+      1, 17);
   expected.push_back("chunk.columns.agents[2].next_obs: shape [5, 17]");
   // Empty chunk.
   bad.push_back(Request(1, 1, 5, 0));
   bad.back().mutable_chunk()->clear_columns();
   expected.push_back("columns.agents: expected 3 agents, got 0");
   bad.push_back(Request(1, 1, 5, 0));
-  for (auto* t : {bad.back().mutable_chunk()->mutable_columns()->mutable_done()}) t->set_shape(0, 0);
+  for (auto* t : {bad.back().mutable_chunk()->mutable_columns()->mutable_done()})
+    t->set_shape(0, 0);
   expected.push_back("chunk.columns.done: 0 transitions");
   // Oversized chunk (max_chunk_transitions = 1000).
   bad.push_back(Request(1, 1, 1001, 0));
@@ -144,14 +143,24 @@ TEST_F(ReplayServiceTest, BadChunksGetAClearStatusAndTheStreamAndDataSurvive) {
   // NaN and inf values.
   bad.push_back(Request(1, 1, 5, 0));
   {
-    std::string* data = bad.back().mutable_chunk()->mutable_columns()->mutable_agents(0)->mutable_reward()->mutable_data();
+    std::string* data = bad.back()
+                            .mutable_chunk()
+                            ->mutable_columns()
+                            ->mutable_agents(0)
+                            ->mutable_reward()
+                            ->mutable_data();
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(data->data() + 3 * 4, &nan, 4);
   }
   expected.push_back("chunk.columns.agents[0].reward: value nan at row 3");
   bad.push_back(Request(1, 1, 5, 0));
   {
-    std::string* data = bad.back().mutable_chunk()->mutable_columns()->mutable_agents(1)->mutable_action()->mutable_data();
+    std::string* data = bad.back()
+                            .mutable_chunk()
+                            ->mutable_columns()
+                            ->mutable_agents(1)
+                            ->mutable_action()
+                            ->mutable_data();
     const float inf = std::numeric_limits<float>::infinity();
     std::memcpy(data->data() + (2 * 5 + 4) * 4, &inf, 4);
   }
@@ -245,7 +254,8 @@ TEST_F(ReplayServiceTest, ConcurrentWritersAndSamplersKeepEveryInvariant) {
   for (int w = 0; w < kWriters; ++w) {
     threads.emplace_back([&, w] {
       std::vector<v1::InsertRequest> requests;
-      for (int s = 0; s < kChunks; ++s) requests.push_back(Request(100 + w, s, kRows, (w * kChunks + s) * kRows));
+      for (int s = 0; s < kChunks; ++s)
+        requests.push_back(Request(100 + w, s, kRows, (w * kChunks + s) * kRows));
       for (const auto& ack : InsertAll(requests)) bad_acks += ack.status().code() != 0;
     });
   }

@@ -73,7 +73,8 @@ TEST(TableTest, DuplicatesAreDroppedAndGapsRejected) {
   EXPECT_TRUE(dup->duplicate);
   EXPECT_EQ(dup->next_expected_sequence, 1u);
   EXPECT_THAT(Put(*table, 7, 3, 5, 0.0f),
-              StatusIs(absl::StatusCode::kOutOfRange, AllOf(HasSubstr("sequence"), HasSubstr("expected 1"))));
+              StatusIs(absl::StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("sequence"), HasSubstr("expected 1"))));
   EXPECT_EQ(table->size(), 5);
   ASSERT_TRUE(Put(*table, 7, 3, 5, 0.0f, /*accept_gap=*/true).ok());
   EXPECT_EQ(table->size(), 10);
@@ -122,7 +123,8 @@ TEST(TableTest, NoTornRowsWhileInsertsRun) {
 TEST(TableTest, OptionsValidateNamesTheField) {
   TableOptions o = SmallTable(10);
   o.capacity = -5;
-  EXPECT_THAT(Table::Create(o), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("replay.capacity")));
+  EXPECT_THAT(Table::Create(o),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("replay.capacity")));
   o = SmallTable(10);
   o.max_chunk_transitions = 11;
   EXPECT_THAT(Table::Create(o),
