@@ -224,6 +224,12 @@ struct Figure {
   std::string unit;
 };
 
+// Prints a figure as soon as it is measured (progress for a run of a few minutes).
+void Report(const Figure& g) {
+  std::fprintf(stderr, "%-20s replay %12.0f %-14s raw gRPC %12.0f   ratio %.2f\n", g.name.c_str(),
+               g.replay, g.unit.c_str(), g.raw, g.ratio);
+}
+
 int Main(int argc, char** argv) {
   Flags f;
   if (!ParseFlags(argc, argv, &f)) return 2;
@@ -280,6 +286,7 @@ int Main(int argc, char** argv) {
     }
     figures.push_back({absl::StrCat("insert_", streams, "_streams"), Median(rep), Median(raw),
                        Median(ratio), "transitions/s"});
+    Report(figures.back());
   }
   const int64_t stored = (*server)->table().size();
   const int64_t rss = ResidentBytes();
@@ -292,6 +299,7 @@ int Main(int argc, char** argv) {
   }
   figures.push_back({absl::StrCat("sample_batch_", f.batch), Median(rep), Median(raw),
                      Median(ratio), "batches/s"});
+  Report(figures.back());
   {  // The table alone, in process: how much of a Sample's time is the draw itself.
     v1::TransitionColumns columns;
     const std::vector<char*> dest = AllocateColumns(schema, f.batch, &columns);
@@ -326,8 +334,6 @@ int Main(int argc, char** argv) {
       schema.scenario(), row_bytes, f.chunk, chunk_bytes, f.batch, f.reps);
   for (size_t i = 0; i < figures.size(); ++i) {
     const Figure& g = figures[i];
-    std::fprintf(stderr, "%-20s replay %12.0f %-14s raw gRPC %12.0f   ratio %.2f\n", g.name.c_str(),
-                 g.replay, g.unit.c_str(), g.raw, g.ratio);
     absl::StrAppendFormat(
         &json,
         "%s{\"name\":\"%s\",\"unit\":\"%s\",\"replay\":%.0f,\"raw_grpc\":%.0f,\"ratio\":%.3f}",
