@@ -5,3 +5,7 @@ target_link_libraries(rmarl_core
          gRPC::grpc++
   PRIVATE rmarl_warnings)
 target_compile_definitions(rmarl_core PUBLIC SPDLOG_ACTIVE_LEVEL=SPDLOG_LEVEL_DEBUG)
+
+if(RMARL_WITH_TORCH)
+  add_subdirectory(models)
+endif()
