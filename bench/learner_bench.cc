@@ -1,0 +1,141 @@
+// learner_bench: milliseconds per full update round (every agent: critic step, actor step,
+// target updates) at batch 1024, and policy inference microseconds per env step (one batched
+// forward per agent) for K = 1 and K = 64 envs. LibTorch intra-op threads 1 and 2.
+// Batches are pre-built random tensors (sampling is replay_bench's business). Median of
+// --reps blocks of --rounds rounds each. Table on stderr, JSON on stdout.
+//
+// usage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/Parallel.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_format.h"
+#include "core/models/gumbel.h"
+#include "learner/maddpg.h"
+
+namespace rmarl::bench {
+namespace {
+
+struct Flags {
+  int64_t rounds = 50, reps = 5, batch = 1024;
+  std::string json_out;
+};
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+double Since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+learner::Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims, int64_t n) {
+  learner::Batch b;
+  for (int64_t d : dims) {
+    b.agents.push_back({torch::randn({n, d}, gen), torch::softmax(torch::randn({n, 5}, gen), -1),
+                        torch::randn({n}, gen), torch::randn({n, d}, gen)});
+  }
+  b.done = torch::zeros({n});
+  return b;
+}
+
+// ms per update round, one batch per agent (as openai/maddpg samples).
+double UpdateMs(const std::vector<int64_t>& dims, const Flags& f) {
+  learner::MaddpgOptions o;
+  o.obs_dims = dims;
+  auto algo = *learner::Maddpg::Create(o);
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
+  std::vector<learner::Batch> batches;
+  for (size_t i = 0; i < dims.size(); ++i) batches.push_back(RandomBatch(gen, dims, f.batch));
+  for (int w = 0; w < 5; ++w) algo->Update(batches);
+  std::vector<double> blocks;
+  for (int64_t r = 0; r < f.reps; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int64_t k = 0; k < f.rounds; ++k) algo->Update(batches);
+    blocks.push_back(1e3 * Since(start) / f.rounds);
+  }
+  return Median(blocks);
+}
+
+// µs per env step of policy inference: one forward + Gumbel sample per agent for K envs.
+double InferenceUs(const std::vector<int64_t>& dims, int64_t k, const Flags& f) {
+  std::vector<models::Mlp> actors;
+  for (int64_t d : dims) actors.push_back(models::MakeActor(d, 64, models::Init::kGlorotUniform));
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(2);
+  const models::NoiseSource noise = models::UniformNoise(gen);
+  std::vector<torch::Tensor> obs;
+  for (int64_t d : dims) obs.push_back(torch::randn({k, d}, gen));
+  torch::InferenceMode guard;
+  const int64_t steps = std::max<int64_t>(200, 20000 / k);
+  std::vector<double> blocks;
+  float sink = 0;
+  for (int64_t r = 0; r < f.reps; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int64_t s = 0; s < steps; ++s) {
+      for (size_t i = 0; i < actors.size(); ++i) {
+        sink += models::GumbelSoftmax(actors[i]->forward(obs[i]), noise).data_ptr<float>()[0];
+      }
+    }
+    blocks.push_back(1e6 * Since(start) / steps);
+  }
+  if (sink == 12345.f) std::puts("");
+  return Median(blocks);
+}
+
+int Main(int argc, char** argv) {
+  Flags f;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const size_t eq = a.find('=');
+    const std::string key = a.substr(0, eq), value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    bool ok = eq != std::string::npos;
+    if (key == "--rounds") ok = ok && absl::SimpleAtoi(value, &f.rounds) && f.rounds > 0;
+    else if (key == "--reps") ok = ok && absl::SimpleAtoi(value, &f.reps) && f.reps > 0;
+    else if (key == "--batch") ok = ok && absl::SimpleAtoi(value, &f.batch) && f.batch > 0;
+    else if (key == "--json_out") f.json_out = value;
+    else ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "bad flag '%s'\nusage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]\n", a.c_str());
+      return 2;
+    }
+  }
+  const std::vector<std::pair<std::string, std::vector<int64_t>>> scenarios = {
+      {"simple_spread", {18, 18, 18}}, {"simple_tag", {16, 16, 16, 14}}};
+  std::string json = absl::StrFormat("{\"benchmark\":\"learner_bench\",\"batch\":%d,\"results\":[", f.batch);
+  bool first = true;
+  for (int threads : {1, 2}) {
+    at::set_num_threads(threads);
+    for (const auto& [name, dims] : scenarios) {
+      const double ms = UpdateMs(dims, f);
+      std::fprintf(stderr, "%-14s threads %d  maddpg update %7.2f ms/round\n", name.c_str(), threads, ms);
+      absl::StrAppendFormat(&json, "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"maddpg\",\"update_ms\":%.3f",
+                            first ? "" : ",", name, threads, ms);
+      first = false;
+      for (int64_t k : {1, 64}) {
+        const double us = InferenceUs(dims, k, f);
+        std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n", name.c_str(), threads,
+                     static_cast<long long>(k), us);
+        absl::StrAppendFormat(&json, ",\"inference_us_k%d\":%.2f", k, us);
+      }
+      json += "}";
+    }
+  }
+  json += "]}";
+  std::printf("%s\n", json.c_str());
+  if (!f.json_out.empty()) std::ofstream(f.json_out) << json << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace rmarl::bench
+
+int main(int argc, char** argv) { return rmarl::bench::Main(argc, argv); }
