@@ -19,7 +19,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "core/models/gumbel.h"
-#include "learner/maddpg.h"
+#include "learner/multi_agent_ddpg.h"
 
 namespace rmarl::bench {
 namespace {
@@ -50,9 +50,9 @@ learner::Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims,
 
 // ms per update round, one batch per agent (as openai/maddpg samples).
 double UpdateMs(const std::vector<int64_t>& dims, const Flags& f) {
-  learner::MaddpgOptions o;
+  learner::DdpgOptions o;
   o.obs_dims = dims;
-  auto algo = *learner::Maddpg::Create(o);
+  auto algo = *learner::MultiAgentDdpg::Create(o);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
   std::vector<learner::Batch> batches;
   for (size_t i = 0; i < dims.size(); ++i) batches.push_back(RandomBatch(gen, dims, f.batch));
@@ -96,34 +96,47 @@ int Main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const size_t eq = a.find('=');
-    const std::string key = a.substr(0, eq), value = eq == std::string::npos ? "" : a.substr(eq + 1);
+    const std::string key = a.substr(0, eq),
+                      value = eq == std::string::npos ? "" : a.substr(eq + 1);
     bool ok = eq != std::string::npos;
-    if (key == "--rounds") ok = ok && absl::SimpleAtoi(value, &f.rounds) && f.rounds > 0;
-    else if (key == "--reps") ok = ok && absl::SimpleAtoi(value, &f.reps) && f.reps > 0;
-    else if (key == "--batch") ok = ok && absl::SimpleAtoi(value, &f.batch) && f.batch > 0;
-    else if (key == "--json_out") f.json_out = value;
-    else ok = false;
+    if (key == "--rounds")
+      ok = ok && absl::SimpleAtoi(value, &f.rounds) && f.rounds > 0;
+    else if (key == "--reps")
+      ok = ok && absl::SimpleAtoi(value, &f.reps) && f.reps > 0;
+    else if (key == "--batch")
+      ok = ok && absl::SimpleAtoi(value, &f.batch) && f.batch > 0;
+    else if (key == "--json_out")
+      f.json_out = value;
+    else
+      ok = false;
     if (!ok) {
-      std::fprintf(stderr, "bad flag '%s'\nusage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]\n", a.c_str());
+      std::fprintf(stderr,
+                   "bad flag '%s'\nusage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] "
+                   "[--json_out=FILE]\n",
+                   a.c_str());
       return 2;
     }
   }
   const std::vector<std::pair<std::string, std::vector<int64_t>>> scenarios = {
       {"simple_spread", {18, 18, 18}}, {"simple_tag", {16, 16, 16, 14}}};
-  std::string json = absl::StrFormat("{\"benchmark\":\"learner_bench\",\"batch\":%d,\"results\":[", f.batch);
+  std::string json =
+      absl::StrFormat("{\"benchmark\":\"learner_bench\",\"batch\":%d,\"results\":[", f.batch);
   bool first = true;
   for (int threads : {1, 2}) {
     at::set_num_threads(threads);
     for (const auto& [name, dims] : scenarios) {
       const double ms = UpdateMs(dims, f);
-      std::fprintf(stderr, "%-14s threads %d  maddpg update %7.2f ms/round\n", name.c_str(), threads, ms);
-      absl::StrAppendFormat(&json, "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"maddpg\",\"update_ms\":%.3f",
-                            first ? "" : ",", name, threads, ms);
+      std::fprintf(stderr, "%-14s threads %d  maddpg update %7.2f ms/round\n", name.c_str(),
+                   threads, ms);
+      absl::StrAppendFormat(
+          &json,
+          "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"maddpg\",\"update_ms\":%.3f",
+          first ? "" : ",", name, threads, ms);
       first = false;
       for (int64_t k : {1, 64}) {
         const double us = InferenceUs(dims, k, f);
-        std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n", name.c_str(), threads,
-                     static_cast<long long>(k), us);
+        std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n", name.c_str(),
+                     threads, static_cast<long long>(k), us);
         absl::StrAppendFormat(&json, ",\"inference_us_k%d\":%.2f", k, us);
       }
       json += "}";

@@ -18,6 +18,7 @@ struct UpdateStats {
   std::vector<double> critic_loss;  // Per agent.
   std::vector<double> actor_loss;   // Including the logits regularizer.
   std::vector<double> q_mean;       // Mean Q(x, a) over the batch before the critic step.
+  std::vector<double> nature_loss;  // R-MADDPG agents' adversarial-head loss (0 for others).
 };
 
 class Algorithm {

@@ -1,6 +1,6 @@
 // MADDPG against a hand computation in plain double arithmetic on a tiny case (2 agents,
 // batch 4, fixed weights, fixed Gumbel noise), plus the building blocks and checkpoints.
-#include "learner/maddpg.h"
+#include "learner/multi_agent_ddpg.h"
 
 #include <torch/torch.h>
 
@@ -12,6 +12,7 @@
 #include "core/models/weights.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "rmarl/v1/config.pb.h"
 #include "tests/testing/status_matchers.h"
 
 namespace rmarl::learner {
@@ -98,8 +99,8 @@ Batch TinyBatch() {
   return b;
 }
 
-MaddpgOptions TinyOptions() {
-  MaddpgOptions o;
+DdpgOptions TinyOptions() {
+  DdpgOptions o;
   o.obs_dims = {kObs, kObs};
   o.hidden = 3;
   // u = exp(-1): -log(-log u) = 0, so every Gumbel-softmax sample is softmax(logits).
@@ -108,7 +109,7 @@ MaddpgOptions TinyOptions() {
 }
 
 TEST(MaddpgTest, LossesMatchAHandComputationOnATinyCase) {
-  auto algo = *Maddpg::Create(TinyOptions());
+  auto algo = *MultiAgentDdpg::Create(TinyOptions());
   for (int i = 0; i < 2; ++i) {
     FillWeights(algo->actor(i), 0.1 + i);
     FillWeights(algo->critic(i), 1.3 + i);
@@ -236,7 +237,7 @@ Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims, int64_t 
   return b;
 }
 
-std::vector<torch::Tensor> AllParams(Maddpg& m) {
+std::vector<torch::Tensor> AllParams(MultiAgentDdpg& m) {
   std::vector<torch::Tensor> out;
   for (int i = 0; i < m.num_agents(); ++i) {
     for (models::Mlp* net : {&m.actor(i), &m.critic(i), &m.target_actor(i), &m.target_critic(i)}) {
@@ -254,16 +255,16 @@ bool Same(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>&
   return true;
 }
 
-MaddpgOptions SpreadOptions(uint64_t seed) {
-  MaddpgOptions o;
+DdpgOptions SpreadOptions(uint64_t seed) {
+  DdpgOptions o;
   o.obs_dims = {18, 18, 18};
   o.seed = seed;
   return o;
 }
 
 TEST(MaddpgTest, SameSeedGivesIdenticalWeightsAfterUpdates) {
-  auto a = *Maddpg::Create(SpreadOptions(7)), b = *Maddpg::Create(SpreadOptions(7));
-  auto c = *Maddpg::Create(SpreadOptions(8));
+  auto a = *MultiAgentDdpg::Create(SpreadOptions(7)), b = *MultiAgentDdpg::Create(SpreadOptions(7));
+  auto c = *MultiAgentDdpg::Create(SpreadOptions(8));
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
   for (int u = 0; u < 3; ++u) {
     const Batch batch = RandomBatch(gen, {18, 18, 18}, 64);
@@ -280,12 +281,13 @@ TEST(MaddpgTest, ResumingFromACheckpointContinuesBitForBit) {
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(2);
   std::vector<Batch> batches;
   for (int u = 0; u < 4; ++u) batches.push_back(RandomBatch(gen, {18, 18, 18}, 32));
-  auto straight = *Maddpg::Create(SpreadOptions(5));
+  auto straight = *MultiAgentDdpg::Create(SpreadOptions(5));
   for (int u = 0; u < 2; ++u) straight->Update({batches[u]});
   ASSERT_TRUE(straight->Save(path).ok());
   for (int u = 2; u < 4; ++u) straight->Update({batches[u]});
 
-  auto resumed = *Maddpg::Create(SpreadOptions(99));  // Other seed: everything comes from the file.
+  auto resumed =
+      *MultiAgentDdpg::Create(SpreadOptions(99));  // Other seed: everything comes from the file.
   ASSERT_TRUE(resumed->Load(path).ok());
   EXPECT_EQ(resumed->updates(), 2);
   for (int u = 2; u < 4; ++u) resumed->Update({batches[u]});
@@ -294,17 +296,17 @@ TEST(MaddpgTest, ResumingFromACheckpointContinuesBitForBit) {
 
 TEST(MaddpgTest, CheckpointOfAnotherShapeIsRejectedAndStateIsKept) {
   const std::string path = ::testing::TempDir() + "rmarl_maddpg_tag.ckpt";
-  MaddpgOptions tag;
+  DdpgOptions tag;
   tag.obs_dims = {16, 16, 16, 14};
-  ASSERT_TRUE((*Maddpg::Create(tag))->Save(path).ok());
-  auto spread = *Maddpg::Create(SpreadOptions(1));
+  ASSERT_TRUE((*MultiAgentDdpg::Create(tag))->Save(path).ok());
+  auto spread = *MultiAgentDdpg::Create(SpreadOptions(1));
   const auto before = AllParams(*spread);
   EXPECT_THAT(spread->Load(path),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("4 agents")));
-  MaddpgOptions three_tag;
+  DdpgOptions three_tag;
   three_tag.obs_dims = {16, 16, 16};
   const std::string path3 = ::testing::TempDir() + "rmarl_maddpg_tag3.ckpt";
-  ASSERT_TRUE((*Maddpg::Create(three_tag))->Save(path3).ok());
+  ASSERT_TRUE((*MultiAgentDdpg::Create(three_tag))->Save(path3).ok());
   EXPECT_THAT(
       spread->Load(path3),
       StatusIs(absl::StatusCode::kInvalidArgument,
@@ -314,13 +316,222 @@ TEST(MaddpgTest, CheckpointOfAnotherShapeIsRejectedAndStateIsKept) {
 }
 
 TEST(MaddpgTest, OptionsNameTheBadField) {
-  MaddpgOptions o = SpreadOptions(1);
+  DdpgOptions o = SpreadOptions(1);
   o.lr_actor = -1;
-  EXPECT_THAT(Maddpg::Create(o),
+  EXPECT_THAT(MultiAgentDdpg::Create(o),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("algorithm.lr_actor")));
   o = SpreadOptions(1);
   o.obs_dims.clear();
-  EXPECT_THAT(Maddpg::Create(o), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("agents")));
+  EXPECT_THAT(MultiAgentDdpg::Create(o),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("agents")));
+}
+
+}  // namespace
+}  // namespace rmarl::learner
+
+namespace rmarl::learner {
+namespace {
+
+std::vector<torch::Tensor> ActorsAndCritics(MultiAgentDdpg& m) {
+  std::vector<torch::Tensor> out;
+  for (int i = 0; i < m.num_agents(); ++i) {
+    for (models::Mlp* net : {&m.actor(i), &m.critic(i), &m.target_actor(i), &m.target_critic(i)}) {
+      for (auto& p : (*net)->parameters()) out.push_back(p.detach().clone());
+    }
+  }
+  return out;
+}
+
+bool Equal(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (!torch::equal(a[k], b[k])) return false;
+  }
+  return true;
+}
+
+DdpgOptions TagOptions(Rule rule) {
+  DdpgOptions o;
+  o.obs_dims = {16, 16, 16, 14};
+  o.adversary = {true, true, true, false};
+  o.rules.assign(4, rule);
+  o.seed = 11;
+  return o;
+}
+
+std::vector<torch::Tensor> RunUpdates(DdpgOptions o, int rounds) {
+  auto algo = *MultiAgentDdpg::Create(o);
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  for (int u = 0; u < rounds; ++u) {
+    std::vector<Batch> batches;
+    for (int i = 0; i < algo->num_agents(); ++i)
+      batches.push_back(RandomBatch(gen, o.obs_dims, 64));
+    algo->Update(batches);
+  }
+  return ActorsAndCritics(*algo);
+}
+
+TEST(M3ddpgTest, ZeroRatesEqualMaddpgBitForBitInBothModes) {
+  const auto maddpg = RunUpdates(TagOptions(Rule::kMaddpg), 3);
+  for (bool quirks : {false, true}) {
+    DdpgOptions o = TagOptions(Rule::kM3ddpg);
+    o.m3ddpg_adv_eps = o.m3ddpg_adv_eps_s = 0.0;
+    o.m3ddpg_reference_quirks = quirks;
+    EXPECT_TRUE(Equal(RunUpdates(o, 3), maddpg)) << "quirks " << quirks;
+  }
+  DdpgOptions nonzero = TagOptions(Rule::kM3ddpg);
+  nonzero.m3ddpg_adv_eps = 0.1;
+  EXPECT_FALSE(Equal(RunUpdates(nonzero, 3), maddpg));
+}
+
+TEST(M3ddpgTest, PerturbationRowsHaveNormAlphaAndLowerQ) {
+  for (bool quirks : {false, true}) {
+    DdpgOptions o = TagOptions(Rule::kM3ddpg);
+    o.m3ddpg_adv_eps = 1e-2;
+    o.m3ddpg_adv_eps_s = 1e-3;
+    o.m3ddpg_reference_quirks = quirks;
+    auto algo = *MultiAgentDdpg::Create(o);
+    at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(5);
+    const Batch b = RandomBatch(gen, o.obs_dims, 32);
+    std::vector<torch::Tensor> obs, actions;
+    for (const AgentBatch& a : b.agents) {
+      obs.push_back(a.obs);
+      actions.push_back(a.action);
+    }
+    const int i = 0;  // A predator: teammates 1, 2 and the prey 3, an opponent.
+    const auto moved =
+        algo->Perturb(i, algo->target_critic(i), obs, actions, /*critic_target=*/true);
+    EXPECT_TRUE(torch::equal(moved[i], actions[i]));
+    for (int j = 1; j < 4; ++j) {
+      const double expected = quirks || j == 3 ? 1e-2 : 1e-3;
+      const torch::Tensor norms = (moved[j] - actions[j]).norm(2, 1);
+      EXPECT_LT((norms - expected).abs().max().item<double>(), 1e-6) << "agent " << j;
+    }
+    auto q = [&](const std::vector<torch::Tensor>& a) {
+      std::vector<torch::Tensor> x = obs;
+      x.insert(x.end(), a.begin(), a.end());
+      return algo->target_critic(i)->forward(torch::cat(x, 1)).mean().item<double>();
+    };
+    EXPECT_LT(q(moved), q(actions));
+  }
+}
+
+TEST(RmaddpgTest, ZeroLambdaSampleBoxEqualsMaddpgBitForBit) {
+  const auto maddpg = RunUpdates(TagOptions(Rule::kMaddpg), 3);
+  DdpgOptions o = TagOptions(Rule::kRmaddpg);
+  o.nature_form = NatureForm::kSampleBox;
+  o.nature_rho = 0.0;
+  EXPECT_TRUE(Equal(RunUpdates(o, 3), maddpg));
+  o.nature_rho = 2.0;
+  EXPECT_FALSE(Equal(RunUpdates(o, 3), maddpg));
+}
+
+TEST(RmaddpgTest, NatureRewardsStayInTheirUncertaintySets) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(6);
+  for (NatureForm form : {NatureForm::kModelBox, NatureForm::kSampleBox}) {
+    DdpgOptions o = TagOptions(Rule::kRmaddpg);
+    o.nature_form = form;
+    o.nature_rho = 4.0;  // kappa 2 x lambda 2.
+    auto algo = *MultiAgentDdpg::Create(o);
+    for (int u = 0; u < 20; ++u) {
+      const Batch b = RandomBatch(gen, o.obs_dims, 128);
+      algo->Update({b});
+      std::vector<torch::Tensor> x;
+      for (const AgentBatch& a : b.agents) x.push_back(a.obs);
+      for (const AgentBatch& a : b.agents) x.push_back(a.action);
+      for (int i = 0; i < 4; ++i) {
+        // model_box: within rho of the reward model; sample_box: within rho of r~.
+        torch::NoGradGuard no_grad;
+        const torch::Tensor center =
+            form == NatureForm::kModelBox
+                ? algo->reward_model(i)->forward(torch::cat(x, 1)).squeeze(-1)
+                : b.agents[i].reward;
+        const torch::Tensor r = algo->NatureReward(i, b, /*target=*/false);
+        EXPECT_LE((r - center).abs().max().item<double>(), 4.0 + 1e-6);
+        EXPECT_GT((r - center).abs().max().item<double>(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(RmaddpgTest, TheAdversarialHeadLowersItsRewardUnderItsUpdate) {
+  DdpgOptions o = TagOptions(Rule::kRmaddpg);
+  o.nature_rho = 2.0;
+  auto algo = *MultiAgentDdpg::Create(o);
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(7);
+  const Batch b = RandomBatch(gen, o.obs_dims, 256);
+  auto mean_nature = [&](int i) {
+    std::vector<torch::Tensor> x;
+    for (const AgentBatch& a : b.agents) x.push_back(a.obs);
+    for (const AgentBatch& a : b.agents) x.push_back(a.action);
+    torch::NoGradGuard no_grad;
+    return torch::tanh(algo->nature(i)->forward(torch::cat(x, 1))).mean().item<double>();
+  };
+  std::vector<double> before;
+  for (int i = 0; i < 4; ++i) before.push_back(mean_nature(i));
+  for (int u = 0; u < 5; ++u) algo->Update({b});
+  for (int i = 0; i < 4; ++i) EXPECT_LT(mean_nature(i), before[i]) << "agent " << i;
+}
+
+TEST(RmaddpgTest, ResumeIsBitForBitWithNaturesToo) {
+  const std::string path = ::testing::TempDir() + "rmarl_rmaddpg.ckpt";
+  DdpgOptions o = TagOptions(Rule::kRmaddpg);
+  o.nature_rho = 2.0;
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(8);
+  std::vector<Batch> batches;
+  for (int u = 0; u < 4; ++u) batches.push_back(RandomBatch(gen, o.obs_dims, 32));
+  auto straight = *MultiAgentDdpg::Create(o);
+  for (int u = 0; u < 2; ++u) straight->Update({batches[u]});
+  ASSERT_TRUE(straight->Save(path).ok());
+  for (int u = 2; u < 4; ++u) straight->Update({batches[u]});
+  DdpgOptions other = o;
+  other.seed = 1234;
+  auto resumed = *MultiAgentDdpg::Create(other);
+  ASSERT_TRUE(resumed->Load(path).ok());
+  for (int u = 2; u < 4; ++u) resumed->Update({batches[u]});
+  EXPECT_TRUE(Equal(ActorsAndCritics(*straight), ActorsAndCritics(*resumed)));
+  for (int i = 0; i < 4; ++i) {
+    for (auto [a, b] : {std::pair{straight->nature(i), resumed->nature(i)},
+                        std::pair{straight->reward_model(i), resumed->reward_model(i)}}) {
+      for (size_t k = 0; k < a->parameters().size(); ++k) {
+        EXPECT_TRUE(torch::equal(a->parameters()[k], b->parameters()[k]));
+      }
+    }
+  }
+  // An R-MADDPG run refuses a MADDPG checkpoint: its nature tensors are missing.
+  const std::string maddpg_path = ::testing::TempDir() + "rmarl_maddpg_for_rmaddpg.ckpt";
+  ASSERT_TRUE((*MultiAgentDdpg::Create(TagOptions(Rule::kMaddpg)))->Save(maddpg_path).ok());
+  EXPECT_THAT(resumed->Load(maddpg_path), StatusIs(absl::StatusCode::kInvalidArgument));
+}
+
+TEST(RmaddpgTest, ConfigMapsTeamsToRulesAndValidatesTheNature) {
+  v1::ExperimentConfig c;
+  c.set_seed(3);
+  c.mutable_env()->mutable_reward_uncertainty()->set_lambda(1.5);
+  c.mutable_env()->mutable_reward_uncertainty()->set_kappa(2.0);
+  c.mutable_algorithm()->set_agents(v1::RMADDPG);
+  c.mutable_algorithm()->set_adversaries(v1::M3DDPG);
+  c.mutable_algorithm()->set_lr_actor(1e-2);
+  c.mutable_algorithm()->set_lr_critic(1e-2);
+  c.mutable_algorithm()->set_lr_nature(1e-2);
+  c.mutable_algorithm()->set_gamma(0.95);
+  c.mutable_algorithm()->set_tau(0.01);
+  c.mutable_algorithm()->set_hidden_units(64);
+  c.mutable_algorithm()->set_grad_clip_norm(0.5);
+  const DdpgOptions o = DdpgOptions::FromConfig(c, {16, 16, 16, 14}, {true, true, true, false});
+  EXPECT_EQ(o.rules,
+            (std::vector<Rule>{Rule::kM3ddpg, Rule::kM3ddpg, Rule::kM3ddpg, Rule::kRmaddpg}));
+  EXPECT_DOUBLE_EQ(o.nature_rho, 3.0);
+  EXPECT_TRUE(o.Validate().ok()) << o.Validate();
+  DdpgOptions penalized = o;
+  penalized.nature_form = NatureForm::kPenalized;
+  penalized.nature_rho = 0.0;
+  EXPECT_THAT(penalized.Validate(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("nature_form")));
+  DdpgOptions bad_lr = o;
+  bad_lr.lr_nature = -1;
+  EXPECT_THAT(bad_lr.Validate(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("algorithm.lr_nature")));
 }
 
 }  // namespace

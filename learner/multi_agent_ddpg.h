@@ -1,0 +1,117 @@
+// MultiAgentDdpg: MADDPG exactly as openai/maddpg updates it (shared/algorithms.md §1.4–§2).
+//
+// Per update round, for each agent i in index order: critic target with the target actors'
+// Gumbel-softmax next actions and the target critic; one Adam step on the critic (gradients
+// clipped per tensor); the actor loss -mean Q_i(x, a_1..ã_i..a_N) + actor_reg * mean(z_i^2)
+// with ã_i a fresh Gumbel sample of the agent's own logits and the other actions from the
+// replay batch, against the critic just updated; one Adam step on the actor; then soft
+// updates of the target actor and target critic. Agent j > i therefore sees agent i's target
+// actor already moved in this round, as in the reference. Not thread-safe.
+#ifndef RMARL_LEARNER_MULTI_AGENT_DDPG_H_
+#define RMARL_LEARNER_MULTI_AGENT_DDPG_H_
+
+#include <ATen/core/Generator.h>
+#include <torch/nn.h>
+#include <torch/optim.h>
+
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/models/gumbel.h"
+#include "core/models/networks.h"
+#include "learner/algorithm.h"
+#include "rmarl/v1/config.pb.h"
+
+namespace rmarl::learner {
+
+enum class Rule { kMaddpg, kM3ddpg, kRmaddpg };
+enum class NatureForm { kModelBox, kSampleBox, kPenalized };
+
+struct DdpgOptions {
+  std::vector<int64_t> obs_dims;   // Per agent, in agent order.
+  std::vector<Rule> rules;         // Per agent; empty: MADDPG for every agent.
+  std::vector<bool> adversary;     // Per agent (team membership for M3DDPG's rates).
+  double m3ddpg_adv_eps = 1e-3;    // Rate for agents of the other team.
+  double m3ddpg_adv_eps_s = 1e-5;  // Rate for teammates.
+  bool m3ddpg_reference_quirks = false;
+  NatureForm nature_form = NatureForm::kModelBox;
+  double nature_rho = 0.0;  // kappa * lambda: half-width of the reward uncertainty set.
+  double lr_nature = 1e-2;
+  int64_t action_dim = 5;
+  double lr_actor = 1e-2;
+  double lr_critic = 1e-2;
+  double gamma = 0.95;
+  double tau = 0.01;
+  int64_t hidden = 64;
+  double grad_clip_norm = 0.5;
+  bool per_tensor_clip = true;  // false: one global norm per network.
+  double actor_reg = 1e-3;
+  bool target_init_copy = false;            // openai-tf: targets are initialized independently.
+  bool train_with_softmax_actions = false;  // robust-marl-pytorch: deterministic softmax.
+  models::Init init = models::Init::kGlorotUniform;
+  uint64_t seed = 1;
+  models::NoiseSource noise;  // Overrides the seeded Gumbel noise (tests); not checkpointed.
+
+  // The options a config implies for agents with these dims and roles.
+  static DdpgOptions FromConfig(const v1::ExperimentConfig& config, std::vector<int64_t> obs_dims,
+                                std::vector<bool> adversary);
+  absl::Status Validate() const;
+};
+
+class MultiAgentDdpg final : public Algorithm {
+ public:
+  static absl::StatusOr<std::unique_ptr<MultiAgentDdpg>> Create(DdpgOptions options);
+
+  UpdateStats Update(absl::Span<const Batch> batches) override;
+  void ExportPolicies(models::NamedTensors* out) const override;
+  absl::Status Save(const std::string& path) const override;
+  absl::Status Load(const std::string& path) override;
+  int64_t updates() const override { return updates_; }
+
+  int num_agents() const { return static_cast<int>(agents_.size()); }
+  models::Mlp& actor(int i) { return agents_[i].actor; }
+  models::Mlp& critic(int i) { return agents_[i].critic; }
+  models::Mlp& target_actor(int i) { return agents_[i].target_actor; }
+  models::Mlp& target_critic(int i) { return agents_[i].target_critic; }
+  // R-MADDPG agents: the reward model Rhat (model_box) and the adversarial head (M, or N).
+  models::Mlp& reward_model(int i) { return agents_[i].reward_model; }
+  models::Mlp& nature(int i) { return agents_[i].nature; }
+  // The (target) nature's reward for agent i at the batch's (x, a) and observed reward r~.
+  torch::Tensor NatureReward(int i, const Batch& batch, bool target);
+  // Rate of M3DDPG's perturbation of agent j's action when agent i learns (0 for j == i).
+  double Rate(int i, int j, bool critic_target) const;
+  // M3DDPG: a_j + rate_j * normalize(grad_{a_j} -mean Q(x, a)) for j != i (stop-gradient),
+  // a_i unchanged.
+  std::vector<torch::Tensor> Perturb(int i, models::Mlp& q, const std::vector<torch::Tensor>& obs,
+                                     std::vector<torch::Tensor> actions, bool critic_target);
+
+ private:
+  struct Agent {
+    Rule rule = Rule::kMaddpg;
+    models::Mlp actor{nullptr}, critic{nullptr}, target_actor{nullptr}, target_critic{nullptr};
+    models::Mlp reward_model{nullptr}, target_reward_model{nullptr};  // kModelBox only.
+    models::Mlp nature{nullptr}, target_nature{nullptr};              // R-MADDPG only.
+    std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt, reward_opt, nature_opt;
+    // Every (name, network) of this agent, for checkpoints and tests.
+    std::vector<std::pair<std::string, models::Mlp>> Networks() const;
+  };
+
+  explicit MultiAgentDdpg(DdpgOptions options);
+  static std::vector<Agent> BuildAgents(const DdpgOptions& options);
+  torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, torch::Tensor* logits = nullptr);
+  void UpdateAgent(int i, const Batch& batch, UpdateStats* stats);
+  void UpdateNature(int i, const Batch& batch, UpdateStats* stats);
+  static std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers(const Agent& a);
+  void Clip(torch::nn::Module& net) const;
+
+  DdpgOptions options_;
+  std::vector<Agent> agents_;
+  at::Generator generator_;
+  models::NoiseSource noise_;
+  int64_t updates_ = 0;
+};
+
+}  // namespace rmarl::learner
+
+#endif  // RMARL_LEARNER_MULTI_AGENT_DDPG_H_
