@@ -1,0 +1,235 @@
+#include "learner/trainer.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/columnar.h"
+#include "core/config.h"
+#include "core/logging.h"
+#include "core/status_macros.h"
+#include "replay/server.h"
+
+namespace rmarl::learner {
+
+struct Trainer::Window {
+  int64_t episodes = 0;
+  double agents_true = 0, agents_noisy = 0, adversaries_true = 0, adversaries_noisy = 0;
+  std::vector<double> metrics;
+};
+
+absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(TrainerOptions options) {
+  RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(options.config));
+  if (options.num_envs < 1) return absl::InvalidArgumentError("--envs: must be >= 1");
+  if (options.max_episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
+  if (options.log_every_episodes < 1) return absl::InvalidArgumentError("--log_every: must be >= 1");
+  auto trainer = std::unique_ptr<Trainer>(new Trainer(std::move(options)));
+  RMARL_RETURN_IF_ERROR(trainer->Init());
+  return trainer;
+}
+
+Trainer::Trainer(TrainerOptions options)
+    : options_(std::move(options)),
+      act_generator_(at::make_generator<at::CPUGeneratorImpl>(options_.config.seed() * 7919 + 17)) {
+  act_noise_ = models::UniformNoise(act_generator_);
+}
+
+Trainer::~Trainer() {
+  if (csv_ != nullptr) std::fclose(csv_);
+  if (jsonl_ != nullptr) std::fclose(jsonl_);
+}
+
+absl::Status Trainer::Init() {
+  const v1::ExperimentConfig& c = options_.config;
+  envs::EnvOptions env_options;
+  env_options.episode_limit = c.env().episode_limit();
+  env_options.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
+  env_options.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  RMARL_ASSIGN_OR_RETURN(vec_, envs::VectorEnv::Create(c.env().scenario(), options_.num_envs,
+                                                       c.seed(), env_options));
+  // The trainer paces updates itself: the table's limiter never blocks.
+  RMARL_ASSIGN_OR_RETURN(replay::TableOptions t, replay::TableOptionsFromConfig(c));
+  t.max_chunk_transitions = std::min<int64_t>(t.capacity, std::max(options_.num_envs, 1));
+  t.rate_limiter.samples_per_insert = 1.0;
+  t.rate_limiter.min_size_to_sample = 1;
+  t.rate_limiter.error_buffer = 1e18;
+  RMARL_ASSIGN_OR_RETURN(table_, replay::Table::Create(t));
+  std::vector<int64_t> dims;
+  std::vector<bool> adversary;
+  for (const envs::AgentInfo& a : vec_->info().agents) {
+    dims.push_back(a.obs_dim);
+    adversary.push_back(a.adversary);
+  }
+  RMARL_ASSIGN_OR_RETURN(algo_, MultiAgentDdpg::Create(DdpgOptions::FromConfig(c, dims, adversary)));
+  const int k = options_.num_envs;
+  for (int64_t d : dims) {
+    obs_.emplace_back(static_cast<size_t>(k) * d);
+    actions_.emplace_back(static_cast<size_t>(k) * envs::kActionDim);
+  }
+  done_.assign(k, 0.0f);
+  time_limit_.assign(k, 0.0f);
+  const int64_t batch = c.algorithm().batch_size();
+  for (size_t i = 0; i < dims.size(); ++i) {
+    std::vector<std::vector<float>> cols;
+    for (const ColumnSpec& s : table_->columns()) cols.emplace_back(static_cast<size_t>(batch) * s.width);
+    batch_buffers_.push_back(std::move(cols));
+  }
+  if (options_.run_dir.empty()) return absl::OkStatus();
+  std::error_code ec;
+  std::filesystem::create_directories(options_.run_dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
+  std::ofstream(options_.run_dir + "/config.textproto") << ConfigToText(c);
+  csv_ = std::fopen((options_.run_dir + "/metrics.csv").c_str(), "w");
+  jsonl_ = std::fopen((options_.run_dir + "/metrics.jsonl").c_str(), "w");
+  if (csv_ == nullptr || jsonl_ == nullptr) {
+    return absl::InternalError(absl::StrCat("--run_dir: cannot write metrics in ", options_.run_dir));
+  }
+  std::vector<std::string> header = {"episodes", "env_steps", "updates", "wall_s", "env_steps_per_s",
+                                     "updates_per_s", "agents_true_return", "agents_noisy_return",
+                                     "adversaries_true_return", "adversaries_noisy_return"};
+  for (const std::string& m : vec_->info().metric_names) header.push_back(m);
+  std::fprintf(csv_, "%s\n", absl::StrJoin(header, ",").c_str());
+  return absl::OkStatus();
+}
+
+void Trainer::Act() {
+  torch::InferenceMode guard;
+  for (int i = 0; i < vec_->num_agents(); ++i) {
+    const absl::Span<const float> o = vec_->obs(i);
+    std::copy(o.begin(), o.end(), obs_[i].begin());
+    const int64_t dim = vec_->info().agents[i].obs_dim;
+    const torch::Tensor x = torch::from_blob(obs_[i].data(), {options_.num_envs, dim});
+    const torch::Tensor a = models::GumbelSoftmax(algo_->actor(i)->forward(x), act_noise_).contiguous();
+    std::memcpy(actions_[i].data(), a.data_ptr<float>(), actions_[i].size() * sizeof(float));
+  }
+}
+
+absl::Status Trainer::StoreStep() {
+  const int k = options_.num_envs;
+  for (int e = 0; e < k; ++e) {
+    done_[e] = vec_->dones()[e];
+    time_limit_[e] = vec_->time_limits()[e];
+  }
+  ColumnsView view;
+  view.rows = k;
+  for (int i = 0; i < vec_->num_agents(); ++i) {
+    view.columns.push_back(reinterpret_cast<const char*>(obs_[i].data()));
+    view.columns.push_back(reinterpret_cast<const char*>(actions_[i].data()));
+    view.columns.push_back(reinterpret_cast<const char*>(vec_->noisy_rewards(i).data()));
+    view.columns.push_back(reinterpret_cast<const char*>(vec_->next_obs(i).data()));
+  }
+  view.columns.push_back(reinterpret_cast<const char*>(done_.data()));
+  view.columns.push_back(reinterpret_cast<const char*>(time_limit_.data()));
+  return table_->Insert({0, 1, sequence_++}, false, view, absl::Now() + absl::Seconds(10)).status();
+}
+
+absl::Status Trainer::UpdateRound() {
+  const int64_t b = options_.config.algorithm().batch_size();
+  const int n = vec_->num_agents();
+  const std::vector<ColumnSpec>& cols = table_->columns();
+  std::vector<Batch> batches(n);
+  for (int k = 0; k < n; ++k) {  // Each agent draws its own batch, as openai/maddpg does.
+    std::vector<char*> dest;
+    for (auto& c : batch_buffers_[k]) dest.push_back(reinterpret_cast<char*>(c.data()));
+    RMARL_RETURN_IF_ERROR(table_->Sample(b, absl::Now() + absl::Seconds(10), dest).status());
+    auto column = [&](size_t c) {
+      return torch::from_blob(batch_buffers_[k][c].data(),
+                              cols[c].width == 1 ? std::vector<int64_t>{b} : std::vector<int64_t>{b, cols[c].width});
+    };
+    for (int i = 0; i < n; ++i) {
+      batches[k].agents.push_back({column(4 * i), column(4 * i + 1), column(4 * i + 2), column(4 * i + 3)});
+    }
+    batches[k].done = column(4 * n);
+  }
+  algo_->Update(batches);
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Log(const Window& w, const TrainerResult& r, double elapsed) {
+  const double steps_per_s = r.env_steps / std::max(elapsed, 1e-9);
+  const double updates_per_s = r.updates / std::max(elapsed, 1e-9);
+  const double eta = (options_.max_episodes - r.episodes) * (elapsed / std::max<int64_t>(r.episodes, 1));
+  const double n = std::max<int64_t>(w.episodes, 1);
+  std::string line = absl::StrFormat(
+      "ep %d/%d | %d steps | %.0f steps/s | %.1f upd/s | agents true %.2f noisy %.2f",
+      r.episodes, options_.max_episodes, r.env_steps, steps_per_s, updates_per_s, w.agents_true / n,
+      w.agents_noisy / n);
+  if (vec_->info().num_adversaries() > 0) {
+    absl::StrAppendFormat(&line, " | adversaries true %.2f noisy %.2f", w.adversaries_true / n,
+                          w.adversaries_noisy / n);
+  }
+  absl::StrAppendFormat(&line, " | ETA %dm%02ds", static_cast<int64_t>(eta) / 60, static_cast<int64_t>(eta) % 60);
+  GetLogger("learner")->info("{}", line);
+  if (csv_ == nullptr) return absl::OkStatus();
+  std::string row = absl::StrFormat("%d,%d,%d,%.3f,%.1f,%.3f,%.6f,%.6f,%.6f,%.6f", r.episodes, r.env_steps,
+                                    r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
+                                    w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
+  std::string json = absl::StrFormat(
+      "{\"episodes\":%d,\"env_steps\":%d,\"updates\":%d,\"wall_s\":%.3f,\"env_steps_per_s\":%.1f,"
+      "\"updates_per_s\":%.3f,\"agents_true_return\":%.6f,\"agents_noisy_return\":%.6f,"
+      "\"adversaries_true_return\":%.6f,\"adversaries_noisy_return\":%.6f",
+      r.episodes, r.env_steps, r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
+      w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
+  for (size_t m = 0; m < w.metrics.size(); ++m) {
+    absl::StrAppendFormat(&row, ",%.6f", w.metrics[m] / n);
+    absl::StrAppendFormat(&json, ",\"%s\":%.6f", vec_->info().metric_names[m], w.metrics[m] / n);
+  }
+  std::fprintf(csv_, "%s\n", row.c_str());
+  std::fprintf(jsonl_, "%s}\n", json.c_str());
+  std::fflush(csv_);
+  std::fflush(jsonl_);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<TrainerResult> Trainer::Run() {
+  const v1::ExperimentConfig& c = options_.config;
+  const auto start = std::chrono::steady_clock::now();
+  TrainerResult r;
+  Window w;
+  w.metrics.assign(vec_->info().metric_names.size(), 0.0);
+  const int64_t every = c.algorithm().update_every_env_steps();
+  while (r.episodes < options_.max_episodes && !(options_.stop && options_.stop->load())) {
+    Act();
+    std::vector<absl::Span<const float>> spans(actions_.begin(), actions_.end());
+    RMARL_RETURN_IF_ERROR(vec_->Step(spans));
+    RMARL_RETURN_IF_ERROR(StoreStep());
+    r.env_steps += options_.num_envs;
+    for (; update_ticks_ < r.env_steps / every; ++update_ticks_) {
+      if (table_->size() < c.algorithm().learning_starts()) continue;
+      RMARL_RETURN_IF_ERROR(UpdateRound());
+      ++r.updates;
+    }
+    for (const envs::EpisodeSummary& e : vec_->TakeFinishedEpisodes()) {
+      for (int i = 0; i < vec_->num_agents(); ++i) {
+        const bool adv = vec_->info().agents[i].adversary;
+        (adv ? w.adversaries_true : w.agents_true) += e.true_return[i];
+        (adv ? w.adversaries_noisy : w.agents_noisy) += e.noisy_return[i];
+      }
+      for (size_t m = 0; m < e.metrics.size(); ++m) w.metrics[m] += e.metrics[m];
+      ++w.episodes;
+      ++r.episodes;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (r.episodes % options_.log_every_episodes == 0) {
+        r.last_agents_true_return = w.agents_true / std::max<int64_t>(w.episodes, 1);
+        RMARL_RETURN_IF_ERROR(Log(w, r, elapsed));
+        w = Window();
+        w.metrics.assign(vec_->info().metric_names.size(), 0.0);
+      }
+      if (!options_.run_dir.empty() && r.episodes % options_.checkpoint_every_episodes == 0) {
+        RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+      }
+    }
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!options_.run_dir.empty()) RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+  return r;
+}
+
+}  // namespace rmarl::learner
