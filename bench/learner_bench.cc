@@ -49,9 +49,13 @@ learner::Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims,
 }
 
 // ms per update round, one batch per agent (as openai/maddpg samples).
-double UpdateMs(const std::vector<int64_t>& dims, const Flags& f) {
+double UpdateMs(const std::vector<int64_t>& dims, const std::vector<bool>& adversary,
+                learner::Rule rule, const Flags& f) {
   learner::DdpgOptions o;
   o.obs_dims = dims;
+  o.adversary = adversary;
+  o.rules.assign(dims.size(), rule);
+  o.nature_rho = 2.0;
   auto algo = *learner::MultiAgentDdpg::Create(o);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
   std::vector<learner::Batch> batches;
@@ -117,29 +121,42 @@ int Main(int argc, char** argv) {
       return 2;
     }
   }
-  const std::vector<std::pair<std::string, std::vector<int64_t>>> scenarios = {
-      {"simple_spread", {18, 18, 18}}, {"simple_tag", {16, 16, 16, 14}}};
+  struct Scenario {
+    std::string name;
+    std::vector<int64_t> dims;
+    std::vector<bool> adversary;
+  };
+  const std::vector<Scenario> scenarios = {
+      {"simple_spread", {18, 18, 18}, {false, false, false}},
+      {"simple_tag", {16, 16, 16, 14}, {true, true, true, false}}};
+  const std::vector<std::pair<std::string, learner::Rule>> rules = {
+      {"maddpg", learner::Rule::kMaddpg},
+      {"m3ddpg", learner::Rule::kM3ddpg},
+      {"rmaddpg", learner::Rule::kRmaddpg}};
   std::string json =
       absl::StrFormat("{\"benchmark\":\"learner_bench\",\"batch\":%d,\"results\":[", f.batch);
   bool first = true;
   for (int threads : {1, 2}) {
     at::set_num_threads(threads);
-    for (const auto& [name, dims] : scenarios) {
-      const double ms = UpdateMs(dims, f);
-      std::fprintf(stderr, "%-14s threads %d  maddpg update %7.2f ms/round\n", name.c_str(),
-                   threads, ms);
-      absl::StrAppendFormat(
-          &json,
-          "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"maddpg\",\"update_ms\":%.3f",
-          first ? "" : ",", name, threads, ms);
-      first = false;
-      for (int64_t k : {1, 64}) {
-        const double us = InferenceUs(dims, k, f);
-        std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n", name.c_str(),
-                     threads, static_cast<long long>(k), us);
-        absl::StrAppendFormat(&json, ",\"inference_us_k%d\":%.2f", k, us);
+    for (const Scenario& sc : scenarios) {
+      for (const auto& [algo, rule] : rules) {
+        const double ms = UpdateMs(sc.dims, sc.adversary, rule, f);
+        std::fprintf(stderr, "%-14s threads %d  %-8s update %7.2f ms/round\n", sc.name.c_str(),
+                     threads, algo.c_str(), ms);
+        absl::StrAppendFormat(
+            &json, "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"%s\",\"update_ms\":%.3f}",
+            first ? "" : ",", sc.name, threads, algo, ms);
+        first = false;
       }
-      json += "}";
+      for (int64_t k : {1, 64}) {
+        const double us = InferenceUs(sc.dims, k, f);
+        std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n",
+                     sc.name.c_str(), threads, static_cast<long long>(k), us);
+        absl::StrAppendFormat(&json,
+                              ",{\"scenario\":\"%s\",\"threads\":%d,\"inference_envs\":%d,"
+                              "\"inference_us_per_step\":%.2f}",
+                              sc.name, threads, k, us);
+      }
     }
   }
   json += "]}";

@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
   options.config = *config;
   options.num_envs = absl::GetFlag(FLAGS_envs);
   const int64_t episodes = absl::GetFlag(FLAGS_episodes);
-  options.max_episodes = episodes > 0 ? episodes
-                                      : config->learner().max_env_steps() / config->env().episode_limit();
+  options.max_episodes =
+      episodes > 0 ? episodes : config->learner().max_env_steps() / config->env().episode_limit();
   options.log_every_episodes = absl::GetFlag(FLAGS_log_every);
   options.checkpoint_every_episodes = absl::GetFlag(FLAGS_checkpoint_every);
   options.run_dir = absl::GetFlag(FLAGS_run_dir);
@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
     rmarl::GetLogger("learner")->error("{}", result.status().ToString());
     return 1;
   }
-  rmarl::GetLogger("learner")->info("done: {} episodes, {} env steps, {} updates in {:.1f} s; run in {}",
-                                    result->episodes, result->env_steps, result->updates, result->seconds,
-                                    options.run_dir);
+  rmarl::GetLogger("learner")->info(
+      "done: {} episodes, {} env steps, {} updates in {:.1f} s; run in {}", result->episodes,
+      result->env_steps, result->updates, result->seconds, options.run_dir);
   return 0;
 }

@@ -29,7 +29,8 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(TrainerOptions options)
   RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(options.config));
   if (options.num_envs < 1) return absl::InvalidArgumentError("--envs: must be >= 1");
   if (options.max_episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
-  if (options.log_every_episodes < 1) return absl::InvalidArgumentError("--log_every: must be >= 1");
+  if (options.log_every_episodes < 1)
+    return absl::InvalidArgumentError("--log_every: must be >= 1");
   auto trainer = std::unique_ptr<Trainer>(new Trainer(std::move(options)));
   RMARL_RETURN_IF_ERROR(trainer->Init());
   return trainer;
@@ -52,8 +53,8 @@ absl::Status Trainer::Init() {
   env_options.episode_limit = c.env().episode_limit();
   env_options.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
   env_options.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
-  RMARL_ASSIGN_OR_RETURN(vec_, envs::VectorEnv::Create(c.env().scenario(), options_.num_envs,
-                                                       c.seed(), env_options));
+  RMARL_ASSIGN_OR_RETURN(
+      vec_, envs::VectorEnv::Create(c.env().scenario(), options_.num_envs, c.seed(), env_options));
   // The trainer paces updates itself: the table's limiter never blocks.
   RMARL_ASSIGN_OR_RETURN(replay::TableOptions t, replay::TableOptionsFromConfig(c));
   t.max_chunk_transitions = std::min<int64_t>(t.capacity, std::max(options_.num_envs, 1));
@@ -67,7 +68,8 @@ absl::Status Trainer::Init() {
     dims.push_back(a.obs_dim);
     adversary.push_back(a.adversary);
   }
-  RMARL_ASSIGN_OR_RETURN(algo_, MultiAgentDdpg::Create(DdpgOptions::FromConfig(c, dims, adversary)));
+  RMARL_ASSIGN_OR_RETURN(algo_,
+                         MultiAgentDdpg::Create(DdpgOptions::FromConfig(c, dims, adversary)));
   const int k = options_.num_envs;
   for (int64_t d : dims) {
     obs_.emplace_back(static_cast<size_t>(k) * d);
@@ -78,22 +80,32 @@ absl::Status Trainer::Init() {
   const int64_t batch = c.algorithm().batch_size();
   for (size_t i = 0; i < dims.size(); ++i) {
     std::vector<std::vector<float>> cols;
-    for (const ColumnSpec& s : table_->columns()) cols.emplace_back(static_cast<size_t>(batch) * s.width);
+    for (const ColumnSpec& s : table_->columns())
+      cols.emplace_back(static_cast<size_t>(batch) * s.width);
     batch_buffers_.push_back(std::move(cols));
   }
   if (options_.run_dir.empty()) return absl::OkStatus();
   std::error_code ec;
   std::filesystem::create_directories(options_.run_dir, ec);
-  if (ec) return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
+  if (ec)
+    return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
   std::ofstream(options_.run_dir + "/config.textproto") << ConfigToText(c);
   csv_ = std::fopen((options_.run_dir + "/metrics.csv").c_str(), "w");
   jsonl_ = std::fopen((options_.run_dir + "/metrics.jsonl").c_str(), "w");
   if (csv_ == nullptr || jsonl_ == nullptr) {
-    return absl::InternalError(absl::StrCat("--run_dir: cannot write metrics in ", options_.run_dir));
+    return absl::InternalError(
+        absl::StrCat("--run_dir: cannot write metrics in ", options_.run_dir));
   }
-  std::vector<std::string> header = {"episodes", "env_steps", "updates", "wall_s", "env_steps_per_s",
-                                     "updates_per_s", "agents_true_return", "agents_noisy_return",
-                                     "adversaries_true_return", "adversaries_noisy_return"};
+  std::vector<std::string> header = {"episodes",
+                                     "env_steps",
+                                     "updates",
+                                     "wall_s",
+                                     "env_steps_per_s",
+                                     "updates_per_s",
+                                     "agents_true_return",
+                                     "agents_noisy_return",
+                                     "adversaries_true_return",
+                                     "adversaries_noisy_return"};
   for (const std::string& m : vec_->info().metric_names) header.push_back(m);
   std::fprintf(csv_, "%s\n", absl::StrJoin(header, ",").c_str());
   return absl::OkStatus();
@@ -106,7 +118,8 @@ void Trainer::Act() {
     std::copy(o.begin(), o.end(), obs_[i].begin());
     const int64_t dim = vec_->info().agents[i].obs_dim;
     const torch::Tensor x = torch::from_blob(obs_[i].data(), {options_.num_envs, dim});
-    const torch::Tensor a = models::GumbelSoftmax(algo_->actor(i)->forward(x), act_noise_).contiguous();
+    const torch::Tensor a =
+        models::GumbelSoftmax(algo_->actor(i)->forward(x), act_noise_).contiguous();
     std::memcpy(actions_[i].data(), a.data_ptr<float>(), actions_[i].size() * sizeof(float));
   }
 }
@@ -140,11 +153,13 @@ absl::Status Trainer::UpdateRound() {
     for (auto& c : batch_buffers_[k]) dest.push_back(reinterpret_cast<char*>(c.data()));
     RMARL_RETURN_IF_ERROR(table_->Sample(b, absl::Now() + absl::Seconds(10), dest).status());
     auto column = [&](size_t c) {
-      return torch::from_blob(batch_buffers_[k][c].data(),
-                              cols[c].width == 1 ? std::vector<int64_t>{b} : std::vector<int64_t>{b, cols[c].width});
+      return torch::from_blob(
+          batch_buffers_[k][c].data(),
+          cols[c].width == 1 ? std::vector<int64_t>{b} : std::vector<int64_t>{b, cols[c].width});
     };
     for (int i = 0; i < n; ++i) {
-      batches[k].agents.push_back({column(4 * i), column(4 * i + 1), column(4 * i + 2), column(4 * i + 3)});
+      batches[k].agents.push_back(
+          {column(4 * i), column(4 * i + 1), column(4 * i + 2), column(4 * i + 3)});
     }
     batches[k].done = column(4 * n);
   }
@@ -155,22 +170,25 @@ absl::Status Trainer::UpdateRound() {
 absl::Status Trainer::Log(const Window& w, const TrainerResult& r, double elapsed) {
   const double steps_per_s = r.env_steps / std::max(elapsed, 1e-9);
   const double updates_per_s = r.updates / std::max(elapsed, 1e-9);
-  const double eta = (options_.max_episodes - r.episodes) * (elapsed / std::max<int64_t>(r.episodes, 1));
+  const double eta =
+      (options_.max_episodes - r.episodes) * (elapsed / std::max<int64_t>(r.episodes, 1));
   const double n = std::max<int64_t>(w.episodes, 1);
   std::string line = absl::StrFormat(
-      "ep %d/%d | %d steps | %.0f steps/s | %.1f upd/s | agents true %.2f noisy %.2f",
-      r.episodes, options_.max_episodes, r.env_steps, steps_per_s, updates_per_s, w.agents_true / n,
+      "ep %d/%d | %d steps | %.0f steps/s | %.1f upd/s | agents true %.2f noisy %.2f", r.episodes,
+      options_.max_episodes, r.env_steps, steps_per_s, updates_per_s, w.agents_true / n,
       w.agents_noisy / n);
   if (vec_->info().num_adversaries() > 0) {
     absl::StrAppendFormat(&line, " | adversaries true %.2f noisy %.2f", w.adversaries_true / n,
                           w.adversaries_noisy / n);
   }
-  absl::StrAppendFormat(&line, " | ETA %dm%02ds", static_cast<int64_t>(eta) / 60, static_cast<int64_t>(eta) % 60);
+  absl::StrAppendFormat(&line, " | ETA %dm%02ds", static_cast<int64_t>(eta) / 60,
+                        static_cast<int64_t>(eta) % 60);
   GetLogger("learner")->info("{}", line);
   if (csv_ == nullptr) return absl::OkStatus();
-  std::string row = absl::StrFormat("%d,%d,%d,%.3f,%.1f,%.3f,%.6f,%.6f,%.6f,%.6f", r.episodes, r.env_steps,
-                                    r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
-                                    w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
+  std::string row =
+      absl::StrFormat("%d,%d,%d,%.3f,%.1f,%.3f,%.6f,%.6f,%.6f,%.6f", r.episodes, r.env_steps,
+                      r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
+                      w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
   std::string json = absl::StrFormat(
       "{\"episodes\":%d,\"env_steps\":%d,\"updates\":%d,\"wall_s\":%.3f,\"env_steps_per_s\":%.1f,"
       "\"updates_per_s\":%.3f,\"agents_true_return\":%.6f,\"agents_noisy_return\":%.6f,"
@@ -215,7 +233,8 @@ absl::StatusOr<TrainerResult> Trainer::Run() {
       for (size_t m = 0; m < e.metrics.size(); ++m) w.metrics[m] += e.metrics[m];
       ++w.episodes;
       ++r.episodes;
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (r.episodes % options_.log_every_episodes == 0) {
         r.last_agents_true_return = w.agents_true / std::max<int64_t>(w.episodes, 1);
         RMARL_RETURN_IF_ERROR(Log(w, r, elapsed));
@@ -228,7 +247,8 @@ absl::StatusOr<TrainerResult> Trainer::Run() {
     }
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!options_.run_dir.empty()) RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+  if (!options_.run_dir.empty())
+    RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
   return r;
 }
 

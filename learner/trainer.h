@@ -24,11 +24,11 @@ namespace rmarl::learner {
 
 struct TrainerOptions {
   v1::ExperimentConfig config;
-  int num_envs = 1;              // Games stepped together (1: the reference schedule).
+  int num_envs = 1;  // Games stepped together (1: the reference schedule).
   int64_t max_episodes = 60'000;
   int64_t log_every_episodes = 1000;
   int64_t checkpoint_every_episodes = 10'000;
-  std::string run_dir;           // metrics.csv, metrics.jsonl, algorithm.ckpt, config.textproto.
+  std::string run_dir;  // metrics.csv, metrics.jsonl, algorithm.ckpt, config.textproto.
   const std::atomic<bool>* stop = nullptr;  // Set (e.g. by a signal) to end early, cleanly.
 };
 

@@ -1,0 +1,96 @@
+#include "learner/trainer.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/config.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/status_matchers.h"
+
+namespace rmarl::learner {
+namespace {
+
+using ::rmarl::testing::StatusIs;
+using ::testing::HasSubstr;
+
+v1::ExperimentConfig Small(const std::string& scenario, const std::string& algorithm) {
+  return *ParseExperimentConfig(
+      "", {"env.scenario=" + scenario, "algorithm.agents=" + algorithm,
+           "algorithm.adversaries=" + algorithm, "algorithm.batch_size=32",
+           "algorithm.learning_starts=200", "replay.capacity=5000",
+           "replay.max_chunk_transitions=100", "actors.chunk_transitions=64",
+           "replay.rate_limiter.min_size_to_sample=200", "replay.rate_limiter.error_buffer=1e9"});
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(TrainerTest, FollowsTheReferenceScheduleAndWritesMetrics) {
+  const std::string dir = ::testing::TempDir() + "rmarl_trainer";
+  std::filesystem::remove_all(dir);
+  TrainerOptions o;
+  o.config = Small("simple_spread", "MADDPG");
+  o.max_episodes = 40;  // 1000 env steps.
+  o.log_every_episodes = 10;
+  o.run_dir = dir;
+  auto trainer = *Trainer::Create(o);
+  absl::StatusOr<TrainerResult> r = trainer->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->env_steps, 1000);
+  // An update opportunity every 100 steps; the first at 200 stored transitions: 9 rounds.
+  EXPECT_EQ(r->updates, 9);
+  const auto csv = Lines(dir + "/metrics.csv");
+  ASSERT_EQ(csv.size(), 5u);  // Header + 4 windows of 10 episodes.
+  EXPECT_THAT(csv[0], HasSubstr("episodes,env_steps,updates"));
+  EXPECT_THAT(csv[0], HasSubstr("occupied_landmarks"));
+  EXPECT_EQ(Lines(dir + "/metrics.jsonl").size(), 4u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/algorithm.ckpt"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/config.textproto"));
+}
+
+TEST(TrainerTest, MixedTeamsAndVectorEnvsRun) {
+  TrainerOptions o;
+  o.config = Small("simple_tag", "RMADDPG");
+  o.config.mutable_algorithm()->set_adversaries(v1::M3DDPG);
+  o.num_envs = 4;
+  o.max_episodes = 40;
+  o.log_every_episodes = 20;
+  auto trainer = *Trainer::Create(o);
+  absl::StatusOr<TrainerResult> r = trainer->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->env_steps, 1000);
+  EXPECT_EQ(r->updates, 9);
+}
+
+TEST(TrainerTest, SameSeedSameReturns) {
+  auto run = [](uint64_t seed) {
+    TrainerOptions o;
+    o.config = Small("simple_push", "MADDPG");
+    o.config.set_seed(seed);
+    o.max_episodes = 20;
+    o.log_every_episodes = 20;
+    return (*(*Trainer::Create(o))->Run()).last_agents_true_return;
+  };
+  EXPECT_EQ(run(3), run(3));
+  EXPECT_NE(run(3), run(4));
+}
+
+TEST(TrainerTest, BadOptionsAreRejected) {
+  TrainerOptions o;
+  o.config = Small("simple_spread", "MADDPG");
+  o.num_envs = 0;
+  EXPECT_THAT(Trainer::Create(o),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--envs")));
+  o.num_envs = 1;
+  o.config.mutable_algorithm()->set_batch_size(6000);  // Larger than the replay.
+  EXPECT_THAT(Trainer::Create(o),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("algorithm.batch_size")));
+}
+
+}  // namespace
+}  // namespace rmarl::learner
