@@ -54,6 +54,20 @@ struct Net {
   std::vector<double> operator()(const std::vector<double>& x) const {
     return layers[2](layers[1](layers[0](x, true), true), false);
   }
+  // d out[0] / d x for a scalar-output net (back-propagation by hand).
+  std::vector<double> Gradient(const std::vector<double>& x) const {
+    const auto h1 = layers[0](x, true), h2 = layers[1](h1, true);
+    std::vector<double> g2(layers[1].out), g1(layers[0].out, 0.0), gx(layers[0].in, 0.0);
+    for (int64_t o = 0; o < layers[1].out; ++o) g2[o] = h2[o] > 0 ? layers[2].w[o] : 0.0;
+    for (int64_t o = 0; o < layers[1].out; ++o) {
+      for (int64_t k = 0; k < layers[1].in; ++k) g1[k] += g2[o] * layers[1].w[o * layers[1].in + k];
+    }
+    for (int64_t k = 0; k < layers[0].out; ++k) g1[k] = h1[k] > 0 ? g1[k] : 0.0;
+    for (int64_t o = 0; o < layers[0].out; ++o) {
+      for (int64_t k = 0; k < layers[0].in; ++k) gx[k] += g1[o] * layers[0].w[o * layers[0].in + k];
+    }
+    return gx;
+  }
   std::vector<Layer> layers;
 };
 
@@ -171,6 +185,94 @@ TEST(MaddpgTest, LossesMatchAHandComputationOnATinyCase) {
     EXPECT_NEAR(target[k], 0.99 * t_actor0_params[k] + 0.01 * online[k], 1e-6) << k;
   }
   EXPECT_EQ(algo->updates(), 1);
+}
+
+DdpgOptions TinyRuleOptions(Rule rule) {
+  DdpgOptions o = TinyOptions();
+  o.rules = {rule, rule};
+  o.adversary = {true, false};  // Opponents: M3DDPG perturbs each other with adv_eps.
+  o.m3ddpg_adv_eps = 0.05;
+  o.m3ddpg_adv_eps_s = 0.001;
+  o.nature_rho = 1.5;
+  return o;
+}
+
+void FillAll(MultiAgentDdpg& algo) {
+  for (int i = 0; i < 2; ++i) {
+    FillWeights(algo.actor(i), 0.1 + i);
+    FillWeights(algo.critic(i), 1.3 + i);
+    FillWeights(algo.target_actor(i), 2.9 + i);
+    FillWeights(algo.target_critic(i), 4.1 + i);
+  }
+}
+
+TEST(M3ddpgTest, CriticLossMatchesAHandComputationWithPerturbedTargetActions) {
+  auto algo = *MultiAgentDdpg::Create(TinyRuleOptions(Rule::kM3ddpg));
+  FillAll(*algo);
+  const Batch b = TinyBatch();
+  const Net critic0(algo->critic(0)), t_actor0(algo->target_actor(0)),
+      t_actor1(algo->target_actor(1));
+  const Net t_critic0(algo->target_critic(0));
+  const UpdateStats stats = algo->Update({b});
+  const auto r = ToDoubles(b.agents[0].reward), d = ToDoubles(b.done);
+  // y = r + gamma (1 - d) Q'(x', a'_0, a'_1 + 0.05 * unit(-grad_{a'_1} mean Q')): agent 1 is an
+  // opponent of agent 0. The batch-mean gradient of one row is that row's gradient / B.
+  double loss = 0;
+  for (int64_t s = 0; s < kB; ++s) {
+    const auto no0 = Row(b.agents[0].next_obs, s), no1 = Row(b.agents[1].next_obs, s);
+    const auto a0 = Softmax(t_actor0(no0));
+    auto a1 = Softmax(t_actor1(no1));
+    const auto g = t_critic0.Gradient(Concat({no0, no1, a0, a1}));
+    double norm2 = 0;
+    for (int k = 0; k < kAct; ++k)
+      norm2 += (g[2 * kObs + kAct + k] / kB) * (g[2 * kObs + kAct + k] / kB);
+    const double norm = std::sqrt(std::max(norm2, 1e-12));
+    for (int k = 0; k < kAct; ++k) a1[k] += 0.05 * (-(g[2 * kObs + kAct + k] / kB)) / norm;
+    const double y = r[s] + 0.95 * (1 - d[s]) * t_critic0(Concat({no0, no1, a0, a1}))[0];
+    const double q = critic0(Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s),
+                                     Row(b.agents[0].action, s), Row(b.agents[1].action, s)}))[0];
+    loss += (q - y) * (q - y) / kB;
+  }
+  EXPECT_NEAR(stats.critic_loss[0], loss, 1e-5);
+}
+
+TEST(RmaddpgTest, CriticLossMatchesAHandComputationWithTheTargetNaturesReward) {
+  auto algo = *MultiAgentDdpg::Create(TinyRuleOptions(Rule::kRmaddpg));
+  FillAll(*algo);
+  FillWeights(algo->reward_model(0), 6.1);
+  FillWeights(algo->nature(0), 7.3);
+  // The targets of a fresh run are independent: read them through NatureReward's inputs.
+  const Batch b = TinyBatch();
+  const Net critic0(algo->critic(0)), t_actor0(algo->target_actor(0)),
+      t_actor1(algo->target_actor(1));
+  const Net t_critic0(algo->target_critic(0));
+  const auto r_nat = ToDoubles(algo->NatureReward(0, b, /*target=*/true));
+  const UpdateStats stats = algo->Update({b});
+  const auto d = ToDoubles(b.done);
+  double loss = 0;
+  for (int64_t s = 0; s < kB; ++s) {
+    const auto no0 = Row(b.agents[0].next_obs, s), no1 = Row(b.agents[1].next_obs, s);
+    const double tq =
+        t_critic0(Concat({no0, no1, Softmax(t_actor0(no0)), Softmax(t_actor1(no1))}))[0];
+    const double y = r_nat[s] + 0.95 * (1 - d[s]) * tq;
+    const double q = critic0(Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s),
+                                     Row(b.agents[0].action, s), Row(b.agents[1].action, s)}))[0];
+    loss += (q - y) * (q - y) / kB;
+  }
+  EXPECT_NEAR(stats.critic_loss[0], loss, 1e-5);
+}
+
+TEST(RmaddpgTest, TargetNatureRewardIsRewardModelPlusRhoTanh) {
+  auto algo = *MultiAgentDdpg::Create(TinyRuleOptions(Rule::kRmaddpg));
+  const Batch b = TinyBatch();
+  // Online and target pairs: evaluate the online one by hand (the target is built alike).
+  const Net model(algo->reward_model(0)), nature(algo->nature(0));
+  const auto r_nat = ToDoubles(algo->NatureReward(0, b, /*target=*/false));
+  for (int64_t s = 0; s < kB; ++s) {
+    const auto x = Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s),
+                           Row(b.agents[0].action, s), Row(b.agents[1].action, s)});
+    EXPECT_NEAR(r_nat[s], model(x)[0] + 1.5 * std::tanh(nature(x)[0]), 1e-5);
+  }
 }
 
 TEST(ModelsTest, PerTensorClippingRescalesOnlyTensorsAboveTheNorm) {
