@@ -21,6 +21,26 @@ absl::Mutex init_mu(absl::kConstInit);
 
 torch::Tensor Cat(const std::vector<torch::Tensor>& parts) { return torch::cat(parts, /*dim=*/1); }
 
+// Drops gradients instead of zeroing them: the next backward writes fresh ones (same values
+// as accumulating into zeros, without the memset).
+void ClearGrads(torch::nn::Module& net) {
+  for (auto& p : net.parameters()) p.mutable_grad() = torch::Tensor();
+}
+
+// Turns off weight gradients of a network while another's loss back-propagates through it.
+class FrozenWeights {
+ public:
+  explicit FrozenWeights(torch::nn::Module& net) : params_(net.parameters()) {
+    for (auto& p : params_) p.requires_grad_(false);
+  }
+  ~FrozenWeights() {
+    for (auto& p : params_) p.requires_grad_(true);
+  }
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
+
 }  // namespace
 
 DdpgOptions DdpgOptions::FromConfig(const v1::ExperimentConfig& config,
@@ -244,7 +264,7 @@ void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
   const double rho = options_.nature_rho;
   if (me.reward_model) {  // The reward model: least squares on the observed reward.
     const torch::Tensor loss = (me.reward_model->forward(x).squeeze(-1) - observed).pow(2).mean();
-    me.reward_opt->zero_grad();
+    ClearGrads(*me.reward_model);
     loss.backward();
     Clip(*me.reward_model);
     me.reward_opt->step();
@@ -254,7 +274,7 @@ void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
   const torch::Tensor loss = options_.nature_form == NatureForm::kPenalized
                                  ? out.mean() + (observed - out).pow(2).mean() / (2 * rho * rho)
                                  : (rho * torch::tanh(out)).mean();
-  me.nature_opt->zero_grad();
+  ClearGrads(*me.nature);
   loss.backward();
   Clip(*me.nature);
   me.nature_opt->step();
@@ -290,7 +310,7 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   joint.insert(joint.end(), actions.begin(), actions.end());
   const torch::Tensor q = me.critic->forward(Cat(joint)).squeeze(-1);
   const torch::Tensor critic_loss = (q - y).pow(2).mean();
-  me.critic_opt->zero_grad();
+  ClearGrads(*me.critic);
   critic_loss.backward();
   Clip(*me.critic);
   me.critic_opt->step();
@@ -303,10 +323,15 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   }
   std::vector<torch::Tensor> policy_joint = obs;
   policy_joint.insert(policy_joint.end(), policy_actions.begin(), policy_actions.end());
-  const torch::Tensor actor_loss =
-      -me.critic->forward(Cat(policy_joint)).mean() + options_.actor_reg * logits.pow(2).mean();
-  me.actor_opt->zero_grad();
-  actor_loss.backward();
+  torch::Tensor actor_loss;
+  {
+    // The actor's loss runs through the critic, whose own weight gradients are not needed.
+    FrozenWeights frozen(*me.critic);
+    actor_loss =
+        -me.critic->forward(Cat(policy_joint)).mean() + options_.actor_reg * logits.pow(2).mean();
+    ClearGrads(*me.actor);
+    actor_loss.backward();
+  }
   Clip(*me.actor);
   me.actor_opt->step();
   if (me.rule == Rule::kRmaddpg) UpdateNature(i, b, stats);
