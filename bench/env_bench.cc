@@ -18,12 +18,16 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "bench/bench_util.h"
 #include "envs/env.h"
 #include "envs/rng.h"
 #include "envs/vector_env.h"
 
 namespace rmarl::envs {
 namespace {
+
+using ::rmarl::bench::Median;
+using ::rmarl::bench::ParseFlags;
 
 // Python MPE steps/s on this machine (shared/mpe/throughput.md, run 3 medians, train mode).
 double PythonStepsPerSecond(const std::string& scenario) {
@@ -36,7 +40,7 @@ double PythonStepsPerSecond(const std::string& scenario) {
 
 struct Flags {
   int64_t steps = 2'000'000;  // Env steps per repetition (per configuration).
-  int reps = 5;
+  int64_t reps = 5;
   int envs = 64;
   std::string json_out;
 };
@@ -97,12 +101,6 @@ double TimeVector(const std::string& scenario, const EnvOptions& options, int k,
   return static_cast<double>(vector_steps * k) / elapsed;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
 struct Row {
   std::string scenario, mode;
   double median = 0, min = 0, max = 0, python = 0;
@@ -124,31 +122,6 @@ Row Measure(const std::string& scenario, const std::string& mode, int reps, F ru
   return row;
 }
 
-bool ParseFlags(int argc, char** argv, Flags* f) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    bool ok = true;
-    if (absl::StartsWith(a, "--steps="))
-      ok = absl::SimpleAtoi(a.substr(8), &f->steps) && f->steps > 0;
-    else if (absl::StartsWith(a, "--reps="))
-      ok = absl::SimpleAtoi(a.substr(7), &f->reps) && f->reps > 0;
-    else if (absl::StartsWith(a, "--envs="))
-      ok = absl::SimpleAtoi(a.substr(7), &f->envs) && f->envs > 0;
-    else if (absl::StartsWith(a, "--json_out="))
-      f->json_out = a.substr(11);
-    else
-      ok = false;
-    if (!ok) {
-      std::fprintf(stderr,
-                   "bad flag '%s'\nusage: env_bench [--steps=N] [--reps=R] [--envs=K] "
-                   "[--json_out=FILE]\n",
-                   a.c_str());
-      return false;
-    }
-  }
-  return true;
-}
-
 std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
   std::string out = absl::StrFormat(
       "{\"benchmark\":\"env_bench\",\"threads\":1,\"steps_per_rep\":%d,\"reps\":%d,"
@@ -168,7 +141,13 @@ std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
 
 int Main(int argc, char** argv) {
   Flags f;
-  if (!ParseFlags(argc, argv, &f)) return 2;
+  int64_t envs = f.envs;
+  if (!ParseFlags(argc, argv, {{"--steps", &f.steps}, {"--reps", &f.reps}, {"--envs", &envs}},
+                  {{"--json_out", &f.json_out}},
+                  "env_bench [--steps=N] [--reps=R] [--envs=K] [--json_out=FILE]")) {
+    return 2;
+  }
+  f.envs = static_cast<int>(envs);
   std::vector<Row> rows;
   EnvOptions plain;  // lambda = 0: the reference has no reward noise.
   EnvOptions noisy;

@@ -18,6 +18,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
+#include "bench/bench_util.h"
 #include "core/models/gumbel.h"
 #include "learner/multi_agent_ddpg.h"
 
@@ -28,11 +29,6 @@ struct Flags {
   int64_t rounds = 50, reps = 5, batch = 1024;
   std::string json_out;
 };
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -97,29 +93,10 @@ double InferenceUs(const std::vector<int64_t>& dims, int64_t k, const Flags& f) 
 
 int Main(int argc, char** argv) {
   Flags f;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const size_t eq = a.find('=');
-    const std::string key = a.substr(0, eq),
-                      value = eq == std::string::npos ? "" : a.substr(eq + 1);
-    bool ok = eq != std::string::npos;
-    if (key == "--rounds")
-      ok = ok && absl::SimpleAtoi(value, &f.rounds) && f.rounds > 0;
-    else if (key == "--reps")
-      ok = ok && absl::SimpleAtoi(value, &f.reps) && f.reps > 0;
-    else if (key == "--batch")
-      ok = ok && absl::SimpleAtoi(value, &f.batch) && f.batch > 0;
-    else if (key == "--json_out")
-      f.json_out = value;
-    else
-      ok = false;
-    if (!ok) {
-      std::fprintf(stderr,
-                   "bad flag '%s'\nusage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] "
-                   "[--json_out=FILE]\n",
-                   a.c_str());
-      return 2;
-    }
+  if (!ParseFlags(argc, argv, {{"--rounds", &f.rounds}, {"--reps", &f.reps}, {"--batch", &f.batch}},
+                  {{"--json_out", &f.json_out}},
+                  "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]")) {
+    return 2;
   }
   struct Scenario {
     std::string name;

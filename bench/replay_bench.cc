@@ -26,6 +26,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
+#include "bench/bench_util.h"
 #include "core/columnar.h"
 #include "core/config.h"
 #include "echo.grpc.pb.h"
@@ -179,45 +180,6 @@ int64_t ResidentBytes() {
   return 0;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-bool ParseFlags(int argc, char** argv, Flags* f) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const size_t eq = a.find('=');
-    const std::string key = a.substr(0, eq),
-                      value = eq == std::string::npos ? "" : a.substr(eq + 1);
-    bool ok = eq != std::string::npos;
-    if (key == "--transitions")
-      ok = ok && absl::SimpleAtoi(value, &f->transitions) && f->transitions > 0;
-    else if (key == "--chunk")
-      ok = ok && absl::SimpleAtoi(value, &f->chunk) && f->chunk > 0;
-    else if (key == "--batch")
-      ok = ok && absl::SimpleAtoi(value, &f->batch) && f->batch > 0;
-    else if (key == "--batches")
-      ok = ok && absl::SimpleAtoi(value, &f->batches) && f->batches > 0;
-    else if (key == "--reps")
-      ok = ok && absl::SimpleAtoi(value, &f->reps) && f->reps > 0;
-    else if (key == "--window")
-      ok = ok && absl::SimpleAtoi(value, &f->window) && f->window > 0;
-    else if (key == "--json_out")
-      f->json_out = value;
-    else
-      ok = false;
-    if (!ok) {
-      std::fprintf(stderr,
-                   "bad flag '%s'\nusage: replay_bench [--transitions=N] [--chunk=640] "
-                   "[--batch=1024] [--batches=N] [--reps=3] [--window=8] [--json_out=FILE]\n",
-                   a.c_str());
-      return false;
-    }
-  }
-  return true;
-}
-
 struct Figure {
   std::string name;
   double replay = 0, raw = 0, ratio = 0;  // Medians; ratio = median of per-run ratios.
@@ -232,7 +194,18 @@ void Report(const Figure& g) {
 
 int Main(int argc, char** argv) {
   Flags f;
-  if (!ParseFlags(argc, argv, &f)) return 2;
+  if (!ParseFlags(argc, argv,
+                  {{"--transitions", &f.transitions},
+                   {"--chunk", &f.chunk},
+                   {"--batch", &f.batch},
+                   {"--batches", &f.batches},
+                   {"--reps", &f.reps},
+                   {"--window", &f.window}},
+                  {{"--json_out", &f.json_out}},
+                  "replay_bench [--transitions=N] [--chunk=640] [--batch=1024] [--batches=N] "
+                  "[--reps=3] [--window=8] [--json_out=FILE]")) {
+    return 2;
+  }
   const std::string dir = std::filesystem::temp_directory_path() / "rmarl_replay_bench";
   std::filesystem::remove_all(dir);
   replay::ReplayServerOptions options;
