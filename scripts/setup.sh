@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(
   build-essential cmake ccache pkg-config
-  libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev
+  libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libtorch-dev libopenblas0-openmp
   libgtest-dev libgmock-dev libbenchmark-dev
