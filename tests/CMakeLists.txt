@@ -43,7 +43,7 @@ add_dependencies(replay_test rmarl-replay)
 gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 if(RMARL_WITH_TORCH)
-  add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/trainer_test.cc)
+  add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/trainer_test.cc models/models_test.cc)
   target_link_libraries(learner_test PRIVATE rmarl_learner GTest::gmock GTest::gtest_main rmarl_warnings)
   gtest_discover_tests(learner_test DISCOVERY_TIMEOUT 60)
 endif()
