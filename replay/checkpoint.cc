@@ -105,7 +105,8 @@ class Reader {
 };
 
 absl::Status WriteBlocks(const Table& table, const TableSnapshot& snap, int64_t rows_per_block,
-                         Writer* w, v1::ReplayCheckpointTrailer* trailer, int64_t* max_hold_us) {
+                         const CheckpointProgress& progress, Writer* w,
+                         v1::ReplayCheckpointTrailer* trailer, int64_t* max_hold_us) {
   const std::vector<ColumnSpec>& cols = table.columns();
   std::vector<std::vector<char>> buffers;
   std::vector<char*> dest;
@@ -129,6 +130,7 @@ absl::Status WriteBlocks(const Table& table, const TableSnapshot& snap, int64_t 
     next = first + static_cast<uint64_t>(n);
     rows += n;
     ++blocks;
+    if (progress) progress(rows, static_cast<int64_t>(snap.end_row - snap.first_row));
   }
   trailer->set_rows(rows);
   trailer->set_blocks(blocks);
@@ -146,7 +148,8 @@ absl::Status SyncDirectory(const std::string& dir) {
 }  // namespace
 
 absl::StatusOr<v1::CheckpointInfo> WriteCheckpoint(const Table& table, const std::string& dir,
-                                                   int64_t rows_per_block) {
+                                                   int64_t rows_per_block,
+                                                   const CheckpointProgress& progress) {
   const absl::Time start = absl::Now();
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -165,7 +168,7 @@ absl::StatusOr<v1::CheckpointInfo> WriteCheckpoint(const Table& table, const std
   v1::ReplayCheckpointTrailer trailer;
   absl::Status s = w.Write(kMagic, 8);
   if (s.ok()) s = w.WriteMessage(snap.header);
-  if (s.ok()) s = WriteBlocks(table, snap, rows_per_block, &w, &trailer, &max_hold_us);
+  if (s.ok()) s = WriteBlocks(table, snap, rows_per_block, progress, &w, &trailer, &max_hold_us);
   if (s.ok()) {
     trailer.set_crc32(w.crc());
     const std::string bytes = trailer.SerializeAsString();
@@ -251,8 +254,18 @@ absl::StatusOr<std::pair<v1::ReplayCheckpointTrailer, int64_t>> ReadTrailer(
   return std::make_pair(trailer, size - 16 - static_cast<int64_t>(len));
 }
 
-absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointTrailer& trailer, Table* table,
+// Rows evicted while the checkpoint was written leave a gap between two blocks; the rows on
+// both sides are kept, renumbered so that they end where the header's total_inserts says (the
+// order, which is all the FIFO needs, is preserved).
+absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointHeader& header,
+                        const v1::ReplayCheckpointTrailer& trailer, Table* table,
                         const std::string& path) {
+  if (trailer.rows() < 0 || trailer.rows() > table->options().capacity ||
+      static_cast<uint64_t>(trailer.rows()) > header.total_inserts()) {
+    return absl::DataLossError(absl::StrCat(path, ": trailer rows ", trailer.rows(),
+                                            " exceed the capacity or total_inserts (corrupt)"));
+  }
+  table->BeginRestore(header.total_inserts() - static_cast<uint64_t>(trailer.rows()));
   const std::vector<ColumnSpec>& cols = table->columns();
   std::vector<std::vector<char>> buffers(cols.size());
   std::vector<const char*> src(cols.size());
@@ -266,9 +279,6 @@ absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointTrailer& trailer, T
         static_cast<int64_t>(n) > table->options().capacity || (b > 0 && first < expected_first)) {
       return absl::DataLossError(absl::StrCat(path, ": block ", b, " header is corrupt"));
     }
-    // A block that starts later than the previous one ended follows rows the table evicted
-    // while the checkpoint was written: keep the newest contiguous run, as the FIFO would.
-    if (b == 0 || first != expected_first) table->BeginRestore(first);
     for (size_t c = 0; c < cols.size(); ++c) {
       buffers[c].resize(n * cols[c].width * sizeof(float));
       RMARL_RETURN_IF_ERROR(r.Read(buffers[c].data(), buffers[c].size(), "rows"));
@@ -303,8 +313,7 @@ absl::Status RestoreCheckpoint(const std::string& path, Table* table) {
     v1::ReplayCheckpointHeader header;
     RMARL_RETURN_IF_ERROR(r.ReadMessage(&header, "header", kMaxHeaderBytes));
     RMARL_RETURN_IF_ERROR(CheckCompatible(header, *table, path));
-    if (trailer.blocks() == 0) table->BeginRestore(header.total_inserts());
-    RMARL_RETURN_IF_ERROR(ReadBlocks(r, trailer, table, path));
+    RMARL_RETURN_IF_ERROR(ReadBlocks(r, header, trailer, table, path));
     if (r.offset() != trailer_at.second) {
       return absl::DataLossError(absl::StrCat(path, ": rows end at byte ", r.offset(),
                                               ", the trailer starts at ", trailer_at.second,

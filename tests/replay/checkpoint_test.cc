@@ -147,6 +147,42 @@ TEST(CheckpointTest, MismatchedSchemaOrCapacityIsAClearError) {
       StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("checkpoint.schema.scenario")));
 }
 
+TEST(CheckpointTest, RowsEvictedDuringTheWriteLeaveAGapAndEveryRowWrittenIsRestored) {
+  const std::string dir = TempDir("gap");
+  auto table = FilledTable();
+  const std::vector<std::vector<char>> before = Rows(*table);  // 50 rows, oldest first.
+  const v1::TransitionChunk late = MakeChunk(table->options().schema, 2, 0, 20, 1000.0f);
+  std::vector<int64_t> progress;
+  // After the first block of 7 rows, 20 new rows evict the 20 oldest: 13 of them not yet written.
+  absl::StatusOr<v1::CheckpointInfo> info =
+      WriteCheckpoint(*table, dir, /*rows_per_block=*/7, [&](int64_t written, int64_t total) {
+        EXPECT_EQ(total, 50);
+        if (progress.empty()) {
+          EXPECT_TRUE(table->Insert({2, 1, 0}, false, View(late), Soon()).ok());
+        }
+        progress.push_back(written);
+      });
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->transitions(), 7 + 30);
+  EXPECT_EQ(progress, (std::vector<int64_t>{7, 14, 21, 28, 35, 37}));
+  auto restored = *Table::Create(SmallTable(50));
+  ASSERT_TRUE(RestoreCheckpoint(info->path(), restored.get()).ok());
+  ASSERT_EQ(restored->size(), 37);
+  const std::vector<std::vector<char>> after = Rows(*restored);
+  for (size_t c = 0; c < before.size(); ++c) {
+    const size_t row = table->columns()[c].width * sizeof(float);
+    std::vector<char> expected(before[c].begin(), before[c].begin() + 7 * row);
+    expected.insert(expected.end(), before[c].begin() + 20 * row, before[c].end());
+    EXPECT_EQ(after[c], expected) << table->columns()[c].name;
+  }
+  // The counters are the snapshot's: the late chunk is not in this checkpoint.
+  v1::ReplayInfo live, back;
+  table->FillInfo(&live);
+  restored->FillInfo(&back);
+  EXPECT_EQ(back.total_inserts(), live.total_inserts() - 20);
+  EXPECT_EQ(back.actors_size(), live.actors_size() - 1);
+}
+
 TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {
   const std::string dir = TempDir("concurrent");
   constexpr int64_t kCapacity = 200'000;  // About 100 MB of simple_spread transitions.
