@@ -1,10 +1,11 @@
 // learner_bench: milliseconds per full update round (every agent: critic step, actor step,
-// target updates) at batch 1024, and policy inference microseconds per env step (one batched
-// forward per agent) for K = 1 and K = 64 envs. LibTorch intra-op threads 1 and 2.
-// Batches are pre-built random tensors (sampling is replay_bench's business). Median of
-// --reps blocks of --rounds rounds each. Table on stderr, JSON on stdout.
+// nature step, target updates) at batch 1024, and policy inference microseconds per env step
+// (one batched forward per agent) for K = 1 and K = 64 envs. LibTorch intra-op threads 1 and 2.
+// "update" uses pre-built batches; "full round" also draws each agent's batch from an
+// in-process replay Table holding --fill transitions (what the PyTorch peer's "full round"
+// includes). Median of --reps blocks of --rounds rounds each. Table on stderr, JSON on stdout.
 //
-// usage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]
+// usage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] [--json_out=FILE]
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -19,14 +20,18 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "bench/bench_util.h"
+#include "core/columnar.h"
+#include "core/malloc_tuning.h"
 #include "core/models/gumbel.h"
+#include "envs/scenario.h"
 #include "learner/multi_agent_ddpg.h"
+#include "replay/table.h"
 
 namespace rmarl::bench {
 namespace {
 
 struct Flags {
-  int64_t rounds = 50, reps = 5, batch = 1024;
+  int64_t rounds = 50, reps = 5, batch = 1024, fill = 25'600;
   std::string json_out;
 };
 
@@ -44,9 +49,35 @@ learner::Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims,
   return b;
 }
 
-// ms per update round, one batch per agent (as openai/maddpg samples).
+// A replay table of the scenario's schema holding `fill` random transitions.
+std::unique_ptr<replay::Table> FilledTable(const std::string& scenario, int64_t fill) {
+  replay::TableOptions t;
+  t.schema = SchemaOf((*envs::CreateScenario(scenario))->info());
+  t.capacity = std::max<int64_t>(fill, 1);
+  t.rate_limiter.min_size_to_sample = 1;
+  t.rate_limiter.error_buffer = 1e18;  // No limiting: the bench draws as fast as it can.
+  auto table = *replay::Table::Create(t);
+  std::vector<ColumnSpec> cols = ColumnsOf(t.schema);
+  constexpr int64_t kChunk = 1024;
+  std::vector<std::vector<float>> data(cols.size());
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(3);
+  for (uint64_t seq = 0; static_cast<int64_t>(seq) * kChunk < fill; ++seq) {
+    ColumnsView view;
+    view.rows = std::min<int64_t>(kChunk, fill - static_cast<int64_t>(seq) * kChunk);
+    for (size_t c = 0; c < cols.size(); ++c) {
+      const torch::Tensor v = torch::rand({view.rows * cols[c].width}, gen);
+      data[c].assign(v.data_ptr<float>(), v.data_ptr<float>() + v.numel());
+      view.columns.push_back(reinterpret_cast<const char*>(data[c].data()));
+    }
+    (void)table->Insert({1, 1, seq}, false, view, absl::InfiniteFuture());
+  }
+  return table;
+}
+
+// ms per update round, one batch per agent (as openai/maddpg samples). With a table, each
+// round first draws every agent's batch from it.
 double UpdateMs(const std::vector<int64_t>& dims, const std::vector<bool>& adversary,
-                learner::Rule rule, const Flags& f) {
+                learner::Rule rule, const Flags& f, replay::Table* table) {
   learner::DdpgOptions o;
   o.obs_dims = dims;
   o.adversary = adversary;
@@ -56,11 +87,33 @@ double UpdateMs(const std::vector<int64_t>& dims, const std::vector<bool>& adver
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
   std::vector<learner::Batch> batches;
   for (size_t i = 0; i < dims.size(); ++i) batches.push_back(RandomBatch(gen, dims, f.batch));
-  for (int w = 0; w < 5; ++w) algo->Update(batches);
+  std::vector<std::vector<std::vector<float>>> buffers(dims.size());
+  auto draw = [&] {
+    if (table == nullptr) return;
+    for (size_t i = 0; i < dims.size(); ++i) {
+      std::vector<char*> dest;
+      std::vector<float*> columns;
+      buffers[i].resize(table->columns().size());
+      for (size_t c = 0; c < buffers[i].size(); ++c) {
+        buffers[i][c].resize(f.batch * table->columns()[c].width);
+        dest.push_back(reinterpret_cast<char*>(buffers[i][c].data()));
+        columns.push_back(buffers[i][c].data());
+      }
+      (void)table->Sample(f.batch, absl::InfiniteFuture(), dest);
+      batches[i] = learner::BatchFromColumns(table->columns(), f.batch, columns);
+    }
+  };
+  for (int w = 0; w < 5; ++w) {
+    draw();
+    algo->Update(batches);
+  }
   std::vector<double> blocks;
   for (int64_t r = 0; r < f.reps; ++r) {
     const auto start = std::chrono::steady_clock::now();
-    for (int64_t k = 0; k < f.rounds; ++k) algo->Update(batches);
+    for (int64_t k = 0; k < f.rounds; ++k) {
+      draw();
+      algo->Update(batches);
+    }
     blocks.push_back(1e3 * Since(start) / f.rounds);
   }
   return Median(blocks);
@@ -92,10 +145,16 @@ double InferenceUs(const std::vector<int64_t>& dims, int64_t k, const Flags& f) 
 }
 
 int Main(int argc, char** argv) {
+  TuneMallocForTensors();
   Flags f;
-  if (!ParseFlags(argc, argv, {{"--rounds", &f.rounds}, {"--reps", &f.reps}, {"--batch", &f.batch}},
+  if (!ParseFlags(argc, argv,
+                  {{"--rounds", &f.rounds},
+                   {"--reps", &f.reps},
+                   {"--batch", &f.batch},
+                   {"--fill", &f.fill}},
                   {{"--json_out", &f.json_out}},
-                  "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--json_out=FILE]")) {
+                  "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] "
+                  "[--json_out=FILE]")) {
     return 2;
   }
   struct Scenario {
@@ -116,13 +175,16 @@ int Main(int argc, char** argv) {
   for (int threads : {1, 2}) {
     at::set_num_threads(threads);
     for (const Scenario& sc : scenarios) {
+      std::unique_ptr<replay::Table> table = FilledTable(sc.name, f.fill);
       for (const auto& [algo, rule] : rules) {
-        const double ms = UpdateMs(sc.dims, sc.adversary, rule, f);
-        std::fprintf(stderr, "%-14s threads %d  %-8s update %7.2f ms/round\n", sc.name.c_str(),
-                     threads, algo.c_str(), ms);
-        absl::StrAppendFormat(
-            &json, "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"%s\",\"update_ms\":%.3f}",
-            first ? "" : ",", sc.name, threads, algo, ms);
+        const double ms = UpdateMs(sc.dims, sc.adversary, rule, f, nullptr);
+        const double full_ms = UpdateMs(sc.dims, sc.adversary, rule, f, table.get());
+        std::fprintf(stderr, "%-14s threads %d  %-8s update %7.2f ms/round  full round %7.2f\n",
+                     sc.name.c_str(), threads, algo.c_str(), ms, full_ms);
+        absl::StrAppendFormat(&json,
+                              "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"%s\","
+                              "\"update_ms\":%.3f,\"full_round_ms\":%.3f,\"fill\":%d}",
+                              first ? "" : ",", sc.name, threads, algo, ms, full_ms, f.fill);
         first = false;
       }
       for (int64_t k : {1, 64}) {

@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include "core/columnar.h"
+
 namespace rmarl::learner {
 
 struct AgentBatch {
@@ -21,6 +23,11 @@ struct Batch {
   torch::Tensor done;  // [B], 0 or 1 (always 0 in MPE: bootstrap through the time limit).
   int64_t size() const { return done.size(0); }
 };
+
+// Wraps columnar float32 buffers (one per ColumnsOf() column, `rows` transitions each) as a
+// Batch, without copying: the tensors alias `columns`, which must outlive the Batch.
+Batch BatchFromColumns(const std::vector<ColumnSpec>& specs, int64_t rows,
+                       const std::vector<float*>& columns);
 
 }  // namespace rmarl::learner
 

@@ -21,12 +21,6 @@ absl::Mutex init_mu(absl::kConstInit);
 
 torch::Tensor Cat(const std::vector<torch::Tensor>& parts) { return torch::cat(parts, /*dim=*/1); }
 
-// Drops gradients instead of zeroing them: the next backward writes fresh ones (same values
-// as accumulating into zeros, without the memset).
-void ClearGrads(torch::nn::Module& net) {
-  for (auto& p : net.parameters()) p.mutable_grad() = torch::Tensor();
-}
-
 // Turns off weight gradients of a network while another's loss back-propagates through it.
 class FrozenWeights {
  public:
@@ -142,8 +136,7 @@ std::vector<MultiAgentDdpg::Agent> MultiAgentDdpg::BuildAgents(const DdpgOptions
   torch::manual_seed(o.seed);
   std::vector<Agent> agents(o.obs_dims.size());
   auto adam = [](models::Mlp& net, double lr) {
-    return std::make_unique<torch::optim::Adam>(net->parameters(),
-                                                torch::optim::AdamOptions(lr).eps(1e-8));
+    return std::make_unique<models::FlatAdam>(net, lr, 0.9, 0.999, 1e-8);
   };
   auto pair = [&](int64_t in, int64_t out, models::Mlp* online, models::Mlp* target) {
     *online = models::Mlp(models::MlpOptions{in, o.hidden, out, o.init});
@@ -192,7 +185,7 @@ torch::Tensor MultiAgentDdpg::Act(models::Mlp& net, const torch::Tensor& obs,
                                              : models::GumbelSoftmax(z, noise_);
 }
 
-void MultiAgentDdpg::Clip(torch::nn::Module& net) const {
+void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
   if (options_.per_tensor_clip) {
     models::ClipGradPerTensor(net, options_.grad_clip_norm);
   } else {
@@ -264,20 +257,20 @@ void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
   const double rho = options_.nature_rho;
   if (me.reward_model) {  // The reward model: least squares on the observed reward.
     const torch::Tensor loss = (me.reward_model->forward(x).squeeze(-1) - observed).pow(2).mean();
-    ClearGrads(*me.reward_model);
+    me.reward_model->ZeroGrad();
     loss.backward();
     Clip(*me.reward_model);
-    me.reward_opt->step();
+    me.reward_opt->Step();
   }
   const torch::Tensor out = me.nature->forward(x).squeeze(-1);
   // Gradient descent on the reward the nature hands the critic (eq. 3.7).
   const torch::Tensor loss = options_.nature_form == NatureForm::kPenalized
                                  ? out.mean() + (observed - out).pow(2).mean() / (2 * rho * rho)
                                  : (rho * torch::tanh(out)).mean();
-  ClearGrads(*me.nature);
+  me.nature->ZeroGrad();
   loss.backward();
   Clip(*me.nature);
-  me.nature_opt->step();
+  me.nature_opt->Step();
   stats->nature_loss[i] = loss.item<double>();
 }
 
@@ -310,10 +303,10 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   joint.insert(joint.end(), actions.begin(), actions.end());
   const torch::Tensor q = me.critic->forward(Cat(joint)).squeeze(-1);
   const torch::Tensor critic_loss = (q - y).pow(2).mean();
-  ClearGrads(*me.critic);
+  me.critic->ZeroGrad();
   critic_loss.backward();
   Clip(*me.critic);
-  me.critic_opt->step();
+  me.critic_opt->Step();
 
   torch::Tensor logits;
   std::vector<torch::Tensor> policy_actions = actions;
@@ -329,11 +322,11 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
     FrozenWeights frozen(*me.critic);
     actor_loss =
         -me.critic->forward(Cat(policy_joint)).mean() + options_.actor_reg * logits.pow(2).mean();
-    ClearGrads(*me.actor);
+    me.actor->ZeroGrad();
     actor_loss.backward();
   }
   Clip(*me.actor);
-  me.actor_opt->step();
+  me.actor_opt->Step();
   if (me.rule == Rule::kRmaddpg) UpdateNature(i, b, stats);
 
   models::SoftUpdate(*me.actor, *me.target_actor, options_.tau);
@@ -363,10 +356,9 @@ void MultiAgentDdpg::ExportPolicies(models::NamedTensors* out) const {
   }
 }
 
-std::vector<std::pair<std::string, torch::optim::Optimizer*>> MultiAgentDdpg::Optimizers(
-    const Agent& a) {
-  std::vector<std::pair<std::string, torch::optim::Optimizer*>> out = {
-      {"actor_opt", a.actor_opt.get()}, {"critic_opt", a.critic_opt.get()}};
+std::vector<std::pair<std::string, models::FlatAdam*>> MultiAgentDdpg::Optimizers(const Agent& a) {
+  std::vector<std::pair<std::string, models::FlatAdam*>> out = {{"actor_opt", a.actor_opt.get()},
+                                                                {"critic_opt", a.critic_opt.get()}};
   if (a.nature_opt) out.emplace_back("nature_opt", a.nature_opt.get());
   if (a.reward_opt) out.emplace_back("reward_opt", a.reward_opt.get());
   return out;
@@ -385,9 +377,7 @@ absl::Status MultiAgentDdpg::Save(const std::string& path) const {
         archive.write(p + name, sub);
       }
       for (const auto& [name, opt] : Optimizers(a)) {
-        torch::serialize::OutputArchive sub;
-        opt->save(sub);
-        archive.write(p + name, sub);
+        for (const auto& [key, tensor] : opt->State()) archive.write(p + name + "." + key, tensor);
       }
     }
     archive.write("generator", generator_.get_state());
@@ -422,25 +412,35 @@ absl::Status MultiAgentDdpg::Load(const std::string& path) {
       Agent& a = fresh[i];
       const std::string p = absl::StrCat("agent", i, ".");
       for (auto [name, net] : a.Networks()) {
-        torch::serialize::InputArchive sub;  // The holder copy shares the module.
-        archive.read(p + name, sub);
-        std::vector<std::vector<int64_t>> shapes;
-        for (const auto& param : net->parameters()) shapes.push_back(param.sizes().vec());
-        net->load(sub);  // Replaces tensors whatever their shape: check them after.
-        const auto loaded = net->named_parameters();
-        for (size_t k = 0; k < loaded.size(); ++k) {
-          if (loaded[k].value().sizes().vec() != shapes[k]) {
-            return absl::InvalidArgumentError(
-                absl::StrCat("checkpoint ", path, ": tensor ", p, name, ".", loaded[k].key(),
-                             " has shape [", absl::StrJoin(loaded[k].value().sizes().vec(), ", "),
-                             "], this run needs [", absl::StrJoin(shapes[k], ", "), "]"));
-          }
-        }
-      }
-      for (auto [name, opt] : Optimizers(a)) {
+        // The archive replaces tensors whatever their shape: load into a scratch network,
+        // check every shape, then copy into the flat buffers of ours.
+        models::Mlp scratch(net->options());
         torch::serialize::InputArchive sub;
         archive.read(p + name, sub);
-        opt->load(sub);
+        scratch->load(sub);
+        const auto loaded = scratch->named_parameters();
+        const auto mine = net->named_parameters();
+        for (size_t k = 0; k < loaded.size(); ++k) {
+          if (!loaded[k].value().sizes().equals(mine[k].value().sizes())) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                "checkpoint ", path, ": tensor ", p, name, ".", loaded[k].key(), " has shape [",
+                absl::StrJoin(loaded[k].value().sizes().vec(), ", "), "], this run needs [",
+                absl::StrJoin(mine[k].value().sizes().vec(), ", "), "]"));
+          }
+        }
+        models::CopyParameters(*scratch, *net);
+      }
+      for (auto [name, opt] : Optimizers(a)) {
+        std::vector<std::pair<std::string, torch::Tensor>> state;
+        for (const auto& [key, unused] : opt->State()) {
+          torch::Tensor t;
+          archive.read(p + name + "." + key, t);
+          state.emplace_back(key, t);
+        }
+        if (!opt->SetState(state)) {
+          return absl::InvalidArgumentError(absl::StrCat("checkpoint ", path, ": optimizer ", p,
+                                                         name, " has state of another size"));
+        }
       }
     }
     torch::Tensor state, updates_tensor;

@@ -12,7 +12,6 @@
 
 #include <ATen/core/Generator.h>
 #include <torch/nn.h>
-#include <torch/optim.h>
 
 #include <memory>
 #include <vector>
@@ -92,7 +91,7 @@ class MultiAgentDdpg final : public Algorithm {
     models::Mlp actor{nullptr}, critic{nullptr}, target_actor{nullptr}, target_critic{nullptr};
     models::Mlp reward_model{nullptr}, target_reward_model{nullptr};  // kModelBox only.
     models::Mlp nature{nullptr}, target_nature{nullptr};              // R-MADDPG only.
-    std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt, reward_opt, nature_opt;
+    std::unique_ptr<models::FlatAdam> actor_opt, critic_opt, reward_opt, nature_opt;
     // Every (name, network) of this agent, for checkpoints and tests.
     std::vector<std::pair<std::string, models::Mlp>> Networks() const;
   };
@@ -102,8 +101,8 @@ class MultiAgentDdpg final : public Algorithm {
   torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, torch::Tensor* logits = nullptr);
   void UpdateAgent(int i, const Batch& batch, UpdateStats* stats);
   void UpdateNature(int i, const Batch& batch, UpdateStats* stats);
-  static std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers(const Agent& a);
-  void Clip(torch::nn::Module& net) const;
+  static std::vector<std::pair<std::string, models::FlatAdam*>> Optimizers(const Agent& a);
+  void Clip(models::MlpImpl& net) const;
 
   DdpgOptions options_;
   std::vector<Agent> agents_;

@@ -12,6 +12,7 @@
 #include "absl/flags/usage.h"
 #include "core/config.h"
 #include "core/logging.h"
+#include "core/malloc_tuning.h"
 #include "learner/trainer.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -29,6 +30,7 @@ void OnSignal(int) { stop = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
+  rmarl::TuneMallocForTensors();
   absl::SetProgramUsageMessage("rmarl single-process trainer");
   absl::ParseCommandLine(argc, argv);
   (void)rmarl::InitLogging("info");

@@ -150,18 +150,13 @@ absl::Status Trainer::UpdateRound() {
   std::vector<Batch> batches(n);
   for (int k = 0; k < n; ++k) {  // Each agent draws its own batch, as openai/maddpg does.
     std::vector<char*> dest;
-    for (auto& c : batch_buffers_[k]) dest.push_back(reinterpret_cast<char*>(c.data()));
-    RMARL_RETURN_IF_ERROR(table_->Sample(b, absl::Now() + absl::Seconds(10), dest).status());
-    auto column = [&](size_t c) {
-      return torch::from_blob(
-          batch_buffers_[k][c].data(),
-          cols[c].width == 1 ? std::vector<int64_t>{b} : std::vector<int64_t>{b, cols[c].width});
-    };
-    for (int i = 0; i < n; ++i) {
-      batches[k].agents.push_back(
-          {column(4 * i), column(4 * i + 1), column(4 * i + 2), column(4 * i + 3)});
+    std::vector<float*> columns;
+    for (auto& c : batch_buffers_[k]) {
+      dest.push_back(reinterpret_cast<char*>(c.data()));
+      columns.push_back(c.data());
     }
-    batches[k].done = column(4 * n);
+    RMARL_RETURN_IF_ERROR(table_->Sample(b, absl::Now() + absl::Seconds(10), dest).status());
+    batches[k] = BatchFromColumns(cols, b, columns);
   }
   algo_->Update(batches);
   return absl::OkStatus();

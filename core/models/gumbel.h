@@ -24,6 +24,8 @@ NoiseSource UniformNoise(at::Generator generator);
 // matter for u exactly 0 or 1).
 torch::Tensor GumbelSoftmax(const torch::Tensor& logits, const torch::Tensor& u);
 torch::Tensor GumbelSoftmax(const torch::Tensor& logits, const NoiseSource& noise);
+// The same through LibTorch's ops (one fused pass above; tests compare the two).
+torch::Tensor ReferenceGumbelSoftmax(const torch::Tensor& logits, const torch::Tensor& u);
 
 }  // namespace rmarl::models
 
