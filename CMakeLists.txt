@@ -12,9 +12,9 @@ endif()
 
 set(RMARL_SANITIZE "" CACHE STRING "Sanitizers: empty, address (address+undefined) or thread")
 option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
-# The torch-based targets (core/models, learner, actor) arrive with later issues; the
-# find_package below already checks that the toolchain has everything they need.
-option(RMARL_WITH_TORCH "Look for LibTorch (required by the learner and actor)" ON)
+# The LibTorch targets: core/models, learner, actor. OFF builds the engine, the replay server
+# and rmarlctl alone.
+option(RMARL_WITH_TORCH "Build the LibTorch targets (learner, actor)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -60,6 +60,7 @@ add_subdirectory(envs)
 add_subdirectory(replay)
 if(RMARL_WITH_TORCH)
   add_subdirectory(learner)
+  add_subdirectory(actor)
 endif()
 add_subdirectory(tools)
 add_subdirectory(bench)

@@ -109,13 +109,13 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
                  v1::NatureForm_Name(a.nature_form()), "MODEL_BOX, SAMPLE_BOX or PENALIZED");
 }
 
-absl::Status ValidateReplay(const v1::ReplayConfig& r, int batch_size) {
+absl::Status ValidateReplay(const v1::ReplayConfig& r, const v1::RateLimiterConfig& l,
+                            int64_t round_samples) {
   RMARL_RETURN_IF_ERROR(Require(r.capacity() >= 1 && r.capacity() <= (int64_t{1} << 32),
                                 "replay.capacity", r.capacity(), "in [1, 2^32]"));
-  const v1::RateLimiterConfig& l = r.rate_limiter();
   RMARL_RETURN_IF_ERROR(Require(Finite(l.samples_per_insert()) && l.samples_per_insert() > 0,
                                 "replay.rate_limiter.samples_per_insert", l.samples_per_insert(),
-                                "finite and > 0"));
+                                "finite and > 0 (or 0 in the file: the reference schedule)"));
   RMARL_RETURN_IF_ERROR(Require(
       l.min_size_to_sample() >= 1 && l.min_size_to_sample() <= r.capacity(),
       "replay.rate_limiter.min_size_to_sample", l.min_size_to_sample(), "in [1, replay.capacity]"));
@@ -126,11 +126,12 @@ absl::Status ValidateReplay(const v1::ReplayConfig& r, int batch_size) {
       "replay.max_chunk_transitions", r.max_chunk_transitions(), "in [1, replay.capacity]"));
   // Both an insert of the largest chunk and a sample of one batch must stay possible, or the
   // limiter could block both sides forever.
-  const double needed = (l.samples_per_insert() * r.max_chunk_transitions() + batch_size) / 2;
+  const double needed =
+      (l.samples_per_insert() * r.max_chunk_transitions() + static_cast<double>(round_samples)) / 2;
   RMARL_RETURN_IF_ERROR(Require(Finite(l.error_buffer()) && l.error_buffer() >= needed,
                                 "replay.rate_limiter.error_buffer", l.error_buffer(),
                                 absl::StrCat(">= (samples_per_insert * max_chunk_transitions + "
-                                             "batch_size) / 2 = ",
+                                             "agents * batch_size) / 2 = ",
                                              needed)
                                     .c_str()));
   return Require(r.checkpoint_interval_s() >= 0, "replay.checkpoint_interval_s",
@@ -219,9 +220,11 @@ v1::ExperimentConfig DefaultExperimentConfig() {
   r->set_max_chunk_transitions(4096);
   r->set_checkpoint_interval_s(300);
   v1::RateLimiterConfig* l = r->mutable_rate_limiter();
-  l->set_samples_per_insert(1024.0 / 100.0);  // One batch of 1024 per 100 env steps.
+  // 0 = the reference schedule: one update round (a batch of 1024 per agent) per 100 env steps,
+  // i.e. agents * 10.24 samples per insert, and an error buffer derived from it.
+  l->set_samples_per_insert(0);
   l->set_min_size_to_sample(1024 * 25);
-  l->set_error_buffer(25'600);  // 25 batches of drift; >= (10.24 * 4096 + 1024) / 2.
+  l->set_error_buffer(0);
   l->set_timeout_ms(10'000);
   c.mutable_actors()->set_num_actors(2);
   c.mutable_actors()->set_envs_per_actor(64);
@@ -282,9 +285,34 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
   return absl::OkStatus();
 }
 
+int NumAgents(const v1::ExperimentConfig& c) {
+  absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(c.env().scenario());
+  return s.ok() ? (*s)->info().num_agents() : 1;
+}
+
+v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& c) {
+  v1::RateLimiterConfig l = c.replay().rate_limiter();
+  const double round = static_cast<double>(NumAgents(c)) * c.algorithm().batch_size();
+  if (l.samples_per_insert() == 0 && c.algorithm().update_every_env_steps() > 0) {
+    l.set_samples_per_insert(round / c.algorithm().update_every_env_steps());
+  }
+  if (l.error_buffer() == 0) {
+    // Twice the least that keeps both sides unblockable, and at least 25 rounds of drift.
+    l.set_error_buffer(
+        std::max(l.samples_per_insert() * c.replay().max_chunk_transitions() + round, 25 * round));
+  }
+  return l;
+}
+
 absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
   RMARL_RETURN_IF_ERROR(ValidateEnv(c.env()));
-  RMARL_RETURN_IF_ERROR(ValidateReplay(c.replay(), c.algorithm().batch_size()));
+  // The replay's derived rate limiter needs a sane batch size and update cadence.
+  if (c.algorithm().batch_size() < 1 || c.algorithm().update_every_env_steps() < 1) {
+    RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
+  }
+  RMARL_RETURN_IF_ERROR(
+      ValidateReplay(c.replay(), EffectiveRateLimiter(c),
+                     static_cast<int64_t>(NumAgents(c)) * c.algorithm().batch_size()));
   RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
   return ValidateProcesses(c);
 }

@@ -40,6 +40,16 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
 // Range checks; InvalidArgument naming the first bad field and its value.
 absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& config);
 
+// The replay rate limiter a config means. samples_per_insert 0 is the reference schedule:
+// (agents * algorithm.batch_size) / algorithm.update_every_env_steps, since each update round
+// draws one batch per agent (30.72 for simple_spread); error_buffer 0 is
+// max(samples_per_insert * max_chunk_transitions + agents * batch_size, 25 rounds). Both the
+// replay server and the learner use this.
+v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& config);
+
+// Agents of the config's scenario (1 if the scenario is unknown).
+int NumAgents(const v1::ExperimentConfig& config);
+
 // Text format of a config (for status pages, logs and run directories).
 std::string ConfigToText(const v1::ExperimentConfig& config);
 

@@ -1,5 +1,7 @@
 #include "replay/server.h"
 
+#include "core/config.h"
+
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
@@ -20,9 +22,10 @@ absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& 
   t.schema = SchemaOf(scenario->info());
   t.capacity = config.replay().capacity();
   t.max_chunk_transitions = config.replay().max_chunk_transitions();
-  t.rate_limiter.samples_per_insert = config.replay().rate_limiter().samples_per_insert();
-  t.rate_limiter.min_size_to_sample = config.replay().rate_limiter().min_size_to_sample();
-  t.rate_limiter.error_buffer = config.replay().rate_limiter().error_buffer();
+  const v1::RateLimiterConfig limiter = EffectiveRateLimiter(config);
+  t.rate_limiter.samples_per_insert = limiter.samples_per_insert();
+  t.rate_limiter.min_size_to_sample = limiter.min_size_to_sample();
+  t.rate_limiter.error_buffer = limiter.error_buffer();
   t.seed = config.seed();
   RMARL_RETURN_IF_ERROR(t.Validate());
   return t;

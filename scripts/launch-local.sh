@@ -1,14 +1,129 @@
 #!/usr/bin/env bash
-# The main job: a local cluster (replay server, learner, N actors on loopback) training on an
-# embedded default config. The distributed service lands with issue 5; until then this script
-# installs and builds everything and says so, instead of pretending to train.
+# The main job: a local cluster on loopback — replay server, learner and N actors as separate
+# processes — training on the embedded default config (simple_spread, R-MADDPG for both
+# teams, lambda = 1, the reference schedule, 60,000 episodes) or on --config FILE.
+#
+#   scripts/launch-local.sh [--config FILE] [--actors N] [--envs K] [--run_dir DIR]
+#                           [--set field.path=value,...] [--status_every S]
+#
+# Installs and builds what is missing (scripts/setup.sh), writes every log and checkpoint to
+# the run directory (default runs/local-<UTC time>), prints `rmarlctl status` every S seconds
+# (default 10), and stops everything cleanly on Ctrl-C / SIGTERM (actors flush, the learner
+# and the replay server checkpoint) or when the learner finishes. Run it again with the same
+# --run_dir to resume from the checkpoints.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
-echo
-echo "launch-local: the distributed training service is not yet available in this version"
-echo "of rmarl (the learner and actors land with issue 5). What runs today:"
-echo "  build/envs/rmarl-envcheck tests/data/mpe_golden/*.json   # parity with OpenAI's MPE"
-echo "  build/replay/rmarl-replay --config=deploy/configs/simple_spread.textproto"
-echo "  build/bench/env_bench; build/bench/replay_bench           # throughput (JSON)"
-exit 3
+ROOT=$PWD
+
+CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
+while (($#)); do
+  case "$1" in
+    --config) CONFIG=$2; shift 2 ;;
+    --config=*) CONFIG=${1#*=}; shift ;;
+    --actors) ACTORS=$2; shift 2 ;;
+    --actors=*) ACTORS=${1#*=}; shift ;;
+    --envs) ENVS=$2; shift 2 ;;
+    --envs=*) ENVS=${1#*=}; shift ;;
+    --run_dir) RUN_DIR=$2; shift 2 ;;
+    --run_dir=*) RUN_DIR=${1#*=}; shift ;;
+    --set) SET=$2; shift 2 ;;
+    --set=*) SET=${1#*=}; shift ;;
+    --status_every) STATUS_EVERY=$2; shift 2 ;;
+    --status_every=*) STATUS_EVERY=${1#*=}; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "launch-local: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+if [[ -n "$CONFIG" && ! -r "$CONFIG" ]]; then echo "launch-local: --config $CONFIG: not readable" >&2; exit 2; fi
+if [[ -n "$ACTORS" && ! "$ACTORS" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --actors must be a positive integer, got '$ACTORS'" >&2; exit 2; fi
+if [[ -n "$ENVS" && ! "$ENVS" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --envs must be a positive integer, got '$ENVS'" >&2; exit 2; fi
+if [[ ! "$STATUS_EVERY" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --status_every must be a positive integer" >&2; exit 2; fi
+
+BUILD=${BUILD_DIR:-build}
+BINS=("$BUILD/replay/rmarl-replay" "$BUILD/learner/rmarl-learner" "$BUILD/actor/rmarl-actor" "$BUILD/tools/rmarlctl")
+need_setup=0
+for b in "${BINS[@]}"; do [[ -x "$b" ]] || need_setup=1; done
+if ((need_setup)); then scripts/setup.sh; else cmake --build "$BUILD" -j "$(nproc)" >/dev/null; fi
+
+RUN_DIR=${RUN_DIR:-runs/local-$(date -u +%Y%m%dT%H%M%SZ)}
+mkdir -p "$RUN_DIR"
+RUN_DIR=$(cd "$RUN_DIR" && pwd)
+COMMON=()
+[[ -n "$CONFIG" ]] && COMMON+=("--config=$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")")
+OVERRIDES="checkpoint.dir=$RUN_DIR/checkpoints"
+[[ -n "$SET" ]] && OVERRIDES="$OVERRIDES,$SET"
+COMMON+=("--set=$OVERRIDES")
+
+PIDS=()
+REPLAY_PID="" LEARNER_PID=""
+stop_all() {
+  trap - INT TERM
+  echo "launch-local: stopping (actors flush, learner and replay checkpoint)..."
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+  [[ -n "$LEARNER_PID" ]] && { kill -TERM "$LEARNER_PID" 2>/dev/null || true; wait "$LEARNER_PID" 2>/dev/null || true; }
+  [[ -n "$REPLAY_PID" ]] && { kill -TERM "$REPLAY_PID" 2>/dev/null || true; wait "$REPLAY_PID" 2>/dev/null || true; }
+  echo "launch-local: stopped; logs and checkpoints in $RUN_DIR"
+}
+trap 'stop_all; exit 130' INT TERM
+
+wait_port() {  # file pid name
+  for _ in $(seq 1 600); do
+    if [[ -s "$1" ]]; then cat "$1"; return 0; fi
+    if ! kill -0 "$2" 2>/dev/null; then
+      echo "launch-local: $3 exited at start; its log ($RUN_DIR/$3.log):" >&2
+      tail -n 20 "$RUN_DIR/$3.log" >&2
+      return 1
+    fi
+    sleep 0.1
+  done
+  echo "launch-local: $3 did not start within 60 s" >&2
+  return 1
+}
+
+rm -f "$RUN_DIR"/*.port
+"$ROOT/${BINS[0]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
+  2>"$RUN_DIR/replay.log" &
+REPLAY_PID=$!
+REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$REPLAY_PID" replay) || { stop_all; exit 1; }
+REPLAY="127.0.0.1:$REPLAY_PORT"
+"$ROOT/${BINS[1]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
+  --replay="$REPLAY" --run_dir="$RUN_DIR/learner" 2>"$RUN_DIR/learner.log" &
+LEARNER_PID=$!
+LEARNER_PORT=$(wait_port "$RUN_DIR/learner.port" "$LEARNER_PID" learner) || { stop_all; exit 1; }
+LEARNER="127.0.0.1:$LEARNER_PORT"
+
+if [[ -z "$ACTORS" ]]; then
+  ACTORS=$(sed -n 's/.*num_actors: *\([0-9]*\).*/\1/p' "$RUN_DIR/learner/config.textproto" | head -n1)
+  ACTORS=${ACTORS:-2}
+fi
+for i in $(seq 1 "$ACTORS"); do
+  ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER" --actor_id="$i")
+  [[ -n "$ENVS" ]] && ARGS+=("--envs=$ENVS")
+  "$ROOT/${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
+  PIDS+=($!)
+done
+echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
+echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --learner=$LEARNER --watch"
+
+while kill -0 "$LEARNER_PID" 2>/dev/null; do
+  for _ in $(seq 1 "$STATUS_EVERY"); do
+    kill -0 "$LEARNER_PID" 2>/dev/null || break
+    sleep 1
+  done
+  kill -0 "$LEARNER_PID" 2>/dev/null || break
+  echo "---- $(date -u +%H:%M:%S)"
+  "$ROOT/${BINS[3]}" status --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
+  if ! kill -0 "$REPLAY_PID" 2>/dev/null; then
+    echo "launch-local: the replay server exited; see $RUN_DIR/replay.log" >&2
+  fi
+done
+set +e
+wait "$LEARNER_PID"; CODE=$?
+set -e
+LEARNER_PID=""
+echo "launch-local: the learner exited with $CODE (see $RUN_DIR/learner.log)"
+tail -n 2 "$RUN_DIR/learner.log"
+stop_all
+exit "$CODE"

@@ -10,6 +10,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libtorch-dev libopenblas0-openmp
   libgtest-dev libgmock-dev libbenchmark-dev
+  docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.
 )
 
 missing=()

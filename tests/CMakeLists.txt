@@ -42,6 +42,13 @@ target_compile_definitions(replay_test PRIVATE RMARL_REPLAY_BINARY="$<TARGET_FIL
 add_dependencies(replay_test rmarl-replay)
 gtest_discover_tests(replay_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# Static checks of deploy/ (compose file, k8s manifests, Dockerfile, ConfigMap = configs).
+# Needs the Debian packages docker-compose and python3-yaml; fails, not skips, without them.
+add_test(NAME deploy.check
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/check_deploy.sh
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
+
 if(RMARL_WITH_TORCH)
   add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/trainer_test.cc models/models_test.cc)
   target_link_libraries(learner_test PRIVATE rmarl_learner GTest::gmock GTest::gtest_main rmarl_warnings)

@@ -21,8 +21,19 @@ TEST(ConfigTest, DefaultsAreValidAndFollowTheReferenceSchedule) {
   EXPECT_EQ(c.algorithm().agents(), v1::RMADDPG);
   EXPECT_EQ(c.env().reward_uncertainty().lambda(), 1.0);
   EXPECT_EQ(c.replay().capacity(), 1'000'000);
-  EXPECT_DOUBLE_EQ(c.replay().rate_limiter().samples_per_insert(), 10.24);
-  EXPECT_EQ(c.replay().rate_limiter().min_size_to_sample(), 25'600);
+  // One update round (a batch of 1024 for each of the 3 agents) per 100 env steps.
+  const v1::RateLimiterConfig limiter = EffectiveRateLimiter(c);
+  EXPECT_DOUBLE_EQ(limiter.samples_per_insert(), 3 * 10.24);
+  EXPECT_DOUBLE_EQ(limiter.error_buffer(), 30.72 * 4096 + 3072);
+  EXPECT_EQ(limiter.min_size_to_sample(), 25'600);
+  // Another scenario, another agent count; explicit values stay as written.
+  v1::ExperimentConfig tag = c;
+  tag.mutable_env()->set_scenario("simple_tag");
+  EXPECT_DOUBLE_EQ(EffectiveRateLimiter(tag).samples_per_insert(), 4 * 10.24);
+  tag.mutable_replay()->mutable_rate_limiter()->set_samples_per_insert(2.5);
+  tag.mutable_replay()->mutable_rate_limiter()->set_error_buffer(1e6);
+  EXPECT_DOUBLE_EQ(EffectiveRateLimiter(tag).samples_per_insert(), 2.5);
+  EXPECT_DOUBLE_EQ(EffectiveRateLimiter(tag).error_buffer(), 1e6);
   EXPECT_EQ(c.addresses().replay(), "127.0.0.1:50051");  // Loopback by default.
 }
 
@@ -75,7 +86,7 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"algorithm { lr_actor: 0 }", "algorithm.lr_actor"},
       {"algorithm { preset: 'keras' }", "algorithm.preset"},
       {"algorithm { batch_size: 0 }", "algorithm.batch_size"},
-      {"replay { rate_limiter { samples_per_insert: 0 } }",
+      {"replay { rate_limiter { samples_per_insert: -1 } }",
        "replay.rate_limiter.samples_per_insert"},
       {"replay { rate_limiter { min_size_to_sample: 2000000 } }",
        "replay.rate_limiter.min_size_to_sample"},

@@ -1,0 +1,50 @@
+// The rollout worker's loop (rmarl-actor): K games in a VectorEnv (reward uncertainty applied
+// here: it is the environment's model error), one batched policy forward per agent per step,
+// transitions written in chunks to the replay server, weights swapped between steps, episode
+// summaries and a heartbeat reported to the learner.
+#ifndef RMARL_ACTOR_ACTOR_H_
+#define RMARL_ACTOR_ACTOR_H_
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "actor/writer.h"
+#include "rmarl/v1/config.pb.h"
+
+namespace rmarl::actor {
+
+struct ActorOptions {
+  v1::ExperimentConfig config;
+  std::string replay_address;
+  std::string learner_address;
+  uint64_t actor_id = 1;
+  int num_envs = 0;                                     // 0: config.actors.envs_per_actor.
+  uint64_t seed = 0;                                    // 0: derived from config.seed and actor_id.
+  int64_t max_env_steps = 0;                            // 0: until stopped.
+  absl::Duration startup_timeout = absl::Seconds(120);  // For the replay server to answer.
+  absl::Duration first_weights_wait = absl::Seconds(10);
+  absl::Duration flush_timeout = absl::Seconds(10);  // On stop: for unacked chunks.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct ActorResult {
+  uint64_t env_steps = 0;
+  uint64_t episodes = 0;
+  uint64_t weight_swaps = 0;
+  uint64_t policy_version = 0;
+  WriterStats writer;
+  bool flushed = false;  // Every chunk was acked before exit.
+};
+
+// Runs until options.stop, max_env_steps, or a permanent error: FailedPrecondition when the
+// config's schema differs from the replay server's (naming the field), Unavailable when the
+// replay server does not answer within startup_timeout, the writer's error when the server
+// refuses chunks.
+absl::StatusOr<ActorResult> RunActor(const ActorOptions& options);
+
+}  // namespace rmarl::actor
+
+#endif  // RMARL_ACTOR_ACTOR_H_

@@ -1,0 +1,105 @@
+#include "actor/episode_reporter.h"
+
+#include <utility>
+
+#include "core/logging.h"
+#include "grpcpp/client_context.h"
+#include "replay/client.h"
+
+namespace rmarl::actor {
+
+EpisodeReporter::EpisodeReporter(std::string learner_address, uint64_t actor_id,
+                                 uint64_t incarnation, absl::Duration interval, size_t max_pending)
+    : address_(std::move(learner_address)),
+      actor_id_(actor_id),
+      incarnation_(incarnation),
+      interval_(interval),
+      max_pending_(max_pending) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+EpisodeReporter::~EpisodeReporter() {
+  {
+    absl::MutexLock lock(&mu_);
+    stop_ = true;
+  }
+  thread_.join();
+}
+
+void EpisodeReporter::Add(v1::EpisodeSummary episode) {
+  absl::MutexLock lock(&mu_);
+  pending_.push_back(std::move(episode));
+  while (pending_.size() > max_pending_) {
+    pending_.pop_front();
+    ++dropped_;
+  }
+}
+
+void EpisodeReporter::SetProgress(uint64_t env_steps, uint64_t policy_version) {
+  absl::MutexLock lock(&mu_);
+  env_steps_ = env_steps;
+  policy_version_ = policy_version;
+}
+
+void EpisodeReporter::AddSwapLatency(int64_t microseconds) {
+  absl::MutexLock lock(&mu_);
+  if (latencies_.size() < 10'000) latencies_.push_back(microseconds);
+}
+
+uint64_t EpisodeReporter::dropped() const {
+  absl::MutexLock lock(&mu_);
+  return dropped_;
+}
+
+uint64_t EpisodeReporter::sent() const {
+  absl::MutexLock lock(&mu_);
+  return sent_;
+}
+
+bool EpisodeReporter::SendOnce(v1::LearnerService::Stub& stub) {
+  v1::EpisodeReport report;
+  report.set_actor_id(actor_id_);
+  report.set_incarnation(incarnation_);
+  size_t taken = 0;
+  {
+    absl::MutexLock lock(&mu_);
+    report.set_env_steps(env_steps_);
+    report.set_policy_version(policy_version_);
+    for (; taken < pending_.size() && taken < 2000; ++taken) {
+      *report.add_episodes() = pending_[taken];
+    }
+    for (int64_t l : latencies_) report.add_weight_swap_latency_us(l);
+  }
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(2)));
+  v1::EpisodeReportAck ack;
+  const grpc::Status status = stub.ReportEpisodes(&context, report, &ack);
+  if (!status.ok()) {
+    GetLogger("actor")->debug("episode report to {} failed: {}", address_, status.error_message());
+    return false;
+  }
+  absl::MutexLock lock(&mu_);
+  // Episodes added meanwhile went to the back; the ones sent are still the first `taken`.
+  for (size_t k = 0; k < taken && !pending_.empty(); ++k) pending_.pop_front();
+  latencies_.erase(latencies_.begin(),
+                   latencies_.begin() +
+                       std::min<size_t>(latencies_.size(), report.weight_swap_latency_us_size()));
+  sent_ += taken;
+  return true;
+}
+
+void EpisodeReporter::Run() {
+  auto stub = v1::LearnerService::NewStub(replay::MakeChannel(address_));
+  for (;;) {
+    {
+      absl::MutexLock lock(&mu_);
+      auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_; };
+      mu_.AwaitWithTimeout(absl::Condition(&stopped), interval_);
+      if (stop_) break;
+    }
+    SendOnce(*stub);
+  }
+  SendOnce(*stub);  // What finished last.
+}
+
+}  // namespace rmarl::actor

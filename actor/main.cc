@@ -1,0 +1,91 @@
+// rmarl-actor: a rollout worker.
+//   rmarl-actor [--config=FILE] [--set=field.path=value,...] [--replay=HOST:PORT]
+//               [--learner=HOST:PORT] [--actor_id=N] [--envs=K] [--seed=S]
+//               [--max_env_steps=N] [--log_level=info]
+// Addresses default to the config's. --actor_id 0 derives a stable id from the host name (one
+// per container or pod replica). SIGTERM / SIGINT: flush unacked chunks (bounded), exit 0.
+// Exit codes: 0 done, 1 runtime error, 2 bad flags or config (the message names the field).
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/hash/hash.h"
+#include "actor/actor.h"
+#include "core/config.h"
+#include "core/logging.h"
+#include "core/malloc_tuning.h"
+
+ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
+ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
+ABSL_FLAG(std::string, replay, "", "Replay server address (default: config addresses.replay)");
+ABSL_FLAG(std::string, learner, "", "Learner address (default: config addresses.learner)");
+ABSL_FLAG(uint64_t, actor_id, 0, "Actor id; 0: derived from the host name");
+ABSL_FLAG(int32_t, envs, 0, "Games stepped together (default: config actors.envs_per_actor)");
+ABSL_FLAG(uint64_t, seed, 0, "Env and exploration seed (0: derived from config seed and id)");
+ABSL_FLAG(int64_t, max_env_steps, 0, "Stop after this many env steps (0: until SIGTERM)");
+ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
+
+namespace {
+std::atomic<bool> stop{false};
+void OnSignal(int) { stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  rmarl::TuneMallocForTensors();
+  absl::SetProgramUsageMessage("rmarl rollout worker");
+  absl::ParseCommandLine(argc, argv);
+  auto log = rmarl::GetLogger("actor");
+  if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) {
+    log->error("--log_level: {}", std::string(s.message()));
+    return 2;
+  }
+  const std::string path = absl::GetFlag(FLAGS_config);
+  absl::StatusOr<rmarl::v1::ExperimentConfig> config =
+      path.empty() ? rmarl::ParseExperimentConfig("", absl::GetFlag(FLAGS_set), "defaults")
+                   : rmarl::LoadExperimentConfig(path, absl::GetFlag(FLAGS_set));
+  if (!config.ok()) {
+    log->error("{}", config.status().ToString());
+    return 2;
+  }
+  if (absl::GetFlag(FLAGS_envs) < 0 || absl::GetFlag(FLAGS_max_env_steps) < 0) {
+    log->error("--envs and --max_env_steps must be >= 0");
+    return 2;
+  }
+  rmarl::actor::ActorOptions o;
+  o.config = *config;
+  o.replay_address = absl::GetFlag(FLAGS_replay).empty() ? config->addresses().replay()
+                                                         : absl::GetFlag(FLAGS_replay);
+  o.learner_address = absl::GetFlag(FLAGS_learner).empty() ? config->addresses().learner()
+                                                           : absl::GetFlag(FLAGS_learner);
+  o.actor_id = absl::GetFlag(FLAGS_actor_id);
+  if (o.actor_id == 0) {
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    o.actor_id = (absl::Hash<std::string>()(std::string(host)) & 0x7fffffffffffULL) | 1;
+  }
+  o.num_envs = absl::GetFlag(FLAGS_envs);
+  o.seed = absl::GetFlag(FLAGS_seed);
+  o.max_env_steps = absl::GetFlag(FLAGS_max_env_steps);
+  o.stop = &stop;
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGINT, OnSignal);
+  absl::StatusOr<rmarl::actor::ActorResult> r = rmarl::actor::RunActor(o);
+  if (!r.ok()) {
+    log->error("actor {}: {}", o.actor_id, r.status().ToString());
+    return absl::IsFailedPrecondition(r.status()) || absl::IsInvalidArgument(r.status()) ? 2 : 1;
+  }
+  log->info(
+      "actor {}: {} env steps, {} episodes, {} chunks ({} transitions) acked ({} resent, "
+      "{} reconnects), {} weight swaps, version {}{}",
+      o.actor_id, r->env_steps, r->episodes, r->writer.chunks_acked, r->writer.transitions_acked,
+      r->writer.resent, r->writer.reconnects, r->weight_swaps, r->policy_version,
+      r->flushed ? "" : "; some chunks were not acked before exit");
+  return 0;
+}

@@ -1,0 +1,49 @@
+// Policy: the actor's LibTorch side, inference only. One actor network per agent (the same
+// Mlp the learner trains, core/models), a batched forward for K envs per agent per step and
+// Gumbel-softmax exploration (MADDPG's soft categorical actions: the env gets the sampled
+// 5-vector). Weights load whole or not at all. Not thread-safe: the actor's loop owns it.
+// The header keeps torch out (pimpl): actor code that includes it builds without LibTorch.
+#ifndef RMARL_ACTOR_POLICY_H_
+#define RMARL_ACTOR_POLICY_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/types/span.h"
+#include "rmarl/v1/learner.pb.h"
+
+namespace rmarl::actor {
+
+struct PolicyOptions {
+  std::vector<int64_t> obs_dims;  // Per agent.
+  int64_t hidden = 64;
+  bool glorot_init = true;  // openai-tf; false: PyTorch's Linear defaults.
+  uint64_t seed = 1;        // Initial weights (before the learner's) and exploration noise.
+  bool explore = true;      // Gumbel-softmax sample; false: softmax of the logits.
+};
+
+class Policy {
+ public:
+  explicit Policy(const PolicyOptions& options);
+  ~Policy();
+
+  // Loads "agent<i>.policy.*" for every agent; InvalidArgument naming the tensor if any is
+  // missing or of another shape (the policy is unchanged then).
+  absl::Status Load(const v1::Weights& weights);
+  uint64_t version() const { return version_; }
+
+  // actions[i] (k x 5, row-major) from obs[i] (k x obs_dims[i]).
+  void Act(const std::vector<absl::Span<const float>>& obs, int64_t k,
+           std::vector<std::vector<float>>* actions);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  uint64_t version_ = 0;
+};
+
+}  // namespace rmarl::actor
+
+#endif  // RMARL_ACTOR_POLICY_H_

@@ -1,0 +1,103 @@
+# Central learner: one pod; checkpoints into its run dir /data/learner on the PVC
+# rmarl-learner-data. Recreate, not RollingUpdate: never two learners, and the
+# ReadWriteOnce volume is released before the new pod mounts it.
+apiVersion: v1
+kind: PersistentVolumeClaim
+metadata:
+  name: rmarl-learner-data
+  labels:
+    app.kubernetes.io/name: rmarl
+    app.kubernetes.io/component: learner
+spec:
+  accessModes: ["ReadWriteOnce"]
+  resources:
+    requests:
+      storage: 5Gi
+---
+# The actors dial rmarl-learner:50052 (weights, registration); rmarlctl status too.
+apiVersion: v1
+kind: Service
+metadata:
+  name: rmarl-learner
+  labels:
+    app.kubernetes.io/name: rmarl
+    app.kubernetes.io/component: learner
+spec:
+  type: ClusterIP
+  selector:
+    app.kubernetes.io/name: rmarl
+    app.kubernetes.io/component: learner
+  ports:
+    - name: grpc
+      port: 50052
+      targetPort: grpc
+---
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: rmarl-learner
+  labels:
+    app.kubernetes.io/name: rmarl
+    app.kubernetes.io/component: learner
+spec:
+  replicas: 1  # Exactly one learner per experiment.
+  strategy:
+    type: Recreate
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: rmarl
+      app.kubernetes.io/component: learner
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: rmarl
+        app.kubernetes.io/component: learner
+    spec:
+      terminationGracePeriodSeconds: 60  # SIGTERM -> checkpoint and exit.
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        fsGroup: 10001
+      containers:
+        - name: learner
+          image: rmarl:latest
+          imagePullPolicy: IfNotPresent
+          command: ["rmarl-learner"]
+          args:
+            - --config=/etc/rmarl/simple_spread.textproto
+            - --listen=0.0.0.0:50052
+            - --replay=rmarl-replay:50051
+            - --run_dir=/data/learner
+            - --threads=2  # Matches the CPU request below.
+          ports:
+            - name: grpc
+              containerPort: 50052
+          readinessProbe:
+            tcpSocket:
+              port: grpc
+            periodSeconds: 5
+          resources:
+            requests:
+              cpu: "2"
+              memory: 2Gi
+            limits:
+              cpu: "2"
+              memory: 4Gi
+          securityContext:
+            allowPrivilegeEscalation: false
+            capabilities:
+              drop: ["ALL"]
+          volumeMounts:
+            - name: data
+              mountPath: /data
+            - name: config
+              mountPath: /etc/rmarl
+              readOnly: true
+      volumes:
+        - name: data
+          persistentVolumeClaim:
+            claimName: rmarl-learner-data
+        - name: config
+          configMap:
+            name: rmarl-config

@@ -1,0 +1,180 @@
+#include "learner/service.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/grpc_status.h"
+
+namespace rmarl::learner {
+
+void WeightBoard::Publish(std::shared_ptr<const v1::Weights> weights) {
+  absl::MutexLock lock(&mu_);
+  latest_ = std::move(weights);
+}
+
+std::shared_ptr<const v1::Weights> WeightBoard::WaitNewer(uint64_t after,
+                                                          absl::Time deadline) const {
+  absl::MutexLock lock(&mu_);
+  auto ready = [&]() ABSL_SHARED_LOCKS_REQUIRED(mu_) {
+    return closed_ || (latest_ != nullptr && latest_->version() > after);
+  };
+  mu_.AwaitWithDeadline(absl::Condition(&ready), deadline);
+  if (latest_ != nullptr && latest_->version() > after) return latest_;
+  return nullptr;
+}
+
+uint64_t WeightBoard::version() const {
+  absl::MutexLock lock(&mu_);
+  return latest_ == nullptr ? 0 : latest_->version();
+}
+
+void WeightBoard::Close() {
+  absl::MutexLock lock(&mu_);
+  closed_ = true;
+}
+
+StatusBoard::StatusBoard(const v1::ExperimentConfig& config, std::vector<bool> adversary,
+                         std::vector<std::string> metric_names, size_t episode_window)
+    : timeout_(absl::Seconds(config.learner().actor_timeout_s())),
+      adversary_(std::move(adversary)),
+      metric_names_(std::move(metric_names)),
+      window_(episode_window) {}
+
+absl::Status StatusBoard::Report(const v1::EpisodeReport& r) {
+  if (r.actor_id() == 0) return absl::InvalidArgumentError("actor_id: must be > 0");
+  for (int e = 0; e < r.episodes_size(); ++e) {
+    const v1::EpisodeSummary& s = r.episodes(e);
+    if (s.true_return_size() != static_cast<int>(adversary_.size()) ||
+        s.noisy_return_size() != static_cast<int>(adversary_.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "episodes[", e, "].true_return: ", s.true_return_size(), " agents (noisy_return ",
+          s.noisy_return_size(), "), this run has ", adversary_.size()));
+    }
+  }
+  absl::MutexLock lock(&mu_);
+  Actor& a = actors_[r.actor_id()];
+  if (a.incarnation != r.incarnation()) {
+    a = Actor{};
+    a.incarnation = r.incarnation();
+  }
+  a.last_seen = absl::Now();
+  a.env_steps = r.env_steps();
+  a.policy_version = r.policy_version();
+  a.episodes += static_cast<uint64_t>(r.episodes_size());
+  for (const v1::EpisodeSummary& s : r.episodes()) {
+    recent_.push_back(s);
+    if (recent_.size() > window_) recent_.pop_front();
+  }
+  episodes_ += static_cast<uint64_t>(r.episodes_size());
+  for (int64_t l : r.weight_swap_latency_us()) {
+    latencies_.push_back(l);
+    if (latencies_.size() > 1000) latencies_.pop_front();
+  }
+  return absl::OkStatus();
+}
+
+void StatusBoard::SawActor(uint64_t actor_id) {
+  if (actor_id == 0) return;
+  absl::MutexLock lock(&mu_);
+  auto it = actors_.find(actor_id);
+  if (it != actors_.end()) it->second.last_seen = absl::Now();
+}
+
+uint64_t StatusBoard::episodes() const {
+  absl::MutexLock lock(&mu_);
+  return episodes_;
+}
+
+void StatusBoard::Fill(uint64_t version, v1::TrainingStatus* status) const {
+  absl::MutexLock lock(&mu_);
+  const absl::Time now = absl::Now();
+  int live = 0;
+  for (const auto& [id, a] : actors_) {
+    v1::ActorStatus* s = status->add_actors();
+    s->set_actor_id(id);
+    s->set_last_seen_unix_ms(absl::ToUnixMillis(a.last_seen));
+    s->set_alive(now - a.last_seen < timeout_);
+    s->set_policy_version(a.policy_version);
+    s->set_policy_lag(version > a.policy_version ? version - a.policy_version : 0);
+    s->set_env_steps(a.env_steps);
+    s->set_episodes(a.episodes);
+    live += s->alive() ? 1 : 0;
+  }
+  status->set_live_actors(live);
+  for (bool team_is_adversary : {false, true}) {
+    if (std::find(adversary_.begin(), adversary_.end(), team_is_adversary) == adversary_.end())
+      continue;
+    v1::TeamStatus* t = status->add_teams();
+    t->set_team(team_is_adversary ? "adversaries" : "agents");
+    double true_sum = 0, noisy_sum = 0;
+    std::map<std::string, double> metrics;
+    for (const v1::EpisodeSummary& e : recent_) {
+      for (size_t i = 0; i < adversary_.size(); ++i) {
+        if (adversary_[i] != team_is_adversary) continue;
+        true_sum += e.true_return(static_cast<int>(i));
+        noisy_sum += e.noisy_return(static_cast<int>(i));
+      }
+      if (!team_is_adversary) {
+        for (const auto& [name, value] : e.metrics()) metrics[name] += value;
+      }
+    }
+    const double n = std::max<size_t>(recent_.size(), 1);
+    t->set_episodes(static_cast<int64_t>(recent_.size()));
+    t->set_mean_true_return(true_sum / n);
+    t->set_mean_noisy_return(noisy_sum / n);
+    for (const auto& [name, value] : metrics) (*t->mutable_metrics())[name] = value / n;
+  }
+  if (!latencies_.empty()) {
+    std::vector<int64_t> sorted(latencies_.begin(), latencies_.end());
+    std::sort(sorted.begin(), sorted.end());
+    auto at = [&](double q) {
+      return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()))];
+    };
+    status->set_weight_swap_latency_p50_us(at(0.5));
+    status->set_weight_swap_latency_p99_us(at(0.99));
+    status->set_weight_swaps(static_cast<int64_t>(sorted.size()));
+  }
+}
+
+LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
+                                       std::function<void(v1::TrainingStatus*)> status)
+    : weights_(weights), board_(board), status_(std::move(status)) {}
+
+grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
+                                              const v1::WatchRequest* request,
+                                              grpc::ServerWriter<v1::Weights>* writer) {
+  uint64_t sent = request->after_version();
+  // A subscriber that claims a version beyond ours (a learner restored from an older
+  // checkpoint cannot publish one, see learner_server.cc) gets our latest at once.
+  if (sent > weights_->version()) sent = 0;
+  while (!context->IsCancelled()) {
+    std::shared_ptr<const v1::Weights> w =
+        weights_->WaitNewer(sent, absl::Now() + absl::Milliseconds(500));
+    board_->SawActor(request->actor_id());
+    if (w == nullptr) {
+      if (context->IsCancelled()) break;
+      continue;
+    }
+    if (!writer->Write(*w)) break;
+    sent = w->version();
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext*, const v1::StatusRequest*,
+                                           v1::TrainingStatus* response) {
+  status_(response);
+  board_->Fill(response->weights_version(), response);
+  return grpc::Status::OK;
+}
+
+grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext*,
+                                                const v1::EpisodeReport* request,
+                                                v1::EpisodeReportAck* response) {
+  if (absl::Status s = board_->Report(*request); !s.ok()) return ToGrpcStatus(s);
+  response->set_accepted(request->episodes_size());
+  return grpc::Status::OK;
+}
+
+}  // namespace rmarl::learner

@@ -1,0 +1,204 @@
+#!/usr/bin/env bash
+# Static checks of the deployment files (no Docker daemon, no cluster needed):
+#   (a) deploy/docker-compose.yml: `docker-compose config` accepts it; services replay, learner
+#       and actor exist; actor is scalable (no container_name, no host ports); the --config
+#       files it names exist in deploy/configs.
+#   (b) deploy/k8s/*.yaml parse; every object has apiVersion, kind, metadata.name; the kinds
+#       StatefulSet, Deployment, Service, ConfigMap appear; --replay/--learner args name a
+#       Service of this directory on that port; `kubectl kustomize` renders it (only where
+#       kubectl is installed; it is not required).
+#   (c) deploy/docker/Dockerfile: at least two stages, every FROM is debian:bookworm, no pip,
+#       curl or wget.
+#   (d) deploy/k8s/configmap.yaml: each *.textproto entry equals deploy/configs/<same name>,
+#       and simple_spread.textproto is there.
+# Needs the Debian packages docker-compose and python3-yaml (scripts/setup.sh). Exits 1
+# naming every check that failed. Usage: tests/deploy/check_deploy.sh (from anywhere).
+set -uo pipefail
+cd "$(dirname "$0")/../.." || exit 1
+
+COMPOSE_FILE=deploy/docker-compose.yml
+K8S_DIR=deploy/k8s
+DOCKERFILE=deploy/docker/Dockerfile
+# Debian's python3 (with python3-yaml), not whatever python3 comes first on PATH (pyenv).
+PYTHON=/usr/bin/python3
+
+failures=()
+fail() {
+  echo "FAIL: $*" >&2
+  failures+=("$1")
+}
+
+# ---- Tools. A missing tool is a failure, not a skip. ----
+have_compose=1
+if ! command -v docker-compose >/dev/null 2>&1; then
+  fail "docker-compose: command not found; install it with scripts/setup.sh (Debian package docker-compose)"
+  have_compose=0
+fi
+have_yaml=1
+if [[ ! -x $PYTHON ]] || ! "$PYTHON" -c 'import yaml' 2>/dev/null; then
+  fail "python3-yaml: $PYTHON cannot import yaml; install it with scripts/setup.sh (Debian package python3-yaml)"
+  have_yaml=0
+fi
+
+# ---- (a) docker-compose ----
+if ((have_compose)); then
+  if ! out=$(docker-compose -f "$COMPOSE_FILE" config -q 2>&1); then
+    fail "compose: docker-compose -f $COMPOSE_FILE config -q rejected the file: $out"
+  else
+    services=$(docker-compose -f "$COMPOSE_FILE" config --services 2>&1)
+    for s in replay learner actor; do
+      grep -qx "$s" <<<"$services" || fail "compose: service '$s' missing (services: ${services//$'\n'/ })"
+    done
+    if ((have_yaml)); then
+      # The resolved file (variables substituted, anchors merged), checked in Python.
+      if ! msg=$(docker-compose -f "$COMPOSE_FILE" config 2>&1 | "$PYTHON" -c '
+import re, sys, yaml
+cfg = yaml.safe_load(sys.stdin)
+services = cfg.get("services", {})
+errors = []
+actor = services.get("actor", {})
+for key in ("container_name", "ports"):
+    if key in actor:
+        errors.append("service actor has %s (it must scale with --scale actor=N)" % key)
+for name, svc in sorted(services.items()):
+    cmd = svc.get("command") or []
+    if isinstance(cmd, str):
+        cmd = cmd.split()
+    configs = [a.split("=", 1)[1] for a in cmd if a.startswith("--config=")]
+    if not configs:
+        errors.append("service %s has no --config" % name)
+    for c in configs:
+        m = re.fullmatch(r"/etc/rmarl/(.+)", c)
+        if not m:
+            errors.append("service %s: --config=%s is not under /etc/rmarl" % (name, c))
+        else:
+            try:
+                open("deploy/configs/" + m.group(1)).close()
+            except OSError:
+                errors.append("service %s: --config=%s but deploy/configs/%s does not exist"
+                              % (name, c, m.group(1)))
+print("; ".join(errors))
+sys.exit(1 if errors else 0)
+'); then
+        fail "compose: $msg"
+      fi
+    fi
+  fi
+fi
+
+# ---- (b) and (d): Kubernetes manifests and the ConfigMap's copy of the configs ----
+if ((have_yaml)); then
+  if ! msg=$("$PYTHON" - "$K8S_DIR" <<'PY'
+import glob, os, re, sys, yaml
+
+k8s_dir = sys.argv[1]
+errors = []
+objects = []  # (file, document)
+files = sorted(glob.glob(os.path.join(k8s_dir, "**", "*.yaml"), recursive=True) +
+               glob.glob(os.path.join(k8s_dir, "**", "*.yml"), recursive=True))
+if not files:
+    errors.append("no YAML files under %s" % k8s_dir)
+for path in files:
+    try:
+        with open(path) as f:
+            docs = [d for d in yaml.safe_load_all(f) if d is not None]
+    except yaml.YAMLError as e:
+        errors.append("%s does not parse: %s" % (path, str(e).replace("\n", " ")))
+        continue
+    for i, doc in enumerate(docs):
+        where = "%s (document %d)" % (path, i + 1)
+        if not isinstance(doc, dict):
+            errors.append("%s is not a mapping" % where)
+            continue
+        for key in ("apiVersion", "kind"):
+            if not doc.get(key):
+                errors.append("%s has no %s" % (where, key))
+        if doc.get("kind") == "Kustomization":
+            for res in doc.get("resources", []):
+                if not os.path.exists(os.path.join(os.path.dirname(path), res)):
+                    errors.append("%s lists %s, which does not exist" % (where, res))
+            continue
+        if not (doc.get("metadata") or {}).get("name"):
+            errors.append("%s has no metadata.name" % where)
+        objects.append((path, doc))
+
+kinds = {d.get("kind") for _, d in objects}
+for kind in ("StatefulSet", "Deployment", "Service", "ConfigMap"):
+    if kind not in kinds:
+        errors.append("no %s under %s" % (kind, k8s_dir))
+
+# Every --replay=HOST:PORT / --learner=HOST:PORT must name a Service here with that port.
+service_ports = {}
+for _, d in objects:
+    if d.get("kind") == "Service":
+        ports = {p.get("port") for p in (d.get("spec") or {}).get("ports", [])}
+        service_ports[d["metadata"]["name"]] = ports
+for path, d in objects:
+    if d.get("kind") not in ("Deployment", "StatefulSet"):
+        continue
+    containers = d.get("spec", {}).get("template", {}).get("spec", {}).get("containers", [])
+    for c in containers:
+        for arg in (c.get("command") or []) + (c.get("args") or []):
+            m = re.fullmatch(r"--(replay|learner)=([^:]+):(\d+)", str(arg))
+            if m and int(m.group(3)) not in service_ports.get(m.group(2), set()):
+                errors.append("%s %s: %s names no Service:port defined in %s"
+                              % (path, d["metadata"]["name"], arg, k8s_dir))
+
+# (d) The ConfigMap entries are verbatim copies of deploy/configs.
+configmaps = [d for _, d in objects if d.get("kind") == "ConfigMap"]
+entries = {}
+for cm in configmaps:
+    entries.update((cm.get("data") or {}))
+if "simple_spread.textproto" not in entries:
+    errors.append("configmap: no simple_spread.textproto entry")
+for key, text in sorted(entries.items()):
+    if not key.endswith(".textproto"):
+        continue
+    source = os.path.join("deploy", "configs", key)
+    try:
+        with open(source) as f:
+            expected = f.read()
+    except OSError:
+        errors.append("configmap entry %s has no source file %s" % (key, source))
+        continue
+    if text != expected:
+        errors.append("configmap entry %s differs from %s (run deploy/k8s/update-configmap.sh)"
+                      % (key, source))
+
+print("; ".join(errors))
+sys.exit(1 if errors else 0)
+PY
+  ); then
+    fail "k8s: $msg"
+  fi
+fi
+
+# Where kubectl happens to be installed (it is not required), kustomize must render the dir.
+if command -v kubectl >/dev/null 2>&1; then
+  if ! out=$(kubectl kustomize "$K8S_DIR" 2>&1 >/dev/null); then
+    fail "k8s: kubectl kustomize $K8S_DIR failed: $out"
+  fi
+fi
+
+# ---- (c) Dockerfile ----
+if [[ ! -f $DOCKERFILE ]]; then
+  fail "dockerfile: $DOCKERFILE does not exist"
+else
+  mapfile -t froms < <(grep -iE '^[[:space:]]*FROM[[:space:]]' "$DOCKERFILE")
+  if ((${#froms[@]} < 2)); then
+    fail "dockerfile: ${#froms[@]} FROM line(s) in $DOCKERFILE, a multi-stage build needs at least 2"
+  fi
+  for line in "${froms[@]}"; do
+    image=$(awk '{ for (i = 2; i <= NF; i++) if ($i !~ /^--/) { print $i; exit } }' <<<"$line")
+    [[ $image == debian:bookworm* ]] || fail "dockerfile: '$line' is not FROM debian:bookworm"
+  done
+  if grep -nE '(^|[^[:alnum:]_-])(pip3?|curl|wget)[[:space:]]' "$DOCKERFILE" | grep -v '^[0-9]*:[[:space:]]*#' >/dev/null; then
+    fail "dockerfile: uses pip, curl or wget (Debian packages only): $(grep -nE '(^|[^[:alnum:]_-])(pip3?|curl|wget)[[:space:]]' "$DOCKERFILE" | grep -v '^[0-9]*:[[:space:]]*#' | head -1)"
+  fi
+fi
+
+if ((${#failures[@]})); then
+  echo "check_deploy: ${#failures[@]} check(s) failed: ${failures[*]%%:*}" >&2
+  exit 1
+fi
+echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap)"
