@@ -144,6 +144,11 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
       } else if (code == absl::StatusCode::kDeadlineExceeded) {
         log->debug("writer: chunk {} held by the rate limiter past its timeout; resending",
                    ack.sequence());
+      } else if (code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kAborted ||
+                 code == absl::StatusCode::kCancelled || code == absl::StatusCode::kInternal ||
+                 code == absl::StatusCode::kUnknown) {
+        log->info("writer: chunk {} not stored ({}); resending after reconnecting", ack.sequence(),
+                  ack.status().message());
       } else {
         error_ = absl::Status(code, absl::StrCat("replay server refused chunk ", ack.sequence(),
                                                  ": ", ack.status().message()));

@@ -8,6 +8,8 @@
 //   OUT_OF_RANGE (gap)  -> the server lost acked chunks (it restarted from an older
 //                          checkpoint): resend from the oldest unacked with accept_gap.
 //   DEADLINE_EXCEEDED   -> the rate limiter held it too long: resend after a backoff.
+//   UNAVAILABLE, ABORTED, CANCELLED, INTERNAL, UNKNOWN
+//                       -> transient (e.g. the server is shutting down): the same.
 //   anything else       -> permanent (e.g. INVALID_ARGUMENT: the schema differs from the
 //                          server's); the writer stops and every call returns that error.
 // Each stream has a deadline; a chunk unacked for ack_timeout ends the stream (a hung server).

@@ -161,8 +161,13 @@ struct LearnerServer::State {
         if (stopping) return;
         sample_context = &context;
       }
+      // One round per call: gRPC's stream buffering would otherwise hold tens of rounds
+      // that the rate limiter already counts as sampled, and the schedule would drift by as
+      // many. With this the learner is at most three rounds ahead of its updates (the queue
+      // of two and the call in flight); a call costs ~0.2 ms against a ~10 ms update.
       v1::SampleRequest request;
       request.set_batch_size(static_cast<int32_t>(num_agents * batch_size));
+      request.set_num_batches(1);
       std::unique_ptr<grpc::ClientReader<v1::SampleBatch>> reader = stub->Sample(&context, request);
       auto batch = std::make_shared<v1::SampleBatch>();
       while (reader->Read(batch.get())) {
@@ -181,6 +186,7 @@ struct LearnerServer::State {
       absl::MutexLock lock(&queue_mu);
       sample_context = nullptr;
       if (stopping) return;
+      if (status.ok()) continue;  // The round was delivered: ask for the next.
       if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
         continue;  // The limiter held a batch past its timeout (actors slow or away): again.
       }

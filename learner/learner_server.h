@@ -2,10 +2,11 @@
 //
 // Start: builds the algorithm from the config (the replay server's schema must match it),
 // resumes from run_dir/learner_state.pb + algorithm.ckpt if present, publishes its current
-// policies as a new weights version and serves LearnerService. Run: a prefetch thread holds a
-// ReplayService.Sample stream of round batches (one batch of batch_size per agent, drawn as
-// one batch of agents * batch_size rows: the same uniform draw with replacement), so the
-// rate limiter paces updates exactly as the reference schedule does; the loop updates,
+// policies as a new weights version and serves LearnerService. Run: a prefetch thread draws
+// round batches from ReplayService.Sample, one call per round and at most three rounds ahead
+// of the updates (one batch of batch_size per agent, drawn as one batch of agents *
+// batch_size rows: the same uniform draw with replacement), so the rate limiter paces
+// updates as the reference schedule does; the loop updates,
 // publishes weights every publish_every_updates, checkpoints every checkpoint_every_updates,
 // logs progress, and ends when the replay server has seen learner.max_env_steps transitions
 // or stop is set (a final checkpoint then). Versions continue across restarts: a resumed

@@ -53,4 +53,17 @@ if(RMARL_WITH_TORCH)
   add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/trainer_test.cc models/models_test.cc)
   target_link_libraries(learner_test PRIVATE rmarl_learner GTest::gmock GTest::gtest_main rmarl_warnings)
   gtest_discover_tests(learner_test DISCOVERY_TIMEOUT 60)
+
+  # The distributed service as real processes (replay, learner, actors) on loopback. Serial:
+  # each test runs four processes on this 2-core machine.
+  add_executable(integration_test integration/cluster_test.cc)
+  target_link_libraries(integration_test PRIVATE rmarl_replay GTest::gmock GTest::gtest_main
+                        rmarl_warnings)
+  target_compile_definitions(integration_test PRIVATE
+    RMARL_REPLAY_BINARY="$<TARGET_FILE:rmarl-replay>"
+    RMARL_LEARNER_BINARY="$<TARGET_FILE:rmarl-learner>"
+    RMARL_ACTOR_BINARY="$<TARGET_FILE:rmarl-actor>")
+  add_dependencies(integration_test rmarl-replay rmarl-learner rmarl-actor)
+  gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
