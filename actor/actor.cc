@@ -123,17 +123,20 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   EpisodeReporter reporter(o.learner_address, o.actor_id, incarnation);
 
   ActorResult r;
-  auto swap = [&](const std::shared_ptr<const v1::Weights>& w) {
+  // Latency is measured for swaps while running, not for the weights found at start-up.
+  auto swap = [&](const std::shared_ptr<const v1::Weights>& w, bool measure = true) {
     if (absl::Status s = policy.Load(*w); !s.ok()) {
       log->error("actor {}: keeping version {}: {}", o.actor_id, policy.version(),
                  std::string(s.message()));
       return;
     }
     ++r.weight_swaps;
-    if (w->published_unix_us() > 0) reporter.AddSwapLatency(NowMicros() - w->published_unix_us());
+    if (measure && w->published_unix_us() > 0) {
+      reporter.AddSwapLatency(NowMicros() - w->published_unix_us());
+    }
   };
   if (weights.WaitForFirst(o.first_weights_wait)) {
-    swap(weights.Newer(0));
+    swap(weights.Newer(0), /*measure=*/false);
   } else {
     log->warn(
         "actor {}: no weights from the learner at {} within {}; acting with initial "
@@ -153,7 +156,7 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   auto write = [&](uint64_t version) -> absl::Status {
     v1::TransitionChunk ch = chunk.Take(version);
     for (;;) {
-      absl::Status s = writer.Write(&ch, absl::Now() + absl::Milliseconds(10));
+      absl::Status s = writer.Write(&ch, absl::Now() + absl::Milliseconds(2));
       if (s.ok() || !absl::IsDeadlineExceeded(s)) return s;
       if (o.stop != nullptr && o.stop->load()) return absl::CancelledError("stopping");
       // Waiting for the replay server is between steps too: take new weights now.

@@ -83,12 +83,12 @@ wait_port() {  # file pid name
 }
 
 rm -f "$RUN_DIR"/*.port
-"$ROOT/${BINS[0]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
+"${BINS[0]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
   2>"$RUN_DIR/replay.log" &
 REPLAY_PID=$!
 REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$REPLAY_PID" replay) || { stop_all; exit 1; }
 REPLAY="127.0.0.1:$REPLAY_PORT"
-"$ROOT/${BINS[1]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
+"${BINS[1]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
   --replay="$REPLAY" --run_dir="$RUN_DIR/learner" 2>"$RUN_DIR/learner.log" &
 LEARNER_PID=$!
 LEARNER_PORT=$(wait_port "$RUN_DIR/learner.port" "$LEARNER_PID" learner) || { stop_all; exit 1; }
@@ -101,7 +101,7 @@ fi
 for i in $(seq 1 "$ACTORS"); do
   ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER" --actor_id="$i")
   [[ -n "$ENVS" ]] && ARGS+=("--envs=$ENVS")
-  "$ROOT/${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
+  "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
   PIDS+=($!)
 done
 echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
@@ -114,7 +114,7 @@ while kill -0 "$LEARNER_PID" 2>/dev/null; do
   done
   kill -0 "$LEARNER_PID" 2>/dev/null || break
   echo "---- $(date -u +%H:%M:%S)"
-  "$ROOT/${BINS[3]}" status --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
+  "${BINS[3]}" status --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
   if ! kill -0 "$REPLAY_PID" 2>/dev/null; then
     echo "launch-local: the replay server exited; see $RUN_DIR/replay.log" >&2
   fi

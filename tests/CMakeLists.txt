@@ -62,8 +62,16 @@ if(RMARL_WITH_TORCH)
   target_compile_definitions(integration_test PRIVATE
     RMARL_REPLAY_BINARY="$<TARGET_FILE:rmarl-replay>"
     RMARL_LEARNER_BINARY="$<TARGET_FILE:rmarl-learner>"
-    RMARL_ACTOR_BINARY="$<TARGET_FILE:rmarl-actor>")
-  add_dependencies(integration_test rmarl-replay rmarl-learner rmarl-actor)
+    RMARL_ACTOR_BINARY="$<TARGET_FILE:rmarl-actor>"
+    RMARLCTL_BINARY="$<TARGET_FILE:rmarlctl>")
+  add_dependencies(integration_test rmarl-replay rmarl-learner rmarl-actor rmarlctl)
   gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+  # The README's main command, end to end on a tiny budget.
+  add_test(NAME launch_local.tiny_run
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/launch_local_test.sh
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(launch_local.tiny_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()

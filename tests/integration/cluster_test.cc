@@ -5,9 +5,11 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <regex>
+#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
@@ -126,6 +128,13 @@ class Cluster {
   std::unique_ptr<v1::LearnerService::Stub> stub_;
 };
 
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 bool BothActorsAtLeast(const v1::TrainingStatus& s, uint64_t version) {
   const v1::ActorStatus* a = Cluster::FindActor(s, 1);
   const v1::ActorStatus* b = Cluster::FindActor(s, 2);
@@ -149,6 +158,22 @@ TEST(ClusterTest, TransitionsFlowAtTheScheduleAndWeightsReachBothActors) {
     return s.updates() >= 100 && BothActorsAtLeast(s, 10) && s.teams_size() == 1 &&
            s.teams(0).episodes() > 0;
   })) << c.Logs();
+  // rmarlctl shows the same, as a table and as JSON.
+  Process ctl;
+  const std::string out = c.dir_ + "/ctl.txt";
+  ctl.Start({RMARLCTL_BINARY, "status", absl::StrCat("--learner=127.0.0.1:", c.learner_port),
+             absl::StrCat("--replay=127.0.0.1:", c.replay_port)},
+            c.dir_ + "/ctl.log", out);
+  EXPECT_EQ(ctl.Wait(absl::Seconds(20)), 0) << ctl.Log();
+  const std::string table = ReadFile(out);
+  EXPECT_THAT(table, HasSubstr("simple_spread"));
+  EXPECT_THAT(table, HasSubstr("2 live of 2"));
+  EXPECT_THAT(table, HasSubstr("weights version"));
+  ctl.Start(
+      {RMARLCTL_BINARY, "status", "--json", absl::StrCat("--learner=127.0.0.1:", c.learner_port)},
+      c.dir_ + "/ctl.log", out);
+  EXPECT_EQ(ctl.Wait(absl::Seconds(20)), 0) << ctl.Log();
+  EXPECT_THAT(ReadFile(out), HasSubstr("\"live_actors\":2"));
   v1::TrainingStatus s;
   ASSERT_TRUE(c.Status(&s));
   const v1::ReplayInfo& r = s.replay();
@@ -266,6 +291,13 @@ TEST(ClusterTest, AKilledLearnerResumesFromItsCheckpointAndVersionsKeepIncreasin
 
 TEST(ClusterTest, ProcessesOfAnotherScenarioAreRefusedWithAClearError) {
   Cluster c("bad_input");
+  // rmarlctl without a learner: a clear message, exit 1.
+  Process ctl;
+  ctl.Start({RMARLCTL_BINARY, "status", "--learner=127.0.0.1:1", "--timeout_s=2"},
+            c.dir_ + "/ctl.log");
+  EXPECT_EQ(ctl.Wait(absl::Seconds(20)), 1);
+  EXPECT_THAT(ctl.Log(), HasSubstr("the learner at 127.0.0.1:1 did not answer"));
+
   ASSERT_TRUE(c.StartReplay()) << c.Logs();
   ASSERT_TRUE(c.StartLearner()) << c.Logs();
   ASSERT_TRUE(c.StartActor(7, ",env.scenario=simple_tag"));

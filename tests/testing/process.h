@@ -29,8 +29,10 @@ class Process {
   Process& operator=(const Process&) = delete;
   ~Process() { Stop(SIGKILL); }
 
-  // Starts `args` (args[0] the binary), stderr appended to `log`. False if spawn failed.
-  bool Start(std::vector<std::string> args, const std::string& log) {
+  // Starts `args` (args[0] the binary), stderr appended to `log`, stdout to `out`. False if
+  // spawn failed.
+  bool Start(std::vector<std::string> args, const std::string& log,
+             const std::string& out = "/dev/null") {
     Stop(SIGKILL);
     log_ = log;
     std::vector<char*> argv;
@@ -38,7 +40,7 @@ class Process {
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);

@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# e2e_bench: the whole cluster on this machine (replay server, learner, N actors as processes
+# on loopback) at the reference schedule (one update round per 100 env steps), for N = 1, 2, 4:
+# env steps/s and updates/s over a steady window after learning starts, and the weight
+# broadcast latency (publish -> actor swap) p50/p99 the actors reported. Beside them, the
+# single-process trainer (rmarl-train) on the same config, 1 env and 64 envs.
+#
+#   bench/e2e_bench.sh [--actors "1 2 4"] [--warmup_s 10] [--window_s 30] [--set a=b,...]
+#                      [--json_out FILE]
+#
+# Default config: the embedded default (simple_spread, R-MADDPG both teams, lambda 1,
+# batch 1024, 64 envs per actor). Table on stderr, JSON on stdout.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT=""
+while (($#)); do
+  case "$1" in
+    --actors) ACTORS=$2; shift 2 ;;
+    --warmup_s) WARMUP=$2; shift 2 ;;
+    --window_s) WINDOW=$2; shift 2 ;;
+    --set) SET=$2; shift 2 ;;
+    --json_out) JSON_OUT=$2; shift 2 ;;
+    *) echo "e2e_bench: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+B=build
+for b in replay/rmarl-replay learner/rmarl-learner actor/rmarl-actor tools/rmarlctl learner/rmarl-train; do
+  [[ -x $B/$b ]] || { echo "e2e_bench: $B/$b missing; run scripts/setup.sh" >&2; exit 2; }
+done
+WORK=$(mktemp -d /tmp/rmarl_e2e.XXXXXX)
+PIDS=()
+cleanup() { for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+trap 'cleanup; rm -rf "$WORK"' EXIT
+
+status_json() { $B/tools/rmarlctl status --learner="$1" --json --timeout_s=5; }
+field() {  # json-file python-expression
+  python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1"
+}
+
+RESULTS=()
+for n in $ACTORS; do
+  D=$WORK/cluster$n; mkdir -p "$D"
+  OV="--set=checkpoint.dir=$D/ckpt,replay.checkpoint_interval_s=0,learner.checkpoint_every_updates=1000000"
+  [[ -n $SET ]] && OV="$OV,$SET"
+  PIDS=()
+  $B/replay/rmarl-replay "$OV" --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
+  for _ in $(seq 100); do [[ -s $D/rport ]] && break; sleep 0.1; done
+  R=127.0.0.1:$(cat "$D/rport")
+  $B/learner/rmarl-learner "$OV" --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
+    --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
+  for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
+  L=127.0.0.1:$(cat "$D/lport")
+  for i in $(seq 1 "$n"); do
+    $B/actor/rmarl-actor "$OV" --replay="$R" --learner="$L" --actor_id="$i" 2>"$D/actor$i.log" & PIDS+=($!)
+  done
+  echo "e2e_bench: $n actor(s): waiting for learning to start..." >&2
+  for _ in $(seq 600); do
+    status_json "$L" > "$D/s.json" 2>/dev/null || true
+    [[ -s $D/s.json ]] && (( $(field "$D/s.json" "s['status']['updates']") > 0 )) && break
+    sleep 1
+  done
+  sleep "$WARMUP"
+  status_json "$L" > "$D/a.json"; T0=$(date +%s.%N)
+  sleep "$WINDOW"
+  status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
+  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" <<'PY'
+import json, sys
+a = json.load(open(sys.argv[1]))["status"]; b = json.load(open(sys.argv[2]))["status"]
+dt = float(sys.argv[4]) - float(sys.argv[3]); n = int(sys.argv[5])
+steps = (int(b["env_steps"]) - int(a["env_steps"])) / dt
+upd = (int(b["updates"]) - int(a["updates"])) / dt
+print(json.dumps({"mode": "cluster", "actors": n, "env_steps_per_s": round(steps, 1),
+                  "updates_per_s": round(upd, 2),
+                  "env_steps_per_update": round(steps / upd, 1) if upd else None,
+                  "weight_swap_p50_ms": int(b["weight_swap_latency_p50_us"]) / 1000,
+                  "weight_swap_p99_ms": int(b["weight_swap_latency_p99_us"]) / 1000,
+                  "weight_swaps": int(b["weight_swaps"]), "live_actors": b["live_actors"]}))
+PY
+)
+  echo "$RESULT" >&2
+  RESULTS+=("$RESULT")
+  cleanup
+done
+
+# The single-process trainer on the same config: steady rate between the 2000- and
+# 4000-episode rows (learning starts at episode 1024).
+for envs in 1 64; do
+  D=$WORK/train$envs
+  TSET="--set=checkpoint.dir=$D/ckpt"; [[ -n $SET ]] && TSET="$TSET,$SET"
+  $B/learner/rmarl-train "$TSET" --run_dir="$D" --episodes=4000 --envs="$envs" \
+    --log_every=1000 --checkpoint_every=100000 2>"$WORK/train$envs.log"
+  RESULT=$(python3 - "$D/metrics.jsonl" "$envs" <<'PY'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+a = next(r for r in rows if r["episodes"] == 2000); b = rows[-1]
+dt = b["wall_s"] - a["wall_s"]
+steps = (b["env_steps"] - a["env_steps"]) / dt; upd = (b["updates"] - a["updates"]) / dt
+print(json.dumps({"mode": "single_process_trainer", "envs": int(sys.argv[2]),
+                  "env_steps_per_s": round(steps, 1), "updates_per_s": round(upd, 2),
+                  "env_steps_per_update": round(steps / upd, 1)}))
+PY
+)
+  echo "$RESULT" >&2
+  RESULTS+=("$RESULT")
+done
+JSON="{\"benchmark\":\"e2e_bench\",\"window_s\":$WINDOW,\"results\":[$(IFS=,; echo "${RESULTS[*]}")]}"
+echo "$JSON"
+[[ -n $JSON_OUT ]] && echo "$JSON" > "$JSON_OUT"
+exit 0
