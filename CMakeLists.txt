@@ -12,9 +12,9 @@ endif()
 
 set(RMARL_SANITIZE "" CACHE STRING "Sanitizers: empty, address (address+undefined) or thread")
 option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
-# The LibTorch targets: core/models, learner, actor. OFF builds the engine, the replay server
-# and rmarlctl alone.
-option(RMARL_WITH_TORCH "Build the LibTorch targets (learner, actor)" ON)
+# The LibTorch targets: core/models, learner, actor, rmarlctl (its eval). OFF builds the
+# engine and the replay server alone.
+option(RMARL_WITH_TORCH "Build the LibTorch targets (learner, actor, rmarlctl)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -61,8 +61,8 @@ add_subdirectory(replay)
 if(RMARL_WITH_TORCH)
   add_subdirectory(learner)
   add_subdirectory(actor)
+  add_subdirectory(tools)
 endif()
-add_subdirectory(tools)
 add_subdirectory(bench)
 
 enable_testing()

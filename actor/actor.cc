@@ -125,6 +125,7 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   ActorResult r;
   // Latency is measured for swaps while running, not for the weights found at start-up.
   auto swap = [&](const std::shared_ptr<const v1::Weights>& w, bool measure = true) {
+    if (w->version() <= policy.version()) return;  // Versions never go backwards.
     if (absl::Status s = policy.Load(*w); !s.ok()) {
       log->error("actor {}: keeping version {}: {}", o.actor_id, policy.version(),
                  std::string(s.message()));
@@ -132,7 +133,12 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
     }
     ++r.weight_swaps;
     if (measure && w->published_unix_us() > 0) {
-      reporter.AddSwapLatency(NowMicros() - w->published_unix_us());
+      const int64_t latency = NowMicros() - w->published_unix_us();
+      reporter.AddSwapLatency(latency);
+      if (latency > 100'000) {
+        log->debug("actor {}: version {} swapped {} ms after its publication", o.actor_id,
+                   w->version(), latency / 1000);
+      }
     }
   };
   if (weights.WaitForFirst(o.first_weights_wait)) {
@@ -170,12 +176,13 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   };
   while (!(o.stop != nullptr && o.stop->load()) &&
          (o.max_env_steps == 0 || static_cast<int64_t>(r.env_steps) < o.max_env_steps)) {
-    if (std::shared_ptr<const v1::Weights> w = weights.Newer(policy.version())) {
-      // Every chunk holds transitions of one version: close the current one first.
+    if (weights.Newer(policy.version()) != nullptr) {
+      // Every chunk holds transitions of one version: close the current one first. Writing it
+      // may wait for the replay server, and swap meanwhile: ask again after.
       if (chunk.rows() > 0) {
         if (status = write(policy.version()); !status.ok()) break;
       }
-      swap(w);
+      if (std::shared_ptr<const v1::Weights> w = weights.Newer(policy.version())) swap(w);
     }
     std::vector<absl::Span<const float>> obs_spans;
     for (int i = 0; i < n; ++i) {

@@ -346,6 +346,22 @@ absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
   return ParseExperimentConfig(text.str(), overrides, path);
 }
 
+absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::string& text,
+                                                                   const std::string& source) {
+  v1::ExperimentConfig config;  // No defaults: the file holds every non-zero value.
+  RMARL_RETURN_IF_ERROR(MergeText(text, source, &config));
+  RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(config));
+  return config;
+}
+
+absl::StatusOr<v1::ExperimentConfig> LoadCompleteExperimentConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseCompleteExperimentConfig(text.str(), path);
+}
+
 std::string ConfigToText(const v1::ExperimentConfig& config) {
   std::string out;
   TextFormat::PrintToString(config, &out);

@@ -50,8 +50,17 @@ v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& config);
 // Agents of the config's scenario (1 if the scenario is unknown).
 int NumAgents(const v1::ExperimentConfig& config);
 
-// Text format of a config (for status pages, logs and run directories).
+// Text format of a config (for status pages, logs and run directories). Proto3 leaves out
+// fields equal to zero, so the text is complete only when read without defaults: use
+// ParseCompleteExperimentConfig (reading it with ParseExperimentConfig would turn e.g. a
+// lambda of 0 back into the default 1).
 std::string ConfigToText(const v1::ExperimentConfig& config);
+
+// Parses (and validates) text written by ConfigToText: absent fields are zero, not defaults.
+absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(
+    const std::string& text, const std::string& source = "config");
+// The same from a file (a run directory's config.textproto). NotFound if unreadable.
+absl::StatusOr<v1::ExperimentConfig> LoadCompleteExperimentConfig(const std::string& path);
 
 }  // namespace rmarl
 

@@ -11,6 +11,7 @@ PACKAGES=(
   libtorch-dev libopenblas0-openmp
   libgtest-dev libgmock-dev libbenchmark-dev
   docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.
+  python3 gnuplot-nox          # reproduce-paper.sh: tables and plots.
 )
 
 missing=()

@@ -74,4 +74,11 @@ if(RMARL_WITH_TORCH)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(launch_local.tiny_run PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
                        ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
+
+  # The paper reproduction in --quick mode: train, cross-play, tables, plots, provenance.
+  add_test(NAME reproduce_paper.quick
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_quick_test.sh
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(reproduce_paper.quick PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+                       ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()

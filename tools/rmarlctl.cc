@@ -1,5 +1,7 @@
 // rmarlctl: the operator's command line.
 //   rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--interval_s=2] [--json]
+//   rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=1000]
+//                 [--seed=1] [--sample] [--envs=100] [--json] [--progress]
 // Prints the learner's training status (and the replay server's Info, directly from
 // --replay when given, else as the learner last saw it) as a table, or as JSON. Exits 1 with
 // a clear message when the learner (or the given replay server) does not answer.
@@ -19,6 +21,7 @@
 #include "grpcpp/client_context.h"
 #include "replay/client.h"
 #include "rmarl/v1/learner.grpc.pb.h"
+#include "tools/eval.h"
 
 ABSL_FLAG(std::string, learner, "127.0.0.1:50052", "Learner address");
 ABSL_FLAG(std::string, replay, "", "Replay server address (optional: queried directly)");
@@ -26,6 +29,15 @@ ABSL_FLAG(bool, watch, false, "Refresh every --interval_s until interrupted");
 ABSL_FLAG(double, interval_s, 2.0, "Refresh interval for --watch");
 ABSL_FLAG(bool, json, false, "Print JSON (one object per refresh) instead of a table");
 ABSL_FLAG(double, timeout_s, 5.0, "Deadline of each RPC");
+ABSL_FLAG(std::string, agents, "", "eval: run directory of the agents team");
+ABSL_FLAG(std::string, adversaries, "",
+          "eval: run directory of the adversaries (default: --agents)");
+ABSL_FLAG(double, lambda, -1, "eval: reward uncertainty (default: the agents run's)");
+ABSL_FLAG(int64_t, episodes, 1000, "eval: episodes to play");
+ABSL_FLAG(uint64_t, seed, 1, "eval: seed of the episodes (same seed, same episodes)");
+ABSL_FLAG(bool, sample, false, "eval: sample actions (Gumbel-softmax) instead of deterministic");
+ABSL_FLAG(int32_t, envs, 100, "eval: games stepped together");
+ABSL_FLAG(bool, progress, true, "eval: progress bar on stderr");
 
 namespace {
 
@@ -137,16 +149,44 @@ int Status() {
   }
 }
 
+int Eval() {
+  rmarl::tools::EvalOptions o;
+  o.agents_run = absl::GetFlag(FLAGS_agents);
+  o.adversaries_run = absl::GetFlag(FLAGS_adversaries);
+  o.lambda = absl::GetFlag(FLAGS_lambda);
+  o.episodes = absl::GetFlag(FLAGS_episodes);
+  o.seed = absl::GetFlag(FLAGS_seed);
+  o.sample = absl::GetFlag(FLAGS_sample);
+  o.envs = absl::GetFlag(FLAGS_envs);
+  o.progress = absl::GetFlag(FLAGS_progress);
+  if (o.agents_run.empty()) {
+    std::fprintf(stderr, "rmarlctl eval: --agents=RUN_DIR is required\n");
+    return 2;
+  }
+  absl::StatusOr<rmarl::tools::EvalResult> r = rmarl::tools::Evaluate(o);
+  if (!r.ok()) {
+    std::fprintf(stderr, "rmarlctl eval: %s\n", std::string(r.status().message()).c_str());
+    return absl::IsNotFound(r.status()) ? 1 : 2;
+  }
+  const std::string out = absl::GetFlag(FLAGS_json) ? rmarl::tools::EvalToJson(*r, o) + "\n"
+                                                    : rmarl::tools::EvalToTable(*r, o);
+  std::printf("%s", out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]");
+      "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]\n"
+      "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]");
   std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
+  if (rest.size() == 2 && std::string(rest[1]) == "eval") return Eval();
   if (rest.size() != 2 || std::string(rest[1]) != "status") {
     std::fprintf(stderr,
-                 "usage: rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] "
-                 "[--watch] [--json]\n");
+                 "usage: rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] "
+                 "[--json]\n       rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] "
+                 "[--lambda=L] [--episodes=1000] [--seed=1] [--sample] [--json]\n");
     return 2;
   }
   if (!(absl::GetFlag(FLAGS_interval_s) > 0) || !(absl::GetFlag(FLAGS_timeout_s) > 0)) {

@@ -123,6 +123,22 @@ TEST(ConfigTest, FlagOverridesApplyAfterTheFileAndCheckTypes) {
               StatusIs(kInvalid, HasSubstr("replay.capacity:")));
 }
 
+TEST(ConfigTest, RunDirectoryConfigsKeepZeroValuesThatDifferFromTheDefaults) {
+  // lambda 0 and gamma 0 are valid and differ from the defaults (1, 0.95); proto3 text leaves
+  // zeros out, so a run directory's config must be read without defaults.
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "", {"env.reward_uncertainty.lambda=0", "algorithm.gamma=0", "algorithm.actor_reg=0"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  const std::string text = ConfigToText(*c);
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(text);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->env().reward_uncertainty().lambda(), 0.0);
+  EXPECT_EQ(back->algorithm().gamma(), 0.0);
+  EXPECT_EQ(ConfigToText(*back), text);
+  // Read over the defaults, the same text would mean lambda 1: the trap the function avoids.
+  EXPECT_EQ(ParseExperimentConfig(text)->env().reward_uncertainty().lambda(), 1.0);
+}
+
 TEST(ConfigTest, TextRoundTrips) {
   const v1::ExperimentConfig c = DefaultExperimentConfig();
   absl::StatusOr<v1::ExperimentConfig> again = ParseExperimentConfig(ConfigToText(c));

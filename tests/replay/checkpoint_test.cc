@@ -211,7 +211,11 @@ TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {
   ASSERT_TRUE(info.ok()) << info.status();
   EXPECT_GT(inserts_during, 0);
   EXPECT_GT(samples_during, 0);
-  EXPECT_LT(info->max_lock_hold_us(), 100'000) << "the table must never be locked for long";
+  // The table is locked per block of 4096 rows (49 blocks here), never for the whole write:
+  // the longest hold is a small part of the write's duration. (A wall-clock bound alone is
+  // flaky on a loaded machine, where a descheduled copy can take 100+ ms.)
+  EXPECT_LT(info->max_lock_hold_us(), std::max<int64_t>(20'000, info->duration_ms() * 1000 / 4))
+      << "the table must never be locked for long; write took " << info->duration_ms() << " ms";
   // The checkpoint holds the snapshot's rows (those evicted meanwhile excepted).
   EXPECT_GT(info->transitions(), kCapacity - 64 * inserts_during - 1);
   auto restored = *Table::Create(SmallTable(kCapacity));

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Reproduces the paper's experiments (Zhang et al., Tables 1-3, Figures 1-3): trains the grid
+# scenarios x algorithms x lambda x seeds with the single-process trainer (both teams of a run
+# use the run's algorithm), then plays every agents-team against every adversaries-team
+# (cross-play) at the run's lambda with `rmarlctl eval`, and writes tables (Markdown, CSV),
+# plots (PNG, gnuplot) and provenance into the results directory.
+#
+#   scripts/reproduce-paper.sh [--quick] [--episodes N] [--seeds "1 2 3"]
+#       [--scenarios "simple_spread simple_push"] [--lambdas "0 2"]
+#       [--algorithms "MADDPG RMADDPG"] [--eval_episodes 1000] [--jobs J] [--out DIR]
+#       [--train_only] [--eval_only]
+#
+# Defaults: the run the issue asks for (cooperative navigation and keep-away, MADDPG and
+# R-MADDPG, lambda 0 and 2, 3 seeds, 60,000 episodes), jobs = cores, out = results/<UTC date>.
+# Resumable: a finished run (its DONE file) is skipped; rerun with the same --out.
+# --quick: a tiny budget for CI (300 episodes, 1 seed, 2 scenarios, 1 lambda, 20 eval episodes).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+EPISODES=60000 SEEDS="1 2 3" SCENARIOS="simple_spread simple_push" LAMBDAS="0 2"
+ALGORITHMS="MADDPG RMADDPG" EVAL_EPISODES=1000 JOBS=$(nproc) OUT="" TRAIN=1 EVAL=1 QUICK=0
+while (($#)); do
+  case "$1" in
+    --quick) QUICK=1; shift ;;
+    --episodes) EPISODES=$2; shift 2 ;;
+    --seeds) SEEDS=$2; shift 2 ;;
+    --scenarios) SCENARIOS=$2; shift 2 ;;
+    --lambdas) LAMBDAS=$2; shift 2 ;;
+    --algorithms) ALGORITHMS=$2; shift 2 ;;
+    --eval_episodes) EVAL_EPISODES=$2; shift 2 ;;
+    --jobs) JOBS=$2; shift 2 ;;
+    --out) OUT=$2; shift 2 ;;
+    --train_only) EVAL=0; shift ;;
+    --eval_only) TRAIN=0; shift ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "reproduce-paper: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+if ((QUICK)); then
+  EPISODES=300 SEEDS="1" LAMBDAS="${LAMBDAS%% *}" EVAL_EPISODES=20
+fi
+for v in EPISODES EVAL_EPISODES JOBS; do
+  [[ "${!v}" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce-paper: --${v,,} must be a positive integer, got '${!v}'" >&2; exit 2; }
+done
+OUT=${OUT:-results/$(date -u +%Y-%m-%d)}
+mkdir -p "$OUT/runs"
+OUT=$(cd "$OUT" && pwd)
+BUILD=${BUILD_DIR:-build}
+for b in learner/rmarl-train tools/rmarlctl; do
+  [[ -x "$BUILD/$b" ]] || scripts/setup.sh
+done
+
+# Small budgets: learning must start within the run (25,600 transitions by default).
+EXTRA=""
+if ((EPISODES * 25 < 51200)); then
+  EXTRA=",replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024"
+fi
+
+run_name() { echo "$1/${2}_lambda${3}_seed${4}"; }  # scenario algo lambda seed
+
+train_one() {  # scenario algo lambda seed
+  local dir="$OUT/runs/$(run_name "$@")"
+  [[ -f "$dir/DONE" ]] && { echo "reproduce-paper: skip $(run_name "$@") (done)"; return 0; }
+  mkdir -p "$dir"
+  local start=$SECONDS
+  if "$BUILD/learner/rmarl-train" \
+      --set="env.scenario=$1,algorithm.agents=$2,algorithm.adversaries=$2,env.reward_uncertainty.lambda=$3,seed=$4,checkpoint.dir=$dir$EXTRA" \
+      --episodes="$EPISODES" --log_every=$((EPISODES >= 10000 ? 1000 : (EPISODES >= 100 ? EPISODES / 10 : 1))) \
+      --checkpoint_every="$EPISODES" --run_dir="$dir" 2>"$dir/train.log"; then
+    echo "$((SECONDS - start))" > "$dir/DONE"
+    echo "reproduce-paper: trained $(run_name "$@") in $((SECONDS - start)) s"
+  else
+    echo "reproduce-paper: FAILED $(run_name "$@"); see $dir/train.log" >&2
+    return 1
+  fi
+}
+
+if ((TRAIN)); then
+  echo "reproduce-paper: training into $OUT/runs, $JOBS at a time"
+  pids=() failed=0
+  for sc in $SCENARIOS; do for algo in $ALGORITHMS; do for l in $LAMBDAS; do for s in $SEEDS; do
+    while (( $(jobs -rp | wc -l) >= JOBS )); do wait -n || failed=1; done
+    train_one "$sc" "$algo" "$l" "$s" &
+  done; done; done; done
+  while (( $(jobs -rp | wc -l) > 0 )); do wait -n || failed=1; done
+  ((failed)) && { echo "reproduce-paper: some runs failed" >&2; exit 1; }
+fi
+((EVAL)) || exit 0
+exec scripts/paper-tables.sh --out "$OUT" --scenarios "$SCENARIOS" --algorithms "$ALGORITHMS" \
+  --lambdas "$LAMBDAS" --seeds "$SEEDS" --eval_episodes "$EVAL_EPISODES" --episodes "$EPISODES"

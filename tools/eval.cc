@@ -1,0 +1,190 @@
+#include "tools/eval.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/serialize.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/config.h"
+#include "core/models/gumbel.h"
+#include "core/models/networks.h"
+#include "core/status_macros.h"
+#include "envs/vector_env.h"
+
+namespace rmarl::tools {
+namespace {
+
+struct Run {
+  v1::ExperimentConfig config;
+  std::vector<models::Mlp> actors;  // One per agent of the scenario.
+};
+
+absl::StatusOr<Run> LoadRun(const std::string& dir, const envs::ScenarioInfo* expect) {
+  Run run;
+  const std::string config_path = dir + "/config.textproto";
+  const std::string ckpt_path = dir + "/algorithm.ckpt";
+  if (!std::filesystem::exists(config_path) || !std::filesystem::exists(ckpt_path)) {
+    return absl::NotFoundError(
+        absl::StrCat(dir, ": not a training run (needs config.textproto and algorithm.ckpt)"));
+  }
+  RMARL_ASSIGN_OR_RETURN(run.config, LoadCompleteExperimentConfig(config_path));
+  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
+                         envs::CreateScenario(run.config.env().scenario()));
+  const envs::ScenarioInfo& info = scenario->info();
+  if (expect != nullptr && info.name != expect->name) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(dir, ": a run of ", info.name, ", the other team's run is ", expect->name,
+                     " (both teams must come from the same scenario)"));
+  }
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(ckpt_path);
+    torch::Tensor count;
+    archive.read("num_agents", count);
+    if (count.item<int64_t>() != info.num_agents()) {
+      return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", count.item<int64_t>(),
+                                                     " agents, ", info.name, " has ",
+                                                     info.num_agents()));
+    }
+    for (int i = 0; i < info.num_agents(); ++i) {
+      models::Mlp net =
+          models::MakeActor(info.agents[i].obs_dim, run.config.algorithm().hidden_units(),
+                            models::Init::kGlorotUniform);
+      models::Mlp scratch =
+          models::MakeActor(info.agents[i].obs_dim, run.config.algorithm().hidden_units(),
+                            models::Init::kGlorotUniform);
+      torch::serialize::InputArchive sub;
+      archive.read(absl::StrCat("agent", i, ".actor"), sub);
+      scratch->load(sub);
+      const auto loaded = scratch->named_parameters();
+      const auto mine = net->named_parameters();
+      for (size_t k = 0; k < loaded.size(); ++k) {
+        if (!loaded[k].value().sizes().equals(mine[k].value().sizes())) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(ckpt_path, ": tensor agent", i, ".actor.", loaded[k].key(),
+                           " does not match the config's network (hidden_units ",
+                           run.config.algorithm().hidden_units(), ")"));
+        }
+      }
+      models::CopyParameters(*scratch, *net);
+      run.actors.push_back(net);
+    }
+  } catch (const c10::Error& e) {
+    return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", e.what_without_backtrace()));
+  }
+  return run;
+}
+
+}  // namespace
+
+absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
+  if (o.episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
+  if (o.envs < 1) return absl::InvalidArgumentError("--envs: must be >= 1");
+  RMARL_ASSIGN_OR_RETURN(Run agents, LoadRun(o.agents_run, nullptr));
+  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
+                         envs::CreateScenario(agents.config.env().scenario()));
+  const envs::ScenarioInfo& info = scenario->info();
+  Run adversaries;
+  const bool same = o.adversaries_run.empty() || o.adversaries_run == o.agents_run;
+  if (!same) {
+    RMARL_ASSIGN_OR_RETURN(adversaries, LoadRun(o.adversaries_run, &info));
+  }
+  envs::EnvOptions env_options;
+  env_options.episode_limit = agents.config.env().episode_limit();
+  env_options.reward_uncertainty.lambda =
+      o.lambda >= 0 ? o.lambda : agents.config.env().reward_uncertainty().lambda();
+  env_options.reward_uncertainty.kappa = agents.config.env().reward_uncertainty().kappa();
+  const int k = static_cast<int>(std::min<int64_t>(o.envs, o.episodes));
+  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
+                         envs::VectorEnv::Create(info.name, k, o.seed, env_options));
+  const int n = info.num_agents();
+  std::vector<models::Mlp*> policy(n);
+  for (int i = 0; i < n; ++i) {
+    policy[i] = info.agents[i].adversary && !same ? &adversaries.actors[i] : &agents.actors[i];
+  }
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(o.seed * 7919 + 3);
+  const models::NoiseSource noise = models::UniformNoise(gen);
+  torch::InferenceMode guard;
+  std::vector<std::vector<double>> values;  // Per episode: metrics, then team returns.
+  std::vector<std::vector<float>> obs(n), actions(n);
+  const bool has_adversaries = info.num_adversaries() > 0;
+  int64_t last_shown = -1;
+  while (static_cast<int64_t>(values.size()) < o.episodes) {
+    std::vector<absl::Span<const float>> spans;
+    for (int i = 0; i < n; ++i) {
+      obs[i].assign(vec->obs(i).begin(), vec->obs(i).end());
+      const torch::Tensor x = torch::from_blob(obs[i].data(), {k, info.agents[i].obs_dim});
+      const torch::Tensor logits = (*policy[i])->forward(x);
+      const torch::Tensor a =
+          (o.sample ? models::GumbelSoftmax(logits, noise) : torch::softmax(logits, -1))
+              .contiguous();
+      actions[i].assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+      spans.emplace_back(actions[i]);
+    }
+    RMARL_RETURN_IF_ERROR(vec->Step(spans));
+    for (const envs::EpisodeSummary& e : vec->TakeFinishedEpisodes()) {
+      if (static_cast<int64_t>(values.size()) >= o.episodes) break;
+      std::vector<double> v(e.metrics.begin(), e.metrics.end());
+      double team[2] = {0, 0};
+      for (int i = 0; i < n; ++i) team[info.agents[i].adversary ? 1 : 0] += e.true_return[i];
+      v.push_back(team[0]);
+      if (has_adversaries) v.push_back(team[1]);
+      values.push_back(std::move(v));
+    }
+    if (o.progress && static_cast<int64_t>(values.size()) != last_shown) {
+      last_shown = static_cast<int64_t>(values.size());
+      std::fprintf(stderr, "\reval %s: %lld/%lld episodes", info.name.c_str(),
+                   static_cast<long long>(last_shown), static_cast<long long>(o.episodes));
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  EvalResult r;
+  r.scenario = info.name;
+  r.episodes = o.episodes;
+  r.lambda = env_options.reward_uncertainty.lambda;
+  std::vector<std::string> names = info.metric_names;
+  names.push_back("agents_true_return");
+  if (has_adversaries) names.push_back("adversaries_true_return");
+  for (size_t m = 0; m < names.size(); ++m) {
+    double sum = 0, sq = 0;
+    for (const auto& v : values) sum += v[m];
+    const double mean = sum / values.size();
+    for (const auto& v : values) sq += (v[m] - mean) * (v[m] - mean);
+    const double sd = values.size() > 1 ? std::sqrt(sq / (values.size() - 1)) : 0.0;
+    r.metrics.push_back(
+        {names[m], mean, 1.96 * sd / std::sqrt(static_cast<double>(values.size())), sd});
+  }
+  return r;
+}
+
+std::string EvalToJson(const EvalResult& r, const EvalOptions& o) {
+  std::string out = absl::StrFormat(
+      "{\"scenario\":\"%s\",\"episodes\":%d,\"lambda\":%g,\"seed\":%d,\"sample\":%s,"
+      "\"agents_run\":\"%s\",\"adversaries_run\":\"%s\",\"metrics\":{",
+      r.scenario, r.episodes, r.lambda, o.seed, o.sample ? "true" : "false", o.agents_run,
+      o.adversaries_run.empty() ? o.agents_run : o.adversaries_run);
+  for (size_t m = 0; m < r.metrics.size(); ++m) {
+    absl::StrAppendFormat(&out, "%s\"%s\":{\"mean\":%.6g,\"ci95\":%.6g,\"std\":%.6g}", m ? "," : "",
+                          r.metrics[m].name, r.metrics[m].mean, r.metrics[m].ci95,
+                          r.metrics[m].stddev);
+  }
+  return out + "}}";
+}
+
+std::string EvalToTable(const EvalResult& r, const EvalOptions& o) {
+  std::string out = absl::StrFormat(
+      "%s, lambda %g, %d episodes (%s actions)\n  agents:      %s\n  adversaries: %s\n", r.scenario,
+      r.lambda, r.episodes, o.sample ? "sampled" : "deterministic", o.agents_run,
+      o.adversaries_run.empty() ? o.agents_run : o.adversaries_run);
+  for (const MetricStat& m : r.metrics) {
+    absl::StrAppendFormat(&out, "  %-28s %12.4f  +- %.4f (95%% CI)\n", m.name, m.mean, m.ci95);
+  }
+  return out;
+}
+
+}  // namespace rmarl::tools
