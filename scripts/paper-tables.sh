@@ -120,21 +120,23 @@ PY
 if command -v gnuplot >/dev/null; then
   for sc in $SCENARIOS; do
     for l in $LAMBDAS; do
-      plot="" sep=""
+      plot="" sep="" c=0
       for a in $ALGORITHMS; do
         f="$OUT/curve_${sc}_${a}_lambda${l}.dat"
+        c=$((c + 1))
         [[ -s $f ]] || continue
-        plot+="$sep'$f' using 1:3:4 with filledcurves fs transparent solid 0.2 noborder title '$a 95%', '$f' using 1:2 with lines lw 2 title '$a'"
+        plot+="$sep'$f' using 1:3:4 with filledcurves fs transparent solid 0.2 noborder lc $c title '$a 95%', '$f' using 1:2 with lines lw 2 lc $c title '$a'"
         sep=", "
       done
       [[ -n $plot ]] && gnuplot -e "set terminal pngcairo size 900,540 noenhanced; set output '$OUT/fig1_${sc}_lambda${l}.png'; set title '$sc, lambda $l: agents true return (sum over agents, 25 steps)'; set xlabel 'episodes'; set ylabel 'return'; set key bottom right; plot $plot" 2>/dev/null \
         || gnuplot -e "set terminal png size 900,540; set output '$OUT/fig1_${sc}_lambda${l}.png'; set title '$sc lambda $l'; plot $plot"
       if [[ $sc == simple_spread ]]; then
-        plot="" sep=""
+        plot="" sep="" c=0
         for a in $ALGORITHMS; do
           f="$OUT/curve_${sc}_${a}_lambda${l}.dat"
+          c=$((c + 1))
           [[ -s $f ]] || continue
-          plot+="$sep'$f' using 1:6:7 with filledcurves fs transparent solid 0.2 noborder title '$a 95%', '$f' using 1:5 with lines lw 2 title '$a'"
+          plot+="$sep'$f' using 1:6:7 with filledcurves fs transparent solid 0.2 noborder lc $c title '$a 95%', '$f' using 1:5 with lines lw 2 lc $c title '$a'"
           sep=", "
         done
         [[ -n $plot ]] && gnuplot -e "set terminal pngcairo size 900,540 noenhanced; set output '$OUT/fig2_success_lambda${l}.png'; set title 'cooperative navigation, lambda $l: success rate (all landmarks occupied at the last step)'; set xlabel 'episodes'; set yrange [0:*]; plot $plot" 2>/dev/null || true

@@ -10,14 +10,17 @@
 #       [--algorithms "MADDPG RMADDPG"] [--eval_episodes 1000] [--jobs J] [--out DIR]
 #       [--train_only] [--eval_only]
 #
-# Defaults: the run the issue asks for (cooperative navigation and keep-away, MADDPG and
-# R-MADDPG, lambda 0 and 2, 3 seeds, 60,000 episodes), jobs = cores, out = results/<UTC date>.
+# Defaults: the paper's grid (the four scenarios, MADDPG, M3DDPG and R-MADDPG, lambda 0-3,
+# 5 seeds, 60,000 episodes: 240 runs, ~8 h on 2 cores), jobs = cores, out = results/<UTC date>.
+# results/2026-12-13 was made with --scenarios "simple_spread simple_push" --algorithms
+# "MADDPG RMADDPG" --lambdas "0 2" --seeds "1 2 3".
 # Resumable: a finished run (its DONE file) is skipped; rerun with the same --out.
-# --quick: a tiny budget for CI (300 episodes, 1 seed, 2 scenarios, 1 lambda, 20 eval episodes).
+# --quick: a tiny budget for CI (300 episodes, 1 seed, cooperative navigation and keep-away,
+# MADDPG and R-MADDPG, lambda 0, 20 eval episodes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-EPISODES=60000 SEEDS="1 2 3" SCENARIOS="simple_spread simple_push" LAMBDAS="0 2"
-ALGORITHMS="MADDPG RMADDPG" EVAL_EPISODES=1000 JOBS=$(nproc) OUT="" TRAIN=1 EVAL=1 QUICK=0
+EPISODES=60000 SEEDS="1 2 3 4 5" SCENARIOS="simple_spread simple_push simple_adversary simple_tag"
+LAMBDAS="0 1 2 3" ALGORITHMS="MADDPG M3DDPG RMADDPG" EVAL_EPISODES=1000 JOBS=$(nproc) OUT="" TRAIN=1 EVAL=1 QUICK=0
 while (($#)); do
   case "$1" in
     --quick) QUICK=1; shift ;;
@@ -36,7 +39,8 @@ while (($#)); do
   esac
 done
 if ((QUICK)); then
-  EPISODES=300 SEEDS="1" LAMBDAS="${LAMBDAS%% *}" EVAL_EPISODES=20
+  EPISODES=300 SEEDS="1" LAMBDAS="0" EVAL_EPISODES=20
+  SCENARIOS="simple_spread simple_push" ALGORITHMS="MADDPG RMADDPG"
 fi
 for v in EPISODES EVAL_EPISODES JOBS; do
   [[ "${!v}" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce-paper: --${v,,} must be a positive integer, got '${!v}'" >&2; exit 2; }
