@@ -346,6 +346,12 @@ absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
   return ParseExperimentConfig(text.str(), overrides, path);
 }
 
+absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfigOrDefaults(
+    const std::string& path, const std::vector<std::string>& overrides) {
+  return path.empty() ? ParseExperimentConfig("", overrides, "defaults")
+                      : LoadExperimentConfig(path, overrides);
+}
+
 absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::string& text,
                                                                    const std::string& source) {
   v1::ExperimentConfig config;  // No defaults: the file holds every non-zero value.

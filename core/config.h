@@ -33,6 +33,11 @@ absl::StatusOr<v1::ExperimentConfig> ParseExperimentConfig(
 absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
     const std::string& path, const std::vector<std::string>& overrides = {});
 
+// What a binary's --config and --set flags mean: the file (empty path: the built-in
+// defaults) with the overrides applied, validated.
+absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfigOrDefaults(
+    const std::string& path, const std::vector<std::string>& overrides);
+
 // Applies one "field.path=value" override. InvalidArgument naming the path on an unknown
 // field, a message or repeated field, or a value of the wrong type.
 absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* config);

@@ -52,8 +52,7 @@ int main(int argc, char** argv) {
   at::set_num_threads(absl::GetFlag(FLAGS_threads));
   const std::string path = absl::GetFlag(FLAGS_config);
   absl::StatusOr<rmarl::v1::ExperimentConfig> config =
-      path.empty() ? rmarl::ParseExperimentConfig("", absl::GetFlag(FLAGS_set), "defaults")
-                   : rmarl::LoadExperimentConfig(path, absl::GetFlag(FLAGS_set));
+      rmarl::LoadExperimentConfigOrDefaults(path, absl::GetFlag(FLAGS_set));
   if (!config.ok()) {
     log->error("{}", config.status().ToString());
     return 2;

@@ -36,8 +36,7 @@ int main(int argc, char** argv) {
   (void)rmarl::InitLogging("info");
   const std::string path = absl::GetFlag(FLAGS_config);
   absl::StatusOr<rmarl::v1::ExperimentConfig> config =
-      path.empty() ? rmarl::ParseExperimentConfig("", absl::GetFlag(FLAGS_set), "defaults")
-                   : rmarl::LoadExperimentConfig(path, absl::GetFlag(FLAGS_set));
+      rmarl::LoadExperimentConfigOrDefaults(path, absl::GetFlag(FLAGS_set));
   if (!config.ok()) {
     rmarl::GetLogger("learner")->error("{}", config.status().ToString());
     return 1;

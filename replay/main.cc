@@ -47,8 +47,7 @@ int main(int argc, char** argv) {
   const std::string config_path = absl::GetFlag(FLAGS_config);
   const std::vector<std::string> overrides = absl::GetFlag(FLAGS_set);
   absl::StatusOr<rmarl::v1::ExperimentConfig> config =
-      config_path.empty() ? rmarl::ParseExperimentConfig("", overrides, "defaults")
-                          : rmarl::LoadExperimentConfig(config_path, overrides);
+      rmarl::LoadExperimentConfigOrDefaults(config_path, overrides);
   if (!config.ok()) return Fail(config.status());
 
   rmarl::replay::ReplayServerOptions options;
