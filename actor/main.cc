@@ -21,6 +21,7 @@
 #include "core/config.h"
 #include "core/logging.h"
 #include "core/malloc_tuning.h"
+#include "core/stop_signal.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
 ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
@@ -31,11 +32,6 @@ ABSL_FLAG(int32_t, envs, 0, "Games stepped together (default: config actors.envs
 ABSL_FLAG(uint64_t, seed, 0, "Env and exploration seed (0: derived from config seed and id)");
 ABSL_FLAG(int64_t, max_env_steps, 0, "Stop after this many env steps (0: until SIGTERM)");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
-
-namespace {
-std::atomic<bool> stop{false};
-void OnSignal(int) { stop = true; }
-}  // namespace
 
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
@@ -72,9 +68,7 @@ int main(int argc, char** argv) {
   o.num_envs = absl::GetFlag(FLAGS_envs);
   o.seed = absl::GetFlag(FLAGS_seed);
   o.max_env_steps = absl::GetFlag(FLAGS_max_env_steps);
-  o.stop = &stop;
-  std::signal(SIGTERM, OnSignal);
-  std::signal(SIGINT, OnSignal);
+  o.stop = rmarl::StopOnSignals();
   absl::StatusOr<rmarl::actor::ActorResult> r = rmarl::actor::RunActor(o);
   if (!r.ok()) {
     log->error("actor {}: {}", o.actor_id, r.status().ToString());

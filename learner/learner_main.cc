@@ -19,6 +19,7 @@
 #include "core/config.h"
 #include "core/logging.h"
 #include "core/malloc_tuning.h"
+#include "core/stop_signal.h"
 #include "learner/learner_server.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -30,11 +31,6 @@ ABSL_FLAG(std::string, port_file, "", "Write the port actually bound to this fil
 ABSL_FLAG(double, log_every_s, 10, "Seconds between progress lines");
 ABSL_FLAG(int32_t, threads, 1, "LibTorch intra-op threads (1 is fastest on 2 cores)");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
-
-namespace {
-std::atomic<bool> stop{false};
-void OnSignal(int) { stop = true; }
-}  // namespace
 
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
@@ -57,14 +53,12 @@ int main(int argc, char** argv) {
     log->error("{}", config.status().ToString());
     return 2;
   }
-  std::signal(SIGTERM, OnSignal);
-  std::signal(SIGINT, OnSignal);
   rmarl::learner::LearnerServerOptions o;
   o.config = *config;
   o.listen = absl::GetFlag(FLAGS_listen);
   o.replay_address = absl::GetFlag(FLAGS_replay);
   o.run_dir = absl::GetFlag(FLAGS_run_dir);
-  o.stop = &stop;
+  o.stop = rmarl::StopOnSignals();
   if (!(absl::GetFlag(FLAGS_log_every_s) > 0)) {
     log->error("--log_every_s: must be > 0");
     return 2;

@@ -13,6 +13,7 @@
 #include "core/config.h"
 #include "core/logging.h"
 #include "core/malloc_tuning.h"
+#include "core/stop_signal.h"
 #include "learner/trainer.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -23,11 +24,6 @@ ABSL_FLAG(int32_t, envs, 1, "Games stepped together (1: the reference schedule)"
 ABSL_FLAG(int64_t, log_every, 1000, "Episodes per progress line and metrics row");
 ABSL_FLAG(int64_t, checkpoint_every, 10000, "Episodes between algorithm checkpoints");
 ABSL_FLAG(int32_t, threads, 1, "LibTorch intra-op threads (1 is fastest at these sizes)");
-
-namespace {
-std::atomic<bool> stop{false};
-void OnSignal(int) { stop = true; }
-}  // namespace
 
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
@@ -55,9 +51,7 @@ int main(int argc, char** argv) {
   options.log_every_episodes = absl::GetFlag(FLAGS_log_every);
   options.checkpoint_every_episodes = absl::GetFlag(FLAGS_checkpoint_every);
   options.run_dir = absl::GetFlag(FLAGS_run_dir);
-  options.stop = &stop;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  options.stop = rmarl::StopOnSignals();
   auto trainer = rmarl::learner::Trainer::Create(options);
   if (!trainer.ok()) {
     rmarl::GetLogger("learner")->error("{}", trainer.status().ToString());
