@@ -1,5 +1,5 @@
 # rmarl_core: config loading, columnar codec, status helpers, logging (no torch).
-add_library(rmarl_core logging.cc config.cc columnar.cc grpc_status.cc malloc_tuning.cc)
+add_library(rmarl_core logging.cc text_proto.cc config.cc columnar.cc grpc_status.cc malloc_tuning.cc)
 target_link_libraries(rmarl_core
   PUBLIC rmarl_proto rmarl_envs absl::status absl::statusor absl::strings absl::random_random
          spdlog::spdlog

@@ -1,16 +1,14 @@
 #include "core/config.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/status_macros.h"
+#include "core/text_proto.h"
 #include "envs/scenario.h"
-#include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/text_format.h"
 
 namespace rmarl {
@@ -21,31 +19,10 @@ using google::protobuf::FieldDescriptor;
 using google::protobuf::Message;
 using google::protobuf::TextFormat;
 
-// Collects text-format parse errors as "source:line:column: message".
-class ErrorCollector : public google::protobuf::io::ErrorCollector {
- public:
-  explicit ErrorCollector(std::string source) : source_(std::move(source)) {}
-  void AddError(int line, int column, const std::string& message) override {
-    errors_.push_back(absl::StrCat(source_, ":", line + 1, ":", column + 1, ": ", message));
-  }
-  void AddWarning(int line, int column, const std::string& message) override {
-    AddError(line, column, message);  // Deprecated-field warnings are errors too.
-  }
-  std::string Joined() const { return absl::StrJoin(errors_, "; "); }
-
- private:
-  std::string source_;
-  std::vector<std::string> errors_;
-};
-
 absl::Status MergeText(const std::string& text, const std::string& source, Message* out) {
-  ErrorCollector errors(source);
-  TextFormat::Parser parser;
-  parser.RecordErrorsTo(&errors);
-  if (!parser.MergeFromString(text, out)) {
-    return absl::InvalidArgumentError(absl::StrCat("config: ", errors.Joined()));
-  }
-  return absl::OkStatus();
+  absl::Status status = MergeTextProto(text, source, out);
+  if (status.ok()) return status;
+  return absl::InvalidArgumentError(absl::StrCat("config: ", status.message()));
 }
 
 template <typename T>
@@ -339,11 +316,9 @@ absl::StatusOr<v1::ExperimentConfig> ParseExperimentConfig(
 
 absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
     const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat("--config: cannot read '", path, "'"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseExperimentConfig(text.str(), overrides, path);
+  absl::StatusOr<std::string> text = ReadTextFile(path);
+  if (!text.ok()) return absl::NotFoundError(absl::StrCat("--config: cannot read '", path, "'"));
+  return ParseExperimentConfig(*text, overrides, path);
 }
 
 absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfigOrDefaults(
@@ -361,11 +336,8 @@ absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::st
 }
 
 absl::StatusOr<v1::ExperimentConfig> LoadCompleteExperimentConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseCompleteExperimentConfig(text.str(), path);
+  RMARL_ASSIGN_OR_RETURN(std::string text, ReadTextFile(path));
+  return ParseCompleteExperimentConfig(text, path);
 }
 
 std::string ConfigToText(const v1::ExperimentConfig& config) {

@@ -82,3 +82,14 @@ if(RMARL_WITH_TORCH)
   set_tests_properties(reproduce_paper.quick PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
                        ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
+
+# Finite robust Markov games (tabular/): LP, stage games, robust VI, robust Nash-Q, files.
+add_executable(tabular_test
+  tabular/matrix_game_test.cc
+  tabular/stage_game_test.cc
+  tabular/game_test.cc
+  tabular/robust_vi_test.cc
+  tabular/nash_q_test.cc)
+target_link_libraries(tabular_test PRIVATE rmarl_tabular GTest::gmock GTest::gtest_main rmarl_warnings)
+target_compile_definitions(tabular_test PRIVATE RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(tabular_test DISCOVERY_TIMEOUT 60)
