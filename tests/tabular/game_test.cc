@@ -10,48 +10,30 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const char* kGood = R"pb(
+// Not R"pb(: clang-format would reflow a proto-tagged raw string, and the cases below edit
+// this text by exact substring.
+const char* kGood = R"txt(
   name: "g"
   gamma: 0.5
-  num_actions: [ 2, 2 ]
+  num_actions: [2, 2]
   states {
     name: "a"
     transition { next: 1 }
-    transition { p: [ 0.25, 0.75 ] }
+    transition { p: [0.25, 0.75] }
     transition { next: 0 }
     transition { next: 0 }
-    reward {
-      box {
-        lower: [ 0, 0, 0, 0 ]
-        upper: [ 1, 1, 1, 1 ]
-      }
-    }
-    reward {
-      vertices {
-        vector { r: [ 1, 2, 3, 4 ] }
-        vector { r: [ 0, 2, 3, 4 ] }
-      }
-    }
+    reward { box { lower: [0, 0, 0, 0] upper: [1, 1, 1, 1] } }
+    reward { vertices { vector { r: [1, 2, 3, 4] } vector { r: [0, 2, 3, 4] } } }
   }
   states {
     transition { next: 0 }
     transition { next: 0 }
     transition { next: 0 }
     transition { next: 0 }
-    reward {
-      vertices {
-        vector { r: [ 1, 0, 0, 1 ] }
-        vector { r: [ 0, 1, 1, 0 ] }
-      }
-    }
-    reward {
-      vertices {
-        vector { r: [ 0, 0, 0, 0 ] }
-        vector { r: [ 0, 0, 0, 0 ] }
-      }
-    }
+    reward { vertices { vector { r: [1, 0, 0, 1] } vector { r: [0, 1, 1, 0] } } }
+    reward { vertices { vector { r: [0, 0, 0, 0] } vector { r: [0, 0, 0, 0] } } }
   }
-)pb";
+)txt";
 
 TEST(RobustGameTest, ParsesShapesTransitionsAndNatureChoices) {
   absl::StatusOr<RobustGame> g = ParseRobustGame(kGood, "good");
