@@ -68,6 +68,12 @@ if(RMARL_WITH_TORCH)
   gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 
+  # rmarlctl robust-game solve | learn, as a user runs it.
+  add_test(NAME rmarlctl.robust_game
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tabular/robust_game_cli_test.sh
+            $<TARGET_FILE:rmarlctl> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(rmarlctl.robust_game PROPERTIES TIMEOUT 120)
+
   # The README's main command, end to end on a tiny budget.
   add_test(NAME launch_local.tiny_run
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/launch_local_test.sh

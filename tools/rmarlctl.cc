@@ -2,6 +2,10 @@
 //   rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--interval_s=2] [--json]
 //   rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=1000]
 //                 [--seed=1] [--sample] [--envs=100] [--json] [--progress]
+//   rmarlctl robust-game solve FILE [--tolerance=1e-10] [--max_iterations=N] [--json]
+//   rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit|constant|harmonic]
+//                 [--alpha] [--omega] [--tau] [--epsilon] [--update_all_choices]
+//                 [--report_every] [--seed] [--json]
 // Prints the learner's training status (and the replay server's Info, directly from
 // --replay when given, else as the learner last saw it) as a table, or as JSON. Exits 1 with
 // a clear message when the learner (or the given replay server) does not answer.
@@ -21,7 +25,11 @@
 #include "grpcpp/client_context.h"
 #include "replay/client.h"
 #include "rmarl/v1/learner.grpc.pb.h"
+#include "tabular/game.h"
+#include "tabular/nash_q.h"
+#include "tabular/robust_vi.h"
 #include "tools/eval.h"
+#include "tools/robust_game_report.h"
 
 ABSL_FLAG(std::string, learner, "127.0.0.1:50052", "Learner address");
 ABSL_FLAG(std::string, replay, "", "Replay server address (optional: queried directly)");
@@ -37,7 +45,26 @@ ABSL_FLAG(int64_t, episodes, 1000, "eval: episodes to play");
 ABSL_FLAG(uint64_t, seed, 1, "eval: seed of the episodes (same seed, same episodes)");
 ABSL_FLAG(bool, sample, false, "eval: sample actions (Gumbel-softmax) instead of deterministic");
 ABSL_FLAG(int32_t, envs, 100, "eval: games stepped together");
-ABSL_FLAG(bool, progress, true, "eval: progress bar on stderr");
+ABSL_FLAG(bool, progress, true, "eval and robust-game: progress on stderr");
+ABSL_FLAG(double, tolerance, 1e-10,
+          "robust-game: value iteration stops when no value changes by more than this");
+ABSL_FLAG(int32_t, max_iterations, 100000, "robust-game: value iteration's iteration limit");
+ABSL_FLAG(double, residual_tolerance, 1e-6,
+          "robust-game solve: exit 1 when an agent gains more than this by deviating");
+ABSL_FLAG(int64_t, steps, 100000, "robust-game learn: samples from the simulator");
+ABSL_FLAG(std::string, schedule, "visit",
+          "robust-game learn: step sizes: visit (alpha / n(s,a)^omega), constant (alpha) or "
+          "harmonic (alpha * tau / (tau + t))");
+ABSL_FLAG(double, alpha, 1.0, "robust-game learn: step-size scale, in (0, 1]");
+ABSL_FLAG(double, omega, 0.7, "robust-game learn: visit schedule's exponent, in (0.5, 1]");
+ABSL_FLAG(double, tau, 1000, "robust-game learn: harmonic schedule's time scale");
+ABSL_FLAG(double, epsilon, 0.2,
+          "robust-game learn: probability of a uniformly random joint action");
+ABSL_FLAG(bool, update_all_choices, false,
+          "robust-game learn: update every nature choice per sample (default: the paper's "
+          "eq. 3.3, only the nature's current choice)");
+ABSL_FLAG(int64_t, report_every, 0,
+          "robust-game learn: distance to the VI solution every this many steps (0: 20 times)");
 
 namespace {
 
@@ -174,19 +201,147 @@ int Eval() {
   return 0;
 }
 
+// Value iteration with a progress line on stderr about once a second.
+rmarl::tabular::RobustSolution SolveWithProgress(const rmarl::tabular::RobustGame& game) {
+  rmarl::tabular::ViOptions o;
+  o.tolerance = absl::GetFlag(FLAGS_tolerance);
+  o.max_iterations = absl::GetFlag(FLAGS_max_iterations);
+  const bool progress = absl::GetFlag(FLAGS_progress);
+  absl::Time next = absl::Now() + absl::Seconds(1);
+  o.on_iteration = [&](int iteration, double change) {
+    if (!progress || absl::Now() < next) return;
+    next = absl::Now() + absl::Seconds(1);
+    std::fprintf(stderr, "robust value iteration: iteration %d, max change %.3g\n", iteration,
+                 change);
+  };
+  return rmarl::tabular::RobustValueIteration(game, o);
+}
+
+std::string ViLine(const rmarl::tabular::RobustSolution& vi) {
+  return absl::StrFormat(
+      "robust value iteration: %s after %d iterations (last change %.3g)%s\n",
+      vi.converged ? "converged" : "NOT converged", vi.iterations, vi.last_change,
+      vi.approximate_states > 0
+          ? absl::StrFormat(", %d approximate stage solutions", vi.approximate_states)
+          : "");
+}
+
+int RobustGame(const std::string& verb, const std::string& path) {
+  namespace tab = rmarl::tabular;
+  if (!(absl::GetFlag(FLAGS_tolerance) > 0) || absl::GetFlag(FLAGS_max_iterations) < 1) {
+    std::fprintf(stderr,
+                 "rmarlctl robust-game: --tolerance must be > 0 and --max_iterations >= 1\n");
+    return 2;
+  }
+  absl::StatusOr<tab::RobustGame> game = tab::LoadRobustGame(path);
+  if (!game.ok()) {
+    std::fprintf(stderr, "rmarlctl robust-game: %s\n",
+                 std::string(game.status().message()).c_str());
+    return absl::IsNotFound(game.status()) ? 1 : 2;
+  }
+  const bool json = absl::GetFlag(FLAGS_json);
+  const tab::RobustSolution vi = SolveWithProgress(*game);
+  if (verb == "solve") {
+    const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, vi.Policy());
+    if (json) {
+      std::printf("%s\n", rmarl::tools::SolveJson(*game, vi, check).c_str());
+    } else {
+      std::printf("%s%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str(),
+                  rmarl::tools::SolutionTable(*game, vi.value, vi.stage, check).c_str());
+    }
+    if (!vi.converged || vi.approximate_states > 0 ||
+        check.epsilon > absl::GetFlag(FLAGS_residual_tolerance)) {
+      std::fprintf(stderr,
+                   "rmarlctl robust-game solve: not a certified robust equilibrium (converged %s, "
+                   "%d approximate stage solutions, epsilon %.3g > --residual_tolerance %.3g?)\n",
+                   vi.converged ? "yes" : "no", vi.approximate_states, check.epsilon,
+                   absl::GetFlag(FLAGS_residual_tolerance));
+      return 1;
+    }
+    return 0;
+  }
+  tab::NashQOptions o;
+  o.steps = absl::GetFlag(FLAGS_steps);
+  o.seed = absl::GetFlag(FLAGS_seed);
+  o.alpha = absl::GetFlag(FLAGS_alpha);
+  o.omega = absl::GetFlag(FLAGS_omega);
+  o.tau = absl::GetFlag(FLAGS_tau);
+  o.epsilon = absl::GetFlag(FLAGS_epsilon);
+  o.update_all_choices = absl::GetFlag(FLAGS_update_all_choices);
+  o.report_every = absl::GetFlag(FLAGS_report_every);
+  const std::string schedule = absl::GetFlag(FLAGS_schedule);
+  if (schedule == "visit") {
+    o.schedule = tab::StepSchedule::kVisitPower;
+  } else if (schedule == "constant") {
+    o.schedule = tab::StepSchedule::kConstant;
+  } else if (schedule == "harmonic") {
+    o.schedule = tab::StepSchedule::kHarmonic;
+  } else {
+    std::fprintf(stderr,
+                 "rmarlctl robust-game learn: --schedule: '%s' is not one of visit, constant, "
+                 "harmonic\n",
+                 schedule.c_str());
+    return 2;
+  }
+  // The trace goes to stdout with the table; with --json, to stderr as progress.
+  FILE* trace = json ? (absl::GetFlag(FLAGS_progress) ? stderr : nullptr) : stdout;
+  if (!json) {
+    std::printf("%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str());
+    std::printf("robust Nash-Q: %lld steps, seed %llu, %s step sizes, epsilon %g%s\n",
+                static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed),
+                schedule.c_str(), o.epsilon,
+                o.update_all_choices ? ", every nature choice updated" : "");
+  }
+  if (trace != nullptr) std::fprintf(trace, "%s", rmarl::tools::TraceHeader().c_str());
+  absl::StatusOr<tab::NashQResult> learned =
+      tab::RobustNashQ(*game, o, &vi, [&](const tab::NashQReport& r) {
+        if (trace == nullptr) return;
+        std::fprintf(trace, "%s", rmarl::tools::TraceLine(r).c_str());
+        std::fflush(trace);
+      });
+  if (!learned.ok()) {
+    std::fprintf(stderr, "rmarlctl robust-game learn: %s\n",
+                 std::string(learned.status().message()).c_str());
+    return 2;
+  }
+  const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, learned->Policy());
+  if (json) {
+    std::printf("%s\n", rmarl::tools::LearnJson(*game, *learned, check, vi).c_str());
+  } else {
+    std::printf("learned (stage equilibria of the final Q):\n%s",
+                rmarl::tools::SolutionTable(*game, learned->value, learned->stage, check).c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]\n"
-      "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]");
+      "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]\n"
+      "rmarlctl robust-game solve FILE [--json]\n"
+      "rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit] [--seed=S] [--json]");
   std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
   if (rest.size() == 2 && std::string(rest[1]) == "eval") return Eval();
+  if (rest.size() >= 2 && std::string(rest[1]) == "robust-game") {
+    if (rest.size() != 4 || (std::string(rest[2]) != "solve" && std::string(rest[2]) != "learn")) {
+      std::fprintf(stderr,
+                   "usage: rmarlctl robust-game solve FILE [--tolerance=1e-10] [--json]\n"
+                   "       rmarlctl robust-game learn FILE [--steps=100000] "
+                   "[--schedule=visit|constant|harmonic] [--alpha=1] [--omega=0.7] [--tau=1000] "
+                   "[--epsilon=0.2] [--update_all_choices] [--report_every=N] [--seed=1] "
+                   "[--json]\n");
+      return 2;
+    }
+    return RobustGame(rest[2], rest[3]);
+  }
   if (rest.size() != 2 || std::string(rest[1]) != "status") {
     std::fprintf(stderr,
                  "usage: rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] "
                  "[--json]\n       rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] "
-                 "[--lambda=L] [--episodes=1000] [--seed=1] [--sample] [--json]\n");
+                 "[--lambda=L] [--episodes=1000] [--seed=1] [--sample] [--json]\n"
+                 "       rmarlctl robust-game solve|learn FILE [...]\n");
     return 2;
   }
   if (!(absl::GetFlag(FLAGS_interval_s) > 0) || !(absl::GetFlag(FLAGS_timeout_s) > 0)) {

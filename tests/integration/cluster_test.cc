@@ -246,6 +246,21 @@ TEST(ClusterTest, ReplayRestartLosesNoAckedTransitionAndTrainingResumes) {
     return s.replay().total_inserts() > restored->total_inserts() + 2000 &&
            s.updates() >= after_restart.updates() + 10;
   })) << c.Logs();
+  // Both actors have reconnected and stored new chunks (the inserts above could all be one
+  // actor's while the other still waits out its reconnect backoff), so both can flush.
+  auto stored = [](const v1::ReplayInfo& info, uint64_t id) -> uint64_t {
+    for (const v1::ActorSequence& a : info.actors())
+      if (a.actor_id() == id) return a.transitions();
+    return 0;
+  };
+  bool both_inserting = false;
+  for (int poll = 0; poll < 450 && !both_inserting; ++poll) {  // At most 45 s.
+    absl::StatusOr<v1::ReplayInfo> now = c.replay_client->Info();
+    both_inserting = now.ok() && stored(*now, 1) > stored(*restored, 1) &&
+                     stored(*now, 2) > stored(*restored, 2);
+    if (!both_inserting) absl::SleepFor(absl::Milliseconds(100));
+  }
+  ASSERT_TRUE(both_inserting) << c.Logs();
   // Every transition an actor saw acked is in the table's count for it: resent chunks were
   // deduplicated, none was lost.
   for (int id : {1, 2}) {
