@@ -18,3 +18,7 @@ if(RMARL_WITH_TORCH)
   add_executable(learner_bench learner_bench.cc)
   target_link_libraries(learner_bench PRIVATE rmarl_learner rmarl_warnings)
 endif()
+
+add_executable(tabular_bench tabular_bench.cc)
+target_link_libraries(tabular_bench PRIVATE rmarl_tabular rmarl_warnings)
+target_compile_definitions(tabular_bench PRIVATE RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

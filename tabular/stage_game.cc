@@ -330,18 +330,23 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
   }
   const auto rows = MasksByCount(m), cols = MasksByCount(n), nat0 = MasksByCount(c0),
              nat1 = MasksByCount(c1);
-  for (int total = 4; total <= m + n + c0 + c1 && tried < kMaxCandidates; ++total) {
-    for (int a = 1; a <= m; ++a) {
-      for (int b = 1; b <= n; ++b) {
-        for (int c = 1; c <= c0; ++c) {
-          const int d = total - a - b - c;
-          if (d < 1 || d > c1) continue;
-          for (uint32_t ma : rows[a]) {
-            for (uint32_t mb : cols[b]) {
-              for (uint32_t mc : nat0[c]) {
-                for (uint32_t md : nat1[d]) {
-                  if (tried >= kMaxCandidates) break;
-                  if (attempt(Supports{{ma, mb, mc, md}})) return best;
+  // Balanced agent supports first: a nondegenerate bimatrix game (both natures pure) has
+  // equilibria only on supports of equal size, so most games end in the first phase.
+  for (int phase = 0; phase < 2; ++phase) {
+    for (int total = 4; total <= m + n + c0 + c1 && tried < kMaxCandidates; ++total) {
+      for (int a = 1; a <= m; ++a) {
+        for (int b = 1; b <= n; ++b) {
+          if ((a == b) != (phase == 0)) continue;
+          for (int c = 1; c <= c0; ++c) {
+            const int d = total - a - b - c;
+            if (d < 1 || d > c1) continue;
+            for (uint32_t ma : rows[a]) {
+              for (uint32_t mb : cols[b]) {
+                for (uint32_t mc : nat0[c]) {
+                  for (uint32_t md : nat1[d]) {
+                    if (tried >= kMaxCandidates) break;
+                    if (attempt(Supports{{ma, mb, mc, md}})) return best;
+                  }
                 }
               }
             }

@@ -70,9 +70,11 @@ struct StageOptions {
 };
 
 // Computes a robust equilibrium of `game`. Deterministic: for general-sum games, supports are
-// tried smallest total size first, then in lexicographic order of (agent 0, agent 1,
-// nature 0, nature 1) masks, so a pure equilibrium with pure natures wins when one exists;
-// `hint` (e.g. the previous value-iteration sweep's supports) is tried before all others.
+// tried with the agents' support sizes equal first (the only ones a nondegenerate bimatrix
+// game has), then the rest; within each phase smallest total size first, then by support
+// sizes and masks in increasing order (agent 0, agent 1, nature 0, nature 1). So a pure
+// equilibrium with pure natures wins when one exists. `hint` (e.g. the previous
+// value-iteration sweep's supports) is tried before all others.
 StageSolution SolveStageGame(const StageGame& game, const StageOptions& options = {},
                              const Supports* hint = nullptr);
 
