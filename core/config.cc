@@ -111,6 +111,14 @@ absl::Status ValidateReplay(const v1::ReplayConfig& r, const v1::RateLimiterConf
                                              "agents * batch_size) / 2 = ",
                                              needed)
                                     .c_str()));
+  RMARL_RETURN_IF_ERROR(Require(v1::ReplaySampler_IsValid(r.sampler()), "replay.sampler",
+                                static_cast<int>(r.sampler()),
+                                "SAMPLER_UNIFORM or SAMPLER_PRIORITIZED"));
+  if (r.sampler() == v1::SAMPLER_PRIORITIZED) {
+    RMARL_RETURN_IF_ERROR(Require(r.priority_exponent() > 0 && r.priority_exponent() <= 1,
+                                  "replay.priority_exponent", r.priority_exponent(),
+                                  "in (0, 1] with replay.sampler = SAMPLER_PRIORITIZED"));
+  }
   return Require(r.checkpoint_interval_s() >= 0, "replay.checkpoint_interval_s",
                  r.checkpoint_interval_s(), ">= 0");
 }
@@ -196,6 +204,8 @@ v1::ExperimentConfig DefaultExperimentConfig() {
   r->set_capacity(1'000'000);
   r->set_max_chunk_transitions(4096);
   r->set_checkpoint_interval_s(300);
+  r->set_sampler(v1::SAMPLER_UNIFORM);
+  r->set_priority_exponent(0.6);
   v1::RateLimiterConfig* l = r->mutable_rate_limiter();
   // 0 = the reference schedule: one update round (a batch of 1024 per agent) per 100 env steps,
   // i.e. agents * 10.24 samples per insert, and an error buffer derived from it.

@@ -34,7 +34,7 @@ void BatchPrefetcher::Run() {
     const std::vector<char*> dest =
         AllocateColumns(table_->options().schema, batch_size_, batch.mutable_columns());
     absl::StatusOr<std::pair<uint64_t, int64_t>> drawn =
-        table_->Sample(batch_size_, deadline_(), dest, &cancelled_);
+        table_->Sample(batch_size_, deadline_(), dest, &cancelled_, &keys_);
     absl::MutexLock lock(&mu_);
     if (!drawn.ok()) {
       error_ = drawn.status();
@@ -44,6 +44,8 @@ void BatchPrefetcher::Run() {
     }
     batch.set_table_inserts(drawn->first);
     batch.set_table_size(drawn->second);
+    batch.mutable_keys()->Assign(keys_.keys.begin(), keys_.keys.end());
+    batch.mutable_probabilities()->Assign(keys_.probabilities.begin(), keys_.probabilities.end());
     ++produced_;
   }
 }

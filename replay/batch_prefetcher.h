@@ -40,6 +40,7 @@ class BatchPrefetcher {
   std::function<absl::Time()> deadline_;
   std::atomic<bool> cancelled_{false};
   v1::SampleBatch slots_[2];
+  SampledKeys keys_;  // Run()'s scratch (empty with the uniform sampler).
   absl::Mutex mu_;
   int64_t produced_ ABSL_GUARDED_BY(mu_) = 0;  // Batches drawn (or the failed draw).
   int64_t released_ ABSL_GUARDED_BY(mu_) = 0;  // Batches the consumer is done with.

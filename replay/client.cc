@@ -35,6 +35,20 @@ absl::StatusOr<v1::CheckpointInfo> ReplayClient::Checkpoint(absl::Duration timeo
   return info;
 }
 
+absl::StatusOr<v1::UpdatePrioritiesResponse> ReplayClient::UpdatePriorities(
+    const std::vector<uint64_t>& keys, const std::vector<double>& priorities,
+    absl::Duration timeout) {
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+  v1::UpdatePrioritiesRequest request;
+  request.mutable_keys()->Assign(keys.begin(), keys.end());
+  request.mutable_priorities()->Assign(priorities.begin(), priorities.end());
+  v1::UpdatePrioritiesResponse response;
+  grpc::Status s = stub_->UpdatePriorities(&context, request, &response);
+  if (!s.ok()) return FromGrpcStatus(s);
+  return response;
+}
+
 absl::Status ReplayClient::WaitReady(absl::Duration timeout) {
   const absl::Time deadline = absl::Now() + timeout;
   if (!channel_->WaitForConnected(absl::ToChronoTime(deadline))) {

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
@@ -22,6 +23,9 @@ class ReplayClient {
 
   absl::StatusOr<v1::ReplayInfo> Info(absl::Duration timeout = absl::Seconds(5));
   absl::StatusOr<v1::CheckpointInfo> Checkpoint(absl::Duration timeout = absl::Seconds(60));
+  absl::StatusOr<v1::UpdatePrioritiesResponse> UpdatePriorities(
+      const std::vector<uint64_t>& keys, const std::vector<double>& priorities,
+      absl::Duration timeout = absl::Seconds(5));
   // Waits until the server answers Info or the timeout passes (Unavailable then).
   absl::Status WaitReady(absl::Duration timeout);
 

@@ -1,11 +1,10 @@
 #include "replay/server.h"
 
-#include "core/config.h"
-
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
 #include "core/columnar.h"
+#include "core/config.h"
 #include "core/logging.h"
 #include "core/status_macros.h"
 #include "envs/scenario.h"
@@ -27,6 +26,12 @@ absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& 
   t.rate_limiter.min_size_to_sample = limiter.min_size_to_sample();
   t.rate_limiter.error_buffer = limiter.error_buffer();
   t.seed = config.seed();
+  if (config.replay().sampler() == v1::SAMPLER_PRIORITIZED) {
+    const double exponent = config.replay().priority_exponent();
+    t.make_sampler = [exponent](int64_t capacity) -> std::unique_ptr<Sampler> {
+      return std::make_unique<PrioritizedSampler>(capacity, exponent);
+    };
+  }
   RMARL_RETURN_IF_ERROR(t.Validate());
   return t;
 }

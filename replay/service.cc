@@ -108,6 +108,18 @@ grpc::Status ReplayServiceImpl::Info(grpc::ServerContext*, const v1::InfoRequest
   return grpc::Status::OK;
 }
 
+grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext*,
+                                                 const v1::UpdatePrioritiesRequest* request,
+                                                 v1::UpdatePrioritiesResponse* response) {
+  absl::StatusOr<UpdatePrioritiesResult> r = table_->UpdatePriorities(
+      std::vector<uint64_t>(request->keys().begin(), request->keys().end()),
+      std::vector<double>(request->priorities().begin(), request->priorities().end()));
+  if (!r.ok()) return ToGrpcStatus(r.status());
+  response->set_updated(r->updated);
+  response->set_stale(r->stale);
+  return grpc::Status::OK;
+}
+
 grpc::Status ReplayServiceImpl::Checkpoint(grpc::ServerContext*, const v1::CheckpointRequest*,
                                            v1::CheckpointInfo* response) {
   absl::StatusOr<v1::CheckpointInfo> info = checkpoint_();

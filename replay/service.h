@@ -32,6 +32,9 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
                       grpc::ServerWriter<v1::SampleBatch>* writer) override;
   grpc::Status Info(grpc::ServerContext* context, const v1::InfoRequest* request,
                     v1::ReplayInfo* response) override;
+  grpc::Status UpdatePriorities(grpc::ServerContext* context,
+                                const v1::UpdatePrioritiesRequest* request,
+                                v1::UpdatePrioritiesResponse* response) override;
   grpc::Status Checkpoint(grpc::ServerContext* context, const v1::CheckpointRequest* request,
                           v1::CheckpointInfo* response) override;
 

@@ -1,6 +1,7 @@
 #include "replay/table.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
@@ -38,7 +39,8 @@ Table::Table(TableOptions options)
     : options_(std::move(options)),
       columns_(ColumnsOf(options_.schema)),
       limiter_(options_.rate_limiter),
-      sampler_(std::make_unique<UniformSampler>()),
+      sampler_(options_.make_sampler ? options_.make_sampler(options_.capacity)
+                                     : std::make_unique<UniformSampler>()),
       rng_(options_.seed, /*stream=*/7) {
   // new char[] leaves pages untouched: resident memory grows with the rows written.
   for (const ColumnSpec& c : columns_) {
@@ -162,7 +164,8 @@ void Table::WriteRows(const std::vector<const char*>& src, int64_t rows) {
 
 absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time deadline,
                                                            const std::vector<char*>& dest,
-                                                           const std::atomic<bool>* cancelled) {
+                                                           const std::atomic<bool>* cancelled,
+                                                           SampledKeys* keys) {
   if (n < 1 || n > options_.capacity) {
     return absl::InvalidArgumentError(
         absl::StrCat("batch_size: must be in [1, capacity = ", options_.capacity, "], got ", n));
@@ -182,9 +185,52 @@ absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time
   slots_.resize(n);
   sampler_->Sample(oldest, size_, cap, n, rng_, slots_.data());
   CopySlots(slots_.data(), n, dest);
+  if (keys != nullptr) {
+    keys->keys.clear();
+    keys->probabilities.clear();
+    if (sampler_->prioritized()) {
+      const uint64_t first = total_inserts_ - static_cast<uint64_t>(size_);
+      for (int64_t k = 0; k < n; ++k) {
+        const int64_t age = slots_[k] >= oldest ? slots_[k] - oldest : slots_[k] + cap - oldest;
+        keys->keys.push_back(first + static_cast<uint64_t>(age));
+        keys->probabilities.push_back(sampler_->Probability(slots_[k], size_));
+      }
+    }
+  }
   limiter_.Sampled(n);
   total_sampled_ += n;
   return std::make_pair(total_inserts_, size_);
+}
+
+absl::StatusOr<UpdatePrioritiesResult> Table::UpdatePriorities(
+    const std::vector<uint64_t>& keys, const std::vector<double>& priorities) {
+  if (keys.size() != priorities.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("priorities: ", priorities.size(), " values for ", keys.size(), " keys"));
+  }
+  for (size_t k = 0; k < priorities.size(); ++k) {
+    if (!(std::isfinite(priorities[k]) && priorities[k] >= 0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("priorities[", k, "]: must be finite and >= 0, got ", priorities[k]));
+    }
+  }
+  absl::MutexLock lock(&mu_);
+  if (!sampler_->prioritized()) {
+    return absl::FailedPreconditionError(
+        "UpdatePriorities: the table samples uniformly; set replay.sampler=SAMPLER_PRIORITIZED");
+  }
+  UpdatePrioritiesResult result;
+  const uint64_t first = total_inserts_ - static_cast<uint64_t>(size_);
+  const uint64_t cap = static_cast<uint64_t>(options_.capacity);
+  for (size_t k = 0; k < keys.size(); ++k) {
+    if (keys[k] < first || keys[k] >= total_inserts_) {
+      ++result.stale;
+      continue;
+    }
+    sampler_->SetPriority(static_cast<int64_t>(keys[k] % cap), priorities[k]);
+    ++result.updated;
+  }
+  return result;
 }
 
 void Table::CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const {
@@ -232,6 +278,7 @@ void Table::FillInfo(v1::ReplayInfo* info) const {
   info->set_total_inserts(total_inserts_);
   info->set_total_sampled(total_sampled_);
   info->set_evictions(evictions_);
+  info->set_sampler(sampler_->Describe());
   info->set_rejected_chunks(rejected_chunks_);
   info->set_duplicate_chunks(duplicate_chunks_);
   v1::RateLimiterInfo* l = info->mutable_rate_limiter();

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -38,6 +39,8 @@ struct TableOptions {
   int64_t max_actors = 100'000;  // Bound on the sequence table.
   RateLimiterOptions rate_limiter;
   uint64_t seed = 1;  // Of the sampling RNG.
+  // Makes the sampler (called once, with the capacity); empty: UniformSampler.
+  std::function<std::unique_ptr<Sampler>(int64_t capacity)> make_sampler;
 
   absl::Status Validate() const;
 };
@@ -47,6 +50,17 @@ struct ChunkKey {
   uint64_t actor_id = 0;
   uint64_t incarnation = 0;
   uint64_t sequence = 0;
+};
+
+// What a prioritized sampler reports per sampled row.
+struct SampledKeys {
+  std::vector<uint64_t> keys;  // Global insert index of each row.
+  std::vector<double> probabilities;
+};
+
+struct UpdatePrioritiesResult {
+  int64_t updated = 0;
+  int64_t stale = 0;  // Rows evicted (or never written): ignored.
 };
 
 struct InsertResult {
@@ -79,9 +93,18 @@ class Table {
   // InvalidArgument for n < 1 or n > capacity, DeadlineExceeded, Unavailable after Close,
   // Cancelled once *cancelled is set (followed by Wake()). Returns the total inserts and the
   // size at the draw.
+  // With a prioritized sampler and `keys` non-null, also reports each row's key and
+  // probability (keys is left empty with the uniform sampler).
   absl::StatusOr<std::pair<uint64_t, int64_t>> Sample(int64_t n, absl::Time deadline,
                                                       const std::vector<char*>& dest,
-                                                      const std::atomic<bool>* cancelled = nullptr);
+                                                      const std::atomic<bool>* cancelled = nullptr,
+                                                      SampledKeys* keys = nullptr);
+
+  // Sets the priorities of rows by key (prioritized sampler). InvalidArgument naming the entry
+  // for a size mismatch or a negative or non-finite priority (then nothing changes);
+  // FailedPrecondition with the uniform sampler.
+  absl::StatusOr<UpdatePrioritiesResult> UpdatePriorities(const std::vector<uint64_t>& keys,
+                                                          const std::vector<double>& priorities);
 
   // Makes blocked calls re-check their conditions (after setting a cancellation flag).
   void Wake() const;

@@ -19,12 +19,15 @@ gtest_discover_tests(envs_test DISCOVERY_TIMEOUT 60)
 # The command-line parity checker on the shipped files, and on a tampered one (must fail).
 file(GLOB RMARL_GOLDEN_FILES "${PROJECT_SOURCE_DIR}/tests/data/mpe_golden/*.json")
 add_test(NAME envcheck.passes_on_reference_files COMMAND rmarl-envcheck ${RMARL_GOLDEN_FILES})
+# Exit 1 with the FAIL verdict and the reason (not just any non-zero exit).
 add_test(NAME envcheck.fails_on_tampered_file
-  COMMAND rmarl-envcheck "${PROJECT_SOURCE_DIR}/tests/data/envcheck/simple_tag_0_tampered.json")
-set_tests_properties(envcheck.fails_on_tampered_file PROPERTIES WILL_FAIL TRUE)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect_output.sh 1
+          "observation +max_abs=1\\.000e-07 .*not_bit_identical=1 .*t=6"
+          $<TARGET_FILE:rmarl-envcheck> "${PROJECT_SOURCE_DIR}/tests/data/envcheck/simple_tag_0_tampered.json")
 add_test(NAME envcheck.fails_on_truncated_file
-  COMMAND rmarl-envcheck "${PROJECT_SOURCE_DIR}/tests/data/envcheck/truncated.json")
-set_tests_properties(envcheck.fails_on_truncated_file PROPERTIES WILL_FAIL TRUE)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect_output.sh 1
+          "truncated\\.json: FAIL \\(error: .*malformed JSON"
+          $<TARGET_FILE:rmarl-envcheck> "${PROJECT_SOURCE_DIR}/tests/data/envcheck/truncated.json")
 
 add_executable(core_test core/config_test.cc)
 target_link_libraries(core_test PRIVATE rmarl_core GTest::gmock GTest::gtest_main rmarl_warnings)
@@ -34,6 +37,7 @@ gtest_discover_tests(core_test DISCOVERY_TIMEOUT 60)
 add_executable(replay_test
   replay/rate_limiter_test.cc
   replay/table_test.cc
+  replay/sampler_test.cc
   replay/checkpoint_test.cc
   replay/service_test.cc
   replay/process_test.cc)

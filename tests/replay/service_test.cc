@@ -1,5 +1,6 @@
 // The replay service over loopback gRPC, in process.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <set>
@@ -35,13 +36,15 @@ class ReplayServiceTest : public ::testing::Test {
            ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(dir_);
     ReplayServerOptions options;
-    options.config = SmallConfig();
+    options.config = Config();
     options.listen = "127.0.0.1:0";
     options.checkpoint_dir = dir_;
     server_ = *ReplayServer::Start(options);
     client_ = std::make_unique<ReplayClient>("127.0.0.1:" + std::to_string(server_->port()));
     schema_ = SchemaFor("simple_spread");
   }
+
+  virtual v1::ExperimentConfig Config() { return SmallConfig(); }
 
   // Sends requests on one Insert stream and returns the acks.
   std::vector<v1::InsertAck> InsertAll(const std::vector<v1::InsertRequest>& requests) {
@@ -299,6 +302,124 @@ TEST_F(ReplayServiceTest, ConcurrentWritersAndSamplersKeepEveryInvariant) {
     EXPECT_EQ(a.chunks(), static_cast<uint64_t>(kChunks));
   }
   EXPECT_EQ(info.total_sampled(), 200u * 100u);
+}
+
+// The value of row k of a sampled batch (every value of a test row is the same number).
+float RowValueOf(const v1::SampleBatch& batch, int k) {
+  const v1::Tensor& reward = batch.columns().agents(0).reward();
+  float v;
+  std::memcpy(&v, reward.data().data() + static_cast<size_t>(k) * sizeof(float), sizeof(float));
+  return v;
+}
+
+class PrioritizedServiceTest : public ReplayServiceTest {
+ protected:
+  v1::ExperimentConfig Config() override {
+    v1::ExperimentConfig c = SmallConfig();
+    c.mutable_replay()->set_sampler(v1::SAMPLER_PRIORITIZED);
+    c.mutable_replay()->set_priority_exponent(1.0);
+    return c;
+  }
+  std::vector<v1::SampleBatch> Draw(int batches, int batch_size) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+    v1::SampleRequest request;
+    request.set_batch_size(batch_size);
+    request.set_num_batches(batches);
+    auto reader = client_->stub().Sample(&context, request);
+    std::vector<v1::SampleBatch> out;
+    v1::SampleBatch batch;
+    while (reader->Read(&batch)) out.push_back(batch);
+    EXPECT_TRUE(reader->Finish().ok());
+    return out;
+  }
+};
+
+TEST_F(PrioritizedServiceTest, BatchesCarryKeysAndPrioritiesSteerTheDraws) {
+  for (const auto& ack : InsertAll({Request(1, 0, 50, 0)})) ASSERT_EQ(ack.status().code(), 0);
+  EXPECT_EQ(Info().sampler(), "prioritized (exponent 1)");
+  std::vector<v1::SampleBatch> first = Draw(1, 50);
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(first[0].keys_size(), 50);
+  ASSERT_EQ(first[0].probabilities_size(), 50);
+  for (int k = 0; k < 50; ++k) {
+    // Rows were inserted with value = global index, so the key names the row.
+    EXPECT_EQ(static_cast<float>(first[0].keys(k)), RowValueOf(first[0], k));
+    EXPECT_DOUBLE_EQ(first[0].probabilities(k), 1.0 / 50);  // All at the initial priority.
+  }
+  // Every row but 7 to priority 0, row 7 to 3: every draw is row 7, with probability 1.
+  std::vector<uint64_t> keys;
+  std::vector<double> priorities;
+  for (uint64_t key = 0; key < 50; ++key) {
+    keys.push_back(key);
+    priorities.push_back(key == 7 ? 3.0 : 0.0);
+  }
+  keys.push_back(999);  // Never written: stale.
+  priorities.push_back(1.0);
+  absl::StatusOr<v1::UpdatePrioritiesResponse> r = client_->UpdatePriorities(keys, priorities);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->updated(), 50);
+  EXPECT_EQ(r->stale(), 1);
+  for (const v1::SampleBatch& b : Draw(3, 20)) {
+    for (int k = 0; k < b.keys_size(); ++k) {
+      EXPECT_EQ(b.keys(k), 7u);
+      EXPECT_EQ(RowValueOf(b, k), 7.0f);
+      EXPECT_DOUBLE_EQ(b.probabilities(k), 1.0);
+    }
+  }
+  // Bad input names the entry and changes nothing.
+  absl::StatusOr<v1::UpdatePrioritiesResponse> bad =
+      client_->UpdatePriorities({1, 2}, {1.0, std::nan("")});
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities[1]: must be finite"));
+  bad = client_->UpdatePriorities({1, 2}, {1.0});
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities: 1 values for 2 keys"));
+  for (const v1::SampleBatch& b : Draw(1, 20)) {
+    for (int k = 0; k < b.keys_size(); ++k) EXPECT_EQ(b.keys(k), 7u);
+  }
+}
+
+TEST_F(ReplayServiceTest, UniformTablesRefusePrioritiesAndSendNoKeys) {
+  for (const auto& ack : InsertAll({Request(1, 0, 20, 0)})) ASSERT_EQ(ack.status().code(), 0);
+  EXPECT_EQ(Info().sampler(), "uniform");
+  absl::StatusOr<v1::UpdatePrioritiesResponse> r = client_->UpdatePriorities({0}, {1.0});
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(r.status().message()), HasSubstr("replay.sampler=SAMPLER_PRIORITIZED"));
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+  v1::SampleRequest request;
+  request.set_batch_size(10);
+  request.set_num_batches(1);
+  auto reader = client_->stub().Sample(&context, request);
+  v1::SampleBatch batch;
+  ASSERT_TRUE(reader->Read(&batch));
+  EXPECT_EQ(batch.keys_size(), 0);
+  EXPECT_EQ(batch.probabilities_size(), 0);
+  while (reader->Read(&batch)) {
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+}
+
+class PeriodicCheckpointTest : public ReplayServiceTest {
+ protected:
+  v1::ExperimentConfig Config() override {
+    v1::ExperimentConfig c = SmallConfig();
+    c.mutable_replay()->set_checkpoint_interval_s(1);
+    return c;
+  }
+};
+
+TEST_F(PeriodicCheckpointTest, WritesCheckpointsOnTheIntervalWithoutBeingAsked) {
+  for (const auto& ack : InsertAll({Request(1, 0, 30, 0)})) ASSERT_EQ(ack.status().code(), 0);
+  // No Checkpoint RPC: within a few intervals the server has written one holding the rows.
+  bool written = false;
+  for (int poll = 0; poll < 100 && !written; ++poll) {  // At most 10 s.
+    const v1::ReplayInfo info = Info();
+    written = !info.last_checkpoint().path().empty() && info.last_checkpoint().transitions() == 30;
+    if (!written) absl::SleepFor(absl::Milliseconds(100));
+  }
+  ASSERT_TRUE(written) << Info().DebugString();
+  EXPECT_TRUE(std::filesystem::exists(Info().last_checkpoint().path()));
 }
 
 }  // namespace
