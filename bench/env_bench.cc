@@ -4,7 +4,8 @@
 // 25 steps included in the timing (as the reference measurement does), observations written
 // for every agent every step, and actions drawn from a pre-generated pool of uniform [0, 1)
 // 5-vectors (so action generation is not timed, as in the reference). Each configuration runs
-// --reps times; the median is reported. Prints a table, then one JSON object on the last line.
+// --reps times; the median is reported. The cost of a reset is also measured on its own, with
+// its share of a 25-step episode. Prints a table, then one JSON object on the last line.
 //
 // usage: env_bench [--steps=N] [--reps=R] [--envs=K] [--json_out=FILE]
 #include <algorithm>
@@ -101,6 +102,22 @@ double TimeVector(const std::string& scenario, const EnvOptions& options, int k,
   return static_cast<double>(vector_steps * k) / elapsed;
 }
 
+// Microseconds per Reset of one Env (a fresh seed each time, as auto-reset does).
+double TimeReset(const std::string& scenario, const EnvOptions& options, int64_t resets) {
+  std::unique_ptr<Env> env = *Env::Create(scenario, options);
+  std::vector<float> obs(env->info().max_obs_dim());
+  double sink = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (int64_t r = 0; r < resets; ++r) {
+    env->Reset(static_cast<uint64_t>(r + 1));
+    env->Observe(0, obs.data());
+    sink += obs[0];
+  }
+  const double elapsed = Seconds(start);
+  if (sink == 12345.678) std::puts("");
+  return 1e6 * elapsed / static_cast<double>(resets);
+}
+
 struct Row {
   std::string scenario, mode;
   double median = 0, min = 0, max = 0, python = 0;
@@ -122,7 +139,14 @@ Row Measure(const std::string& scenario, const std::string& mode, int reps, F ru
   return row;
 }
 
-std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
+struct ResetRow {
+  std::string scenario;
+  double us_per_reset = 0;
+  double share_of_episode = 0;  // Reset time / (reset + 25 steps) at the single-env rate.
+};
+
+std::string ToJson(const std::vector<Row>& rows, const std::vector<ResetRow>& resets,
+                   const Flags& f) {
   std::string out = absl::StrFormat(
       "{\"benchmark\":\"env_bench\",\"threads\":1,\"steps_per_rep\":%d,\"reps\":%d,"
       "\"episode_limit\":25,\"results\":[",
@@ -135,6 +159,14 @@ std::string ToJson(const std::vector<Row>& rows, const Flags& f) {
                           "\"python_steps_per_s\":%.0f,\"ratio_vs_python\":%.1f}",
                           i ? "," : "", r.scenario, r.mode, r.median, r.min, r.max, r.python,
                           r.median / r.python);
+  }
+  out += "],\"reset_cost\":[";
+  for (size_t i = 0; i < resets.size(); ++i) {
+    absl::StrAppendFormat(&out,
+                          "%s{\"scenario\":\"%s\",\"us_per_reset\":%.3f,"
+                          "\"share_of_episode\":%.4f}",
+                          i ? "," : "", resets[i].scenario, resets[i].us_per_reset,
+                          resets[i].share_of_episode);
   }
   return out + "]}";
 }
@@ -160,7 +192,22 @@ int Main(int argc, char** argv) {
     rows.push_back(Measure(sc, vec_mode + "_lambda1", f.reps,
                            [&] { return TimeVector(sc, noisy, f.envs, f.steps); }));
   }
-  const std::string json = ToJson(rows, f);
+  // Resets are inside every figure above; this is their share, measured on their own.
+  std::vector<ResetRow> resets;
+  for (const char* sc : {"simple_spread", "simple_push", "simple_adversary", "simple_tag"}) {
+    std::vector<double> us;
+    for (int64_t r = 0; r < f.reps; ++r) us.push_back(TimeReset(sc, plain, f.steps / 25));
+    double single = 0;
+    for (const Row& row : rows) {
+      if (row.scenario == sc && row.mode == "single") single = row.median;
+    }
+    const double reset_us = Median(us);
+    const double episode_us = 25 * 1e6 / single + reset_us;
+    resets.push_back({sc, reset_us, reset_us / episode_us});
+    std::fprintf(stderr, "%-17s reset %8.3f us  (%.1f%% of a 25-step episode)\n", sc, reset_us,
+                 100 * reset_us / episode_us);
+  }
+  const std::string json = ToJson(rows, resets, f);
   std::printf("%s\n", json.c_str());
   if (!f.json_out.empty()) {
     FILE* out = std::fopen(f.json_out.c_str(), "w");
