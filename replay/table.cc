@@ -234,12 +234,19 @@ absl::StatusOr<UpdatePrioritiesResult> Table::UpdatePriorities(
 }
 
 void Table::CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const {
+  // Random rows of a table far larger than the caches: each copy is a cache miss. Prefetching
+  // a few rows ahead keeps several misses in flight instead of one at a time.
+  constexpr int64_t kAhead = 16;
   for (size_t c = 0; c < columns_.size(); ++c) {
     const size_t row_bytes = columns_[c].width * sizeof(float);
     const char* column = data_[c].get();
     char* out = dest[c];
-    for (int64_t k = 0; k < n; ++k)
+    for (int64_t k = 0; k < std::min(kAhead, n); ++k)
+      __builtin_prefetch(column + slots[k] * row_bytes);
+    for (int64_t k = 0; k < n; ++k) {
+      if (k + kAhead < n) __builtin_prefetch(column + slots[k + kAhead] * row_bytes);
       std::memcpy(out + k * row_bytes, column + slots[k] * row_bytes, row_bytes);
+    }
   }
 }
 
