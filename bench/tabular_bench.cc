@@ -8,6 +8,7 @@
 // Prints a table, then one JSON object on the last line.
 //
 // usage: tabular_bench [--games=N] [--reps=R] [--games_dir=DIR] [--json_out=FILE]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -45,12 +46,14 @@ int Main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::string> json;
-  std::printf("%-22s %14s %14s\n", "stage game", "ms per solve", "approximate");
-  const Shape shapes[] = {{2, 2, 1, 1}, {3, 3, 1, 1}, {5, 5, 1, 1}, {2, 2, 2, 2},
-                          {3, 3, 2, 2}, {2, 2, 3, 3}, {4, 4, 2, 1}};
+  std::printf("%-22s %14s %14s %16s\n", "stage game", "ms per solve", "approximate",
+              "most Newton solves");
+  const Shape shapes[] = {{2, 2, 1, 1}, {3, 3, 1, 1}, {5, 5, 1, 1}, {8, 8, 1, 1}, {2, 2, 2, 2},
+                          {3, 3, 2, 2}, {2, 2, 3, 3}, {3, 3, 3, 3}, {4, 4, 2, 1}};
   for (const Shape& sh : shapes) {
     std::vector<double> ms;
     int approximate = 0;
+    int64_t most_solves = 0;
     for (int64_t r = 0; r < reps; ++r) {
       std::srand(static_cast<unsigned>(r + 1));
       std::vector<StageGame> batch(games);
@@ -60,13 +63,15 @@ int Main(int argc, char** argv) {
       }
       const Clock::time_point t0 = Clock::now();
       for (const StageGame& g : batch) {
-        approximate += SolveStageGame(g).method == StageMethod::kApproximate;
+        const StageSolution sol = SolveStageGame(g);
+        approximate += sol.method == StageMethod::kApproximate;
+        most_solves = std::max(most_solves, sol.newton_solves);
       }
       ms.push_back(1e3 * Seconds(t0) / static_cast<double>(games));
     }
     const std::string name = absl::StrFormat("%dx%d, nature %d/%d", sh.m, sh.n, sh.c0, sh.c1);
-    std::printf("%-22s %14.3f %9d of %lld\n", name.c_str(), bench::Median(ms), approximate,
-                static_cast<long long>(games * reps));
+    std::printf("%-22s %14.3f %9d of %lld %16lld\n", name.c_str(), bench::Median(ms), approximate,
+                static_cast<long long>(games * reps), static_cast<long long>(most_solves));
     json.push_back(
         absl::StrFormat("{\"actions\":[%d,%d],\"nature_choices\":[%d,%d],\"ms_per_solve\":%.4f,"
                         "\"approximate\":%d,\"games\":%d}",

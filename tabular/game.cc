@@ -14,8 +14,9 @@ namespace {
 constexpr double kProbabilityTolerance = 1e-9;
 // A hand-written game bigger than this is a typo, and would make the solvers crawl.
 constexpr int kMaxActions = 16;
-constexpr int kMaxStates = 100000;
-constexpr int kMaxChoices = 16;
+constexpr int kMaxChoices = 8;
+// P is stored densely (states x joint actions x states doubles): at most 2e8 bytes.
+constexpr double kMaxTransitionEntries = 2.5e7;
 
 absl::Status Error(const std::string& where, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(where, ": ", what));
@@ -145,8 +146,11 @@ absl::StatusOr<RobustGame> RobustGameFromSpec(const v1::RobustGameSpec& spec) {
   }
   const int num_states = spec.states_size();
   if (num_states == 0) return Error("states", "is empty; give at least one state");
-  if (num_states > kMaxStates) {
-    return Error("states", absl::StrCat("has ", num_states, " states, at most ", kMaxStates));
+  const double entries = static_cast<double>(num_states) * num_states * game.num_joint_actions;
+  if (entries > kMaxTransitionEntries) {
+    return Error("states", absl::StrCat("has ", num_states, " states: P would hold ", entries,
+                                        " entries (states x joint actions x states), at most ",
+                                        kMaxTransitionEntries, " are supported"));
   }
   game.num_states = num_states;
   if (spec.initial_state() < 0 || spec.initial_state() >= num_states) {

@@ -30,7 +30,9 @@ int UniformIndex(int n, std::mt19937_64& rng) {
   return std::min(n - 1, static_cast<int>(Uniform01(rng) * n));
 }
 
-absl::Status ValidateOptions(const NashQOptions& o) {
+}  // namespace
+
+absl::Status ValidateNashQOptions(const NashQOptions& o) {
   auto bad = [](const char* flag, double v, const char* want) {
     return absl::InvalidArgumentError(absl::StrCat(flag, ": must be ", want, ", got ", v));
   };
@@ -49,8 +51,6 @@ absl::Status ValidateOptions(const NashQOptions& o) {
   return absl::OkStatus();
 }
 
-}  // namespace
-
 std::vector<JointPolicy> NashQResult::Policy() const {
   std::vector<JointPolicy> out;
   for (const StageSolution& s : stage) out.push_back({s.x, s.y});
@@ -60,7 +60,7 @@ std::vector<JointPolicy> NashQResult::Policy() const {
 absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptions& options,
                                         const RobustSolution* reference,
                                         const std::function<void(const NashQReport&)>& on_report) {
-  if (absl::Status s = ValidateOptions(options); !s.ok()) return s;
+  if (absl::Status s = ValidateNashQOptions(options); !s.ok()) return s;
   const int agents = game.num_agents(), states = game.num_states;
   const int joint = game.num_joint_actions;
   const int m = game.actions(0), n = game.actions(1);
@@ -77,7 +77,14 @@ absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptio
   out.visits.assign(states, 0);
   std::vector<bool> dirty(states, true);
   std::vector<Supports> hints(states);
-  std::vector<std::vector<int64_t>> counts(states, std::vector<int64_t>(joint, 0));
+  // Updates of each entry Q_i(s, a, k), for the visit-count step size.
+  std::vector<std::vector<std::vector<std::vector<int64_t>>>> counts(states);
+  for (int s = 0; s < states; ++s) {
+    counts[s].resize(agents);
+    for (int i = 0; i < agents; ++i) {
+      counts[s][i].assign(game.reward[s][i].choices.size(), std::vector<int64_t>(joint, 0));
+    }
+  }
   auto stage_at = [&](int s) -> const StageSolution& {
     if (dirty[s]) {
       out.stage[s] = SolveStageGame(StageGameFromQ(game, out.q[s]), options.stage, &hints[s]);
@@ -132,20 +139,19 @@ absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptio
     const int a0 = explore ? UniformIndex(m, rng) : SampleIndex(here.x, rng);
     const int a1 = explore ? UniformIndex(n, rng) : SampleIndex(here.y, rng);
     const int a = game.JointIndex(a0, a1);
-    std::array<int, 2> chosen = {0, 0};  // Nature i's choice at s_t, from Q_t.
-    for (int i = 0; i < agents; ++i) chosen[i] = SampleIndex(here.nature[i], rng);
+    // Nature i's choice at s_t: from its strategy of Q_t, or uniform when exploring (Q of a
+    // choice never tried would otherwise keep its initial value; with rewards below it that
+    // choice looks best for the agent, and nature would never try it).
+    std::array<int, 2> chosen = {0, 0};
+    for (int i = 0; i < agents; ++i) {
+      const int choices = static_cast<int>(game.reward[state][i].choices.size());
+      chosen[i] = explore ? UniformIndex(choices, rng) : SampleIndex(here.nature[i], rng);
+    }
     const int next = SampleIndex(game.transition[state].row(a).transpose(), rng);
     std::array<double, 2> next_value = {0, 0};
     {
       const StageSolution& there = stage_at(next);
       next_value = there.value;
-    }
-    const int64_t visit = ++counts[state][a];
-    double alpha = options.alpha;
-    if (options.schedule == StepSchedule::kVisitPower) {
-      alpha = options.alpha / std::pow(static_cast<double>(visit), options.omega);
-    } else if (options.schedule == StepSchedule::kHarmonic) {
-      alpha = options.alpha * options.tau / (options.tau + static_cast<double>(t - 1));
     }
     for (int i = 0; i < agents; ++i) {
       const auto& choices = game.reward[state][i].choices;
@@ -153,6 +159,13 @@ absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptio
       const int last =
           options.update_all_choices ? static_cast<int>(choices.size()) - 1 : chosen[i];
       for (int k = first; k <= last; ++k) {
+        const int64_t visit = ++counts[state][i][k][a];
+        double alpha = options.alpha;
+        if (options.schedule == StepSchedule::kVisitPower) {
+          alpha = options.alpha / std::pow(static_cast<double>(visit), options.omega);
+        } else if (options.schedule == StepSchedule::kHarmonic) {
+          alpha = options.alpha * options.tau / (options.tau + static_cast<double>(t - 1));
+        }
         const double target = choices[k][a] + game.gamma * next_value[i];
         double& q = out.q[state][i][k][a];
         q += alpha * (target - q);

@@ -19,7 +19,7 @@ namespace rmarl::tabular {
 
 enum class StepSchedule {
   kConstant,    // alpha_t = alpha.
-  kVisitPower,  // alpha_t = alpha / n(s, a)^omega, n the visits of (s_t, a_t) so far.
+  kVisitPower,  // alpha_t = alpha / n^omega, n the updates of the entry Q_i(s, a, R) so far.
   kHarmonic,    // alpha_t = alpha * tau / (tau + t).
 };
 
@@ -30,13 +30,14 @@ struct NashQOptions {
   double alpha = 1.0;
   double omega = 0.7;  // kVisitPower, in (0.5, 1] (Robbins-Monro).
   double tau = 1000;   // kHarmonic, > 0.
-  // Behaviour: with probability epsilon a uniformly random joint action, otherwise each agent
-  // samples from its current equilibrium strategy (the paper's a_t ~ pi_{*,t}). Q-learning
-  // needs every (s, a) tried infinitely often, hence the default.
+  // Behaviour: with probability epsilon a uniformly random joint action and uniformly random
+  // nature choices, otherwise each agent samples from its current equilibrium strategy (the
+  // paper's a_t ~ pi_{*,t}) and each nature from its own. Q-learning needs every
+  // (s, a, R) tried infinitely often, hence the default.
   double epsilon = 0.2;
-  // false (the paper's 3.3): update only Q_i(s_t, a_t, R_t) with R_t sampled from nature i's
-  // current strategy at s_t. true: update every nature choice from the same transition (the
-  // reward of each choice is known), which converges faster to the same fixed point.
+  // false (the paper's 3.3): update only Q_i(s_t, a_t, R_t) for the nature's choice R_t.
+  // true: update every nature choice from the same transition (the reward of each choice is
+  // known). Both have the fixed point Q* = R + gamma P V*; true gets there faster.
   bool update_all_choices = false;
   // Distance to the reference is measured every this many steps (0: 20 times in all).
   int64_t report_every = 0;
@@ -60,6 +61,9 @@ struct NashQResult {
 
   std::vector<JointPolicy> Policy() const;
 };
+
+// InvalidArgument naming the option (as its rmarlctl flag) when one is out of range.
+absl::Status ValidateNashQOptions(const NashQOptions& options);
 
 // Runs robust Nash-Q. `reference` (optional, e.g. from RobustValueIteration) is what the
 // trace measures the distance to; `on_report` is called with each trace entry.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
+
 namespace rmarl::tabular {
 namespace {
 
@@ -67,6 +69,18 @@ RobustSolution RobustValueIteration(const RobustGame& game, const ViOptions& opt
       hints[s] = sol.supports;
       approximate += sol.method == StageMethod::kApproximate;
       for (int i = 0; i < agents; ++i) next(i, s) = sol.value[i];
+      if (sol.method == StageMethod::kApproximate) {
+        // Every later sweep would spend the whole budget here again: stop and say why.
+        out.stage[s] = std::move(sol);
+        out.approximate_states = approximate;
+        out.iterations = it;
+        out.message =
+            absl::StrCat("state ", game.state_names[s], ": no certified stage equilibrium within ",
+                         options.stage.max_newton_solves,
+                         " Newton solves of support enumeration (best candidate's gain ",
+                         out.stage[s].gain, "); the game is beyond the exact general-sum solver");
+        return out;
+      }
       out.stage[s] = std::move(sol);
     }
     out.last_change = (next - out.value).cwiseAbs().maxCoeff();
@@ -78,6 +92,15 @@ RobustSolution RobustValueIteration(const RobustGame& game, const ViOptions& opt
       out.converged = true;
       break;
     }
+  }
+  if (!out.converged && out.message.empty()) {
+    const bool general_sum =
+        std::any_of(out.stage.begin(), out.stage.end(), [](const StageSolution& st) {
+          return st.method == StageMethod::kSupportEnumeration;
+        });
+    out.message = absl::StrCat("after ", out.iterations, " iterations the last change was ",
+                               out.last_change, " > tolerance ", options.tolerance,
+                               general_sum ? " (general-sum robust VI need not converge)" : "");
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #define RMARL_TABULAR_ROBUST_VI_H_
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "Eigen/Core"
@@ -41,7 +42,10 @@ struct RobustSolution {
   double last_change = 0;
   bool converged = false;
   // States whose last stage solution is only approximate (see StageMethod::kApproximate).
+  // Value iteration stops at the first one: `message` says where.
   int approximate_states = 0;
+  // Why it did not converge; empty when it did.
+  std::string message;
 
   std::vector<JointPolicy> Policy() const;
 };

@@ -11,9 +11,6 @@
 namespace rmarl::tabular {
 namespace {
 
-// Candidates tried before support enumeration gives up (and returns kApproximate). Enough for
-// every general-sum game up to 6 x 6 actions with 2 nature choices each.
-constexpr int64_t kMaxCandidates = 400000;
 constexpr int kNewtonIterations = 15;
 // Newton starts for a bilinear support system (some nature mixing).
 constexpr int kBilinearStarts = 8;
@@ -299,13 +296,14 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
 
   StageSolution best;
   best.gain = std::numeric_limits<double>::infinity();
-  int64_t tried = 0;
+  int64_t solves = 0;  // Newton solves so far, against options.max_newton_solves.
   // Returns true when `sup` yields a certified robust equilibrium (stored in `best`).
   auto attempt = [&](const Supports& sup) {
-    ++tried;
     const bool bilinear =
         __builtin_popcount(sup.mask[2]) > 1 || __builtin_popcount(sup.mask[3]) > 1;
     for (int start = 0; start < (bilinear ? kBilinearStarts : 1); ++start) {
+      if (solves >= options.max_newton_solves) return false;
+      ++solves;
       Profile p;
       if (!SolveOnSupports(game, sup, scale, start, &p)) continue;
       if (!Normalize(&p.x, 1e-9) || !Normalize(&p.y, 1e-9) || !Normalize(&p.q, 1e-9) ||
@@ -316,6 +314,7 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
       StageSolution s = Finish(game, p.x, p.y, StageMethod::kSupportEnumeration, sup);
       if (s.gain <= tol) {
         best = std::move(s);
+        best.newton_solves = solves;
         return true;
       }
       if (s.gain < best.gain) best = std::move(s);
@@ -333,7 +332,7 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
   // Balanced agent supports first: a nondegenerate bimatrix game (both natures pure) has
   // equilibria only on supports of equal size, so most games end in the first phase.
   for (int phase = 0; phase < 2; ++phase) {
-    for (int total = 4; total <= m + n + c0 + c1 && tried < kMaxCandidates; ++total) {
+    for (int total = 4; total <= m + n + c0 + c1 && solves < options.max_newton_solves; ++total) {
       for (int a = 1; a <= m; ++a) {
         for (int b = 1; b <= n; ++b) {
           if ((a == b) != (phase == 0)) continue;
@@ -344,7 +343,7 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
               for (uint32_t mb : cols[b]) {
                 for (uint32_t mc : nat0[c]) {
                   for (uint32_t md : nat1[d]) {
-                    if (tried >= kMaxCandidates) break;
+                    if (solves >= options.max_newton_solves) break;
                     if (attempt(Supports{{ma, mb, mc, md}})) return best;
                   }
                 }
@@ -360,6 +359,7 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
   StageSolution uniform = Finish(game, Uniform(m), Uniform(n), StageMethod::kApproximate, {});
   if (uniform.gain < best.gain) best = std::move(uniform);
   best.method = StageMethod::kApproximate;
+  best.newton_solves = solves;
   return best;
 }
 

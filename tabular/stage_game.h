@@ -61,12 +61,17 @@ struct StageSolution {
   double gain = 0;
   StageMethod method = StageMethod::kSupportEnumeration;
   Supports supports;
+  int64_t newton_solves = 0;  // Support systems solved (support enumeration only).
 };
 
 struct StageOptions {
   // A candidate is accepted when its certified gain is at most this times the payoff scale
   // (max |entry|, at least 1).
   double tolerance = 1e-9;
+  // Support enumeration gives up (kApproximate) after this many Newton solves: a bound on the
+  // time one stage game may take (~0.02-0.3 ms per solve, by system size). Random games up to
+  // 3 x 3 with 3 nature choices each need at most a few thousand (bench/tabular_bench).
+  int64_t max_newton_solves = 50000;
 };
 
 // Computes a robust equilibrium of `game`. Deterministic: for general-sum games, supports are

@@ -49,6 +49,8 @@ ABSL_FLAG(bool, progress, true, "eval and robust-game: progress on stderr");
 ABSL_FLAG(double, tolerance, 1e-10,
           "robust-game: value iteration stops when no value changes by more than this");
 ABSL_FLAG(int32_t, max_iterations, 100000, "robust-game: value iteration's iteration limit");
+ABSL_FLAG(int64_t, max_newton_solves, 50000,
+          "robust-game: support-enumeration budget per general-sum stage game");
 ABSL_FLAG(double, residual_tolerance, 1e-6,
           "robust-game solve: exit 1 when an agent gains more than this by deviating");
 ABSL_FLAG(int64_t, steps, 100000, "robust-game learn: samples from the simulator");
@@ -206,6 +208,7 @@ rmarl::tabular::RobustSolution SolveWithProgress(const rmarl::tabular::RobustGam
   rmarl::tabular::ViOptions o;
   o.tolerance = absl::GetFlag(FLAGS_tolerance);
   o.max_iterations = absl::GetFlag(FLAGS_max_iterations);
+  o.stage.max_newton_solves = absl::GetFlag(FLAGS_max_newton_solves);
   const bool progress = absl::GetFlag(FLAGS_progress);
   absl::Time next = absl::Now() + absl::Seconds(1);
   o.on_iteration = [&](int iteration, double change) {
@@ -218,48 +221,18 @@ rmarl::tabular::RobustSolution SolveWithProgress(const rmarl::tabular::RobustGam
 }
 
 std::string ViLine(const rmarl::tabular::RobustSolution& vi) {
-  return absl::StrFormat(
-      "robust value iteration: %s after %d iterations (last change %.3g)%s\n",
-      vi.converged ? "converged" : "NOT converged", vi.iterations, vi.last_change,
-      vi.approximate_states > 0
-          ? absl::StrFormat(", %d approximate stage solutions", vi.approximate_states)
-          : "");
+  if (vi.converged) {
+    return absl::StrFormat(
+        "robust value iteration: converged after %d iterations (last change "
+        "%.3g)\n",
+        vi.iterations, vi.last_change);
+  }
+  return absl::StrFormat("robust value iteration: NOT converged: %s\n", vi.message);
 }
 
-int RobustGame(const std::string& verb, const std::string& path) {
+// The learn flags, checked before any work is done.
+absl::StatusOr<rmarl::tabular::NashQOptions> LearnOptions() {
   namespace tab = rmarl::tabular;
-  if (!(absl::GetFlag(FLAGS_tolerance) > 0) || absl::GetFlag(FLAGS_max_iterations) < 1) {
-    std::fprintf(stderr,
-                 "rmarlctl robust-game: --tolerance must be > 0 and --max_iterations >= 1\n");
-    return 2;
-  }
-  absl::StatusOr<tab::RobustGame> game = tab::LoadRobustGame(path);
-  if (!game.ok()) {
-    std::fprintf(stderr, "rmarlctl robust-game: %s\n",
-                 std::string(game.status().message()).c_str());
-    return absl::IsNotFound(game.status()) ? 1 : 2;
-  }
-  const bool json = absl::GetFlag(FLAGS_json);
-  const tab::RobustSolution vi = SolveWithProgress(*game);
-  if (verb == "solve") {
-    const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, vi.Policy());
-    if (json) {
-      std::printf("%s\n", rmarl::tools::SolveJson(*game, vi, check).c_str());
-    } else {
-      std::printf("%s%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str(),
-                  rmarl::tools::SolutionTable(*game, vi.value, vi.stage, check).c_str());
-    }
-    if (!vi.converged || vi.approximate_states > 0 ||
-        check.epsilon > absl::GetFlag(FLAGS_residual_tolerance)) {
-      std::fprintf(stderr,
-                   "rmarlctl robust-game solve: not a certified robust equilibrium (converged %s, "
-                   "%d approximate stage solutions, epsilon %.3g > --residual_tolerance %.3g?)\n",
-                   vi.converged ? "yes" : "no", vi.approximate_states, check.epsilon,
-                   absl::GetFlag(FLAGS_residual_tolerance));
-      return 1;
-    }
-    return 0;
-  }
   tab::NashQOptions o;
   o.steps = absl::GetFlag(FLAGS_steps);
   o.seed = absl::GetFlag(FLAGS_seed);
@@ -277,31 +250,84 @@ int RobustGame(const std::string& verb, const std::string& path) {
   } else if (schedule == "harmonic") {
     o.schedule = tab::StepSchedule::kHarmonic;
   } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--schedule: '", schedule, "' is not one of visit, constant, harmonic"));
+  }
+  if (absl::Status s = tab::ValidateNashQOptions(o); !s.ok()) return s;
+  return o;
+}
+
+// Exit codes: 0 done (solve: a certified robust equilibrium), 1 solve found none it could
+// certify, 2 bad input (file, flags).
+int RobustGame(const std::string& verb, const std::string& path) {
+  namespace tab = rmarl::tabular;
+  const char* cmd = verb == "solve" ? "rmarlctl robust-game solve" : "rmarlctl robust-game learn";
+  if (!(absl::GetFlag(FLAGS_tolerance) > 0) || absl::GetFlag(FLAGS_max_iterations) < 1 ||
+      absl::GetFlag(FLAGS_max_newton_solves) < 1) {
     std::fprintf(stderr,
-                 "rmarlctl robust-game learn: --schedule: '%s' is not one of visit, constant, "
-                 "harmonic\n",
-                 schedule.c_str());
+                 "%s: --tolerance must be > 0, --max_iterations and --max_newton_solves >= 1\n",
+                 cmd);
     return 2;
   }
+  absl::StatusOr<tab::NashQOptions> learn = tab::NashQOptions();
+  if (verb == "learn") learn = LearnOptions();
+  if (!learn.ok()) {
+    std::fprintf(stderr, "%s: %s\n", cmd, std::string(learn.status().message()).c_str());
+    return 2;
+  }
+  learn->stage.max_newton_solves = absl::GetFlag(FLAGS_max_newton_solves);
+  absl::StatusOr<tab::RobustGame> game = tab::LoadRobustGame(path);
+  if (!game.ok()) {
+    std::fprintf(stderr, "%s: %s\n", cmd, std::string(game.status().message()).c_str());
+    return 2;
+  }
+  const bool json = absl::GetFlag(FLAGS_json);
+  const tab::RobustSolution vi = SolveWithProgress(*game);
+  // Value iteration stops at a state it cannot certify, leaving later states unsolved.
+  const bool complete = vi.approximate_states == 0;
+  if (verb == "solve") {
+    if (!complete) {
+      std::printf("%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str());
+      std::fprintf(stderr, "%s: %s\n", cmd, vi.message.c_str());
+      return 1;
+    }
+    const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, vi.Policy());
+    if (json) {
+      std::printf("%s\n", rmarl::tools::SolveJson(*game, vi, check).c_str());
+    } else {
+      std::printf("%s%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str(),
+                  rmarl::tools::SolutionTable(*game, vi.value, vi.stage, check).c_str());
+    }
+    if (!vi.converged || check.epsilon > absl::GetFlag(FLAGS_residual_tolerance)) {
+      std::fprintf(stderr,
+                   "%s: not a certified robust equilibrium (%s; deviation gain epsilon %.3g, "
+                   "--residual_tolerance %.3g)\n",
+                   cmd, vi.converged ? "converged" : vi.message.c_str(), check.epsilon,
+                   absl::GetFlag(FLAGS_residual_tolerance));
+      return 1;
+    }
+    return 0;
+  }
+  const tab::NashQOptions& o = *learn;
   // The trace goes to stdout with the table; with --json, to stderr as progress.
   FILE* trace = json ? (absl::GetFlag(FLAGS_progress) ? stderr : nullptr) : stdout;
   if (!json) {
     std::printf("%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str());
+    if (!complete) std::printf("no reference solution: distances are not measured\n");
     std::printf("robust Nash-Q: %lld steps, seed %llu, %s step sizes, epsilon %g%s\n",
                 static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed),
-                schedule.c_str(), o.epsilon,
+                absl::GetFlag(FLAGS_schedule).c_str(), o.epsilon,
                 o.update_all_choices ? ", every nature choice updated" : "");
   }
   if (trace != nullptr) std::fprintf(trace, "%s", rmarl::tools::TraceHeader().c_str());
   absl::StatusOr<tab::NashQResult> learned =
-      tab::RobustNashQ(*game, o, &vi, [&](const tab::NashQReport& r) {
+      tab::RobustNashQ(*game, o, complete ? &vi : nullptr, [&](const tab::NashQReport& r) {
         if (trace == nullptr) return;
         std::fprintf(trace, "%s", rmarl::tools::TraceLine(r).c_str());
         std::fflush(trace);
       });
   if (!learned.ok()) {
-    std::fprintf(stderr, "rmarlctl robust-game learn: %s\n",
-                 std::string(learned.status().message()).c_str());
+    std::fprintf(stderr, "%s: %s\n", cmd, std::string(learned.status().message()).c_str());
     return 2;
   }
   const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, learned->Policy());

@@ -55,5 +55,31 @@ TEST(MatrixGameTest, StrategiesAreOptimalOnRandomGames) {
   }
 }
 
+TEST(MatrixGameTest, PayoffScaleDoesNotMatter) {
+  // Nature picks [-3s, 8s] or [7s, -6s] against the agent's two actions: value 19s/12 with
+  // x = (7/12, 5/12) at every scale s (a payoff-relative tolerance once broke this at 3e5).
+  for (double s : {1e-6, 1.0, 3e5, 1e6, 1e9}) {
+    Eigen::MatrixXd g(2, 2);
+    g << -3 * s, 7 * s, 8 * s, -6 * s;
+    const MatrixGameSolution r = SolveMatrixGame(g);
+    EXPECT_NEAR(r.value, 19 * s / 12, 1e-12 * s) << "scale " << s;
+    EXPECT_NEAR(r.row[0], 7.0 / 12, 1e-12) << "scale " << s;
+  }
+  // And the random certificate at large and tiny scales, with a constant offset on top.
+  std::srand(5);
+  for (int trial = 0; trial < 300; ++trial) {
+    const double s = trial % 3 == 0 ? 1e6 : trial % 3 == 1 ? 1e-6 : 1e4;
+    const int m = 1 + trial % 4, n = 1 + (trial / 4) % 5;
+    const Eigen::MatrixXd g =
+        (Eigen::MatrixXd::Random(m, n).array() * s + (trial % 2 ? 0 : 50 * s)).matrix();
+    const MatrixGameSolution r = SolveMatrixGame(g);
+    const double tol = 1e-9 * 50 * s;
+    ASSERT_GE(r.row.minCoeff(), 0);
+    ASSERT_GE(r.col.minCoeff(), 0);
+    EXPECT_GE((r.row.transpose() * g).minCoeff(), r.value - tol) << "trial " << trial;
+    EXPECT_LE((g * r.col).maxCoeff(), r.value + tol) << "trial " << trial;
+  }
+}
+
 }  // namespace
 }  // namespace rmarl::tabular

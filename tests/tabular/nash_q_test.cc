@@ -67,6 +67,35 @@ TEST(NashQTest, LearnsToHedgeAgainstNatureInTheOneAgentGame) {
   }
 }
 
+TEST(NashQTest, NatureExploresChoicesWhoseQWouldLookBestUntried) {
+  // hedge with every reward lowered by 10: Q starts at 0, above every true Q (about -47.5).
+  // A choice nature never tried would keep Q = 0, look best for the agent, and so never be
+  // nature's choice; the agent would learn to play pure. Exploring nature's choices too
+  // finds the hedge (value 2.5 - 10 / (1 - 0.8) = -47.5).
+  absl::StatusOr<RobustGame> g = ParseRobustGame(R"txt(
+    gamma: 0.8
+    num_actions: [2]
+    states {
+      transition { next: 0 }
+      transition { next: 0 }
+      reward { vertices { vector { r: [-9, -10] } vector { r: [-10, -9] } } }
+    })txt",
+                                                 "neg_hedge");
+  ASSERT_TRUE(g.ok()) << g.status();
+  const RobustSolution vi = RobustValueIteration(*g);
+  EXPECT_NEAR(vi.value(0, 0), -47.5, 1e-8);
+  for (bool all : {false, true}) {
+    NashQOptions o;
+    o.steps = 50000;
+    o.update_all_choices = all;
+    absl::StatusOr<NashQResult> r = RobustNashQ(*g, o, &vi);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_LT(r->trace.back().value_error, 0.01) << "update_all_choices=" << all;
+    EXPECT_LT(r->trace.back().q_error, 0.02) << "update_all_choices=" << all;
+    EXPECT_NEAR(r->stage[0].x[0], 0.5, 0.05) << "update_all_choices=" << all;
+  }
+}
+
 TEST(NashQTest, SameSeedSameRunAndSchedulesAllLearn) {
   const RobustGame g = Load("two_state_zero_sum");
   const RobustSolution vi = RobustValueIteration(g);

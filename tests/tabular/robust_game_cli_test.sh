@@ -50,16 +50,22 @@ expect 0 "every nature choice updated" "$ctl" robust-game learn "$games/hedge.te
   --steps=1000 --update_all_choices --schedule=harmonic --tau=10
 
 # Not certified: too few iterations -> exit 1, said so.
-expect 1 "NOT converged after 3 iterations" "$ctl" robust-game solve \
+expect 1 "NOT converged: after 3 iterations the last change was 0\.0625" "$ctl" robust-game solve \
   "$games/two_state_zero_sum.textproto" --max_iterations=3
-# Bad input: exit 2 (1 for a missing file), the message naming the entry or flag.
+# Beyond the budget of the exact general-sum solver: stopped, said where, exit 1.
+expect 1 "state play: no certified stage equilibrium within 1 Newton solves" "$ctl" \
+  robust-game solve "$games/degraded_pennies.textproto" --max_newton_solves=1
+expect 0 "no reference solution" "$ctl" robust-game learn "$games/degraded_pennies.textproto" \
+  --max_newton_solves=1 --steps=100
+# Bad input: exit 2, the message naming the entry or flag, before any work.
 expect 2 'bad_rows.textproto: states\[0\] \("pennies"\)\.transition\[1\]\.p: sums to 0\.9, want 1' \
   "$ctl" robust-game solve "$src/tests/data/robust_games/bad_rows.textproto"
-expect 1 "cannot read" "$ctl" robust-game solve "$tmp/missing.textproto"
+expect 2 "missing\.textproto: cannot read" "$ctl" robust-game solve "$tmp/missing.textproto"
 expect 2 "--schedule: 'fast' is not one of" "$ctl" robust-game learn \
   "$games/hedge.textproto" --schedule=fast
 expect 2 "--alpha: must be in \(0, 1\], got 0" "$ctl" robust-game learn \
   "$games/hedge.textproto" --alpha=0
+expect 2 "--omega: must be in" "$ctl" robust-game learn "$tmp/missing.textproto" --omega=2
 expect 2 "usage: rmarlctl robust-game" "$ctl" robust-game solve
 expect 2 "usage: rmarlctl robust-game" "$ctl" robust-game fit "$games/hedge.textproto"
 echo "robust-game CLI: all checks passed"

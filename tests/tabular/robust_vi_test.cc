@@ -156,20 +156,22 @@ TEST(RobustViTest, SingletonSetsGiveTheOrdinaryNashSolution) {
 }
 
 TEST(RobustViTest, BoxGameEqualsTheOrdinaryGameOfItsLowerBounds) {
-  // Nature's closed form for boxes: the robust solution is the ordinary Nash solution of the
-  // game whose rewards are the lower bounds.
-  RobustGame g = Load("risky_choice");
-  const RobustSolution robust = RobustValueIteration(g);
-  for (auto& per_state : g.reward) {
-    for (RewardSet& set : per_state) {
-      if (set.kind != RewardSet::Kind::kBox) continue;
-      set.kind = RewardSet::Kind::kVertices;
-      set.vectors = {set.lower};
-    }
-  }
-  const RobustSolution lower = RobustValueIteration(g);
-  EXPECT_LE((robust.value - lower.value).cwiseAbs().maxCoeff(), 1e-12);
-  ExpectOrdinaryMarkovNash(g, lower, 1e-8);
+  // Nature's closed form for boxes: the robust solution of risky_choice is an ordinary Nash
+  // solution of the game whose rewards are the box's lower bounds, written out here as a
+  // known-reward game and checked by the ordinary Nash conditions alone.
+  const RobustGame box = Load("risky_choice");
+  const RobustGame lower = Parse(R"txt(
+    gamma: 0.9 num_actions: [2, 2]
+    states {
+      transition { next: 0 } transition { next: 0 } transition { next: 0 } transition { next: 0 }
+      reward { vertices { vector { r: [2, 2, 1, 1] } } }
+      reward { vertices { vector { r: [1, 0, 0, 1] } } }
+    })txt");
+  const RobustSolution robust = RobustValueIteration(box);
+  ExpectOrdinaryMarkovNash(lower, robust, 1e-8);
+  EXPECT_LE((robust.value - RobustValueIteration(lower).value).cwiseAbs().maxCoeff(), 1e-12);
+  // The upper bounds would give another game (Risky pays 5 > 2): not what nature plays.
+  EXPECT_NEAR(robust.stage[0].x[0], 1, 1e-12);
 }
 
 TEST(RobustViTest, OneAgentHedgesAgainstNature) {
