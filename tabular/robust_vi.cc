@@ -88,19 +88,22 @@ RobustSolution RobustValueIteration(const RobustGame& game, const ViOptions& opt
     out.iterations = it;
     out.approximate_states = approximate;
     if (options.on_iteration) options.on_iteration(it, out.last_change);
-    if (out.last_change <= options.tolerance) {
+    // For a gamma-contraction the distance to the fixed point is at most
+    // change * gamma / (1 - gamma): stop when that is within the tolerance.
+    const double bound = game.gamma < 1 ? out.last_change * game.gamma / (1 - game.gamma) : 0;
+    if (bound <= options.tolerance * std::max(1.0, out.value.cwiseAbs().maxCoeff())) {
       out.converged = true;
       break;
     }
   }
   if (!out.converged && out.message.empty()) {
-    const bool general_sum =
-        std::any_of(out.stage.begin(), out.stage.end(), [](const StageSolution& st) {
-          return st.method == StageMethod::kSupportEnumeration;
-        });
-    out.message = absl::StrCat("after ", out.iterations, " iterations the last change was ",
-                               out.last_change, " > tolerance ", options.tolerance,
-                               general_sum ? " (general-sum robust VI need not converge)" : "");
+    const bool general_sum = std::any_of(
+        out.stage.begin(), out.stage.end(),
+        [](const StageSolution& st) { return st.method == StageMethod::kSupportEnumeration; });
+    out.message = absl::StrCat(
+        "after ", out.iterations, " iterations the last change was ", out.last_change,
+        ", error bound (change * gamma / (1 - gamma)) above tolerance ", options.tolerance,
+        " x max(1, max |V|)", general_sum ? " (general-sum robust VI need not converge)" : "");
   }
   return out;
 }

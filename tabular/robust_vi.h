@@ -27,7 +27,8 @@ struct JointPolicy {
 };
 
 struct ViOptions {
-  // Stop when an iteration changes no value by more than this.
+  // Stop when the contraction bound on the error, last change * gamma / (1 - gamma), is at
+  // most this times max(1, max |V|).
   double tolerance = 1e-10;
   int max_iterations = 100000;
   StageOptions stage;

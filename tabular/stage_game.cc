@@ -267,8 +267,13 @@ BestResponse RobustBestResponse(const StageGame& game, int agent, const Eigen::V
   return {s.value, s.row, s.col};
 }
 
-StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
-                             const Supports* hint) {
+namespace {
+
+// SolveStageGame on a game whose payoffs are scaled to max |entry| = 1, so that every
+// tolerance below is absolute (a 1e7-scale game otherwise lost certifiable equilibria to
+// Newton's stopping rule).
+StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
+                          const Supports* hint) {
   const int m = game.rows(), n = game.cols();
   const int c0 = static_cast<int>(game.payoffs[0].size());
   const int c1 = static_cast<int>(game.payoffs[1].size());
@@ -361,6 +366,26 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
   best.method = StageMethod::kApproximate;
   best.newton_solves = solves;
   return best;
+}
+
+}  // namespace
+
+StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
+                             const Supports* hint) {
+  double top = 0;
+  for (const auto& list : game.payoffs) {
+    for (const Eigen::MatrixXd& mat : list) top = std::max(top, mat.cwiseAbs().maxCoeff());
+  }
+  if (!(top > 0) || top == 1) return SolveScaled(game, options, hint);
+  StageGame scaled = game;
+  for (auto& list : scaled.payoffs) {
+    for (Eigen::MatrixXd& mat : list) mat /= top;
+  }
+  const StageSolution s = SolveScaled(scaled, options, hint);
+  // Values, gain and the natures' mixes in the game's own units.
+  StageSolution out = Finish(game, s.x, s.y, s.method, s.supports);
+  out.newton_solves = s.newton_solves;
+  return out;
 }
 
 }  // namespace rmarl::tabular

@@ -11,6 +11,7 @@
 // a clear message when the learner (or the given replay server) does not answer.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -47,12 +48,14 @@ ABSL_FLAG(bool, sample, false, "eval: sample actions (Gumbel-softmax) instead of
 ABSL_FLAG(int32_t, envs, 100, "eval: games stepped together");
 ABSL_FLAG(bool, progress, true, "eval and robust-game: progress on stderr");
 ABSL_FLAG(double, tolerance, 1e-10,
-          "robust-game: value iteration stops when no value changes by more than this");
+          "robust-game: value iteration stops when its error bound (last change * gamma / "
+          "(1 - gamma)) is at most this times max(1, max |V|)");
 ABSL_FLAG(int32_t, max_iterations, 100000, "robust-game: value iteration's iteration limit");
 ABSL_FLAG(int64_t, max_newton_solves, 50000,
           "robust-game: support-enumeration budget per general-sum stage game");
 ABSL_FLAG(double, residual_tolerance, 1e-6,
-          "robust-game solve: exit 1 when an agent gains more than this by deviating");
+          "robust-game solve: exit 1 when an agent gains more than this times max(1, max |V|) "
+          "by deviating");
 ABSL_FLAG(int64_t, steps, 100000, "robust-game learn: samples from the simulator");
 ABSL_FLAG(std::string, schedule, "visit",
           "robust-game learn: step sizes: visit (alpha / n(s,a)^omega), constant (alpha) or "
@@ -298,12 +301,13 @@ int RobustGame(const std::string& verb, const std::string& path) {
       std::printf("%s%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str(),
                   rmarl::tools::SolutionTable(*game, vi.value, vi.stage, check).c_str());
     }
-    if (!vi.converged || check.epsilon > absl::GetFlag(FLAGS_residual_tolerance)) {
+    const double allowed =
+        absl::GetFlag(FLAGS_residual_tolerance) * std::max(1.0, vi.value.cwiseAbs().maxCoeff());
+    if (!vi.converged || check.epsilon > allowed) {
       std::fprintf(stderr,
                    "%s: not a certified robust equilibrium (%s; deviation gain epsilon %.3g, "
-                   "--residual_tolerance %.3g)\n",
-                   cmd, vi.converged ? "converged" : vi.message.c_str(), check.epsilon,
-                   absl::GetFlag(FLAGS_residual_tolerance));
+                   "allowed %.3g by --residual_tolerance)\n",
+                   cmd, vi.converged ? "converged" : vi.message.c_str(), check.epsilon, allowed);
       return 1;
     }
     return 0;

@@ -50,7 +50,7 @@ expect 0 "every nature choice updated" "$ctl" robust-game learn "$games/hedge.te
   --steps=1000 --update_all_choices --schedule=harmonic --tau=10
 
 # Not certified: too few iterations -> exit 1, said so.
-expect 1 "NOT converged: after 3 iterations the last change was 0\.0625" "$ctl" robust-game solve \
+expect 1 "NOT converged: after 3 iterations the last change was 0\.0625, error bound" "$ctl" robust-game solve \
   "$games/two_state_zero_sum.textproto" --max_iterations=3
 # Beyond the budget of the exact general-sum solver: stopped, said where, exit 1.
 expect 1 "state play: no certified stage equilibrium within 1 Newton solves" "$ctl" \

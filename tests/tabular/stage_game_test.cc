@@ -164,5 +164,30 @@ TEST(StageGameTest, RandomRobustGamesAreSolvedAndCertified) {
   EXPECT_EQ(approximate, 0);
 }
 
+TEST(StageGameTest, PayoffScaleDoesNotChangeTheEquilibrium) {
+  // The same random robust games at scale 1 and 1e7 (and 1e-7): the same strategies, values
+  // scaled, every one certified. (Unscaled tolerances once lost a 1e7-scale equilibrium.)
+  std::srand(13);
+  for (int trial = 0; trial < 60; ++trial) {
+    StageGame g;
+    for (int k = 0; k < 2; ++k) g.payoffs[0].push_back(Eigen::MatrixXd::Random(2, 2));
+    for (int k = 0; k < 2; ++k) g.payoffs[1].push_back(Eigen::MatrixXd::Random(2, 2));
+    const StageSolution base = SolveStageGame(g);
+    ASSERT_NE(base.method, StageMethod::kApproximate);
+    for (double scale : {1e7, 1e-7}) {
+      StageGame big = g;
+      for (auto& list : big.payoffs) {
+        for (Eigen::MatrixXd& mat : list) mat *= scale;
+      }
+      const StageSolution s = SolveStageGame(big);
+      ASSERT_NE(s.method, StageMethod::kApproximate) << "trial " << trial << " scale " << scale;
+      EXPECT_LE(s.gain, 1e-9 * scale) << "trial " << trial;
+      EXPECT_LE((s.x - base.x).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+      EXPECT_LE((s.y - base.y).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+      EXPECT_NEAR(s.value[0], base.value[0] * scale, 1e-9 * scale) << "trial " << trial;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rmarl::tabular
