@@ -72,10 +72,10 @@ int Main(int argc, char** argv) {
     const std::string name = absl::StrFormat("%dx%d, nature %d/%d", sh.m, sh.n, sh.c0, sh.c1);
     std::printf("%-22s %14.3f %9d of %lld %16lld\n", name.c_str(), bench::Median(ms), approximate,
                 static_cast<long long>(games * reps), static_cast<long long>(most_solves));
-    json.push_back(
-        absl::StrFormat("{\"actions\":[%d,%d],\"nature_choices\":[%d,%d],\"ms_per_solve\":%.4f,"
-                        "\"approximate\":%d,\"games\":%d}",
-                        sh.m, sh.n, sh.c0, sh.c1, bench::Median(ms), approximate, games * reps));
+    json.push_back(absl::StrFormat(
+        "{\"actions\":[%d,%d],\"nature_choices\":[%d,%d],\"ms_per_solve\":%.4f,"
+        "\"approximate\":%d,\"games\":%d,\"most_newton_solves\":%d}",
+        sh.m, sh.n, sh.c0, sh.c1, bench::Median(ms), approximate, games * reps, most_solves));
   }
   std::vector<std::string> vi_json;
   std::printf("\n%-26s %10s %10s %12s %12s\n", "value iteration", "iterations", "ms", "check ms",

@@ -381,10 +381,11 @@ StageSolution SolveStageGame(const StageGame& game, const StageOptions& options,
   for (auto& list : scaled.payoffs) {
     for (Eigen::MatrixXd& mat : list) mat /= top;
   }
-  const StageSolution s = SolveScaled(scaled, options, hint);
-  // Values, gain and the natures' mixes in the game's own units.
-  StageSolution out = Finish(game, s.x, s.y, s.method, s.supports);
-  out.newton_solves = s.newton_solves;
+  // Strategies and the natures' mixes do not depend on the scale; values and gain scale.
+  StageSolution out = SolveScaled(scaled, options, hint);
+  out.value[0] *= top;
+  out.value[1] *= top;
+  out.gain *= top;
   return out;
 }
 
