@@ -15,14 +15,6 @@ constexpr int kNewtonIterations = 15;
 // Newton starts for a bilinear support system (some nature mixing).
 constexpr int kBilinearStarts = 8;
 
-double Scale(const StageGame& g) {
-  double s = 1;
-  for (const auto& list : g.payoffs) {
-    for (const Eigen::MatrixXd& m : list) s = std::max(s, m.cwiseAbs().maxCoeff());
-  }
-  return s;
-}
-
 std::vector<int> Members(uint32_t mask) {
   std::vector<int> out;
   for (int k = 0; mask != 0; ++k, mask >>= 1) {
@@ -46,8 +38,7 @@ struct Profile {
 // still converge). Linear when both natures are pure, where it converges in two steps from
 // the uniform point (start 0); bilinear otherwise, where a solution may lie elsewhere, so
 // starts 1, 2, ... are fixed pseudo-random points. False when it does not converge.
-bool SolveOnSupports(const StageGame& g, const Supports& sup, double scale, int start,
-                     Profile* out) {
+bool SolveOnSupports(const StageGame& g, const Supports& sup, int start, Profile* out) {
   const std::vector<int> s0 = Members(sup.mask[0]), s1 = Members(sup.mask[1]),
                          k0 = Members(sup.mask[2]), k1 = Members(sup.mask[3]);
   const int p0 = static_cast<int>(s0.size()), p1 = static_cast<int>(s1.size()),
@@ -129,7 +120,7 @@ bool SolveOnSupports(const StageGame& g, const Supports& sup, double scale, int 
   z[o_v + 1] += f[p0];
   z[o_v + 2] += f[p0 + p2];
   z[o_v + 3] += f[p0 + p2 + p1];
-  const double done = 1e-13 * scale;
+  constexpr double done = 1e-13;  // Payoffs are scaled to max |entry| <= 1.
   bool converged = false;
   for (int it = 0; it < kNewtonIterations; ++it) {
     evaluate();
@@ -138,11 +129,11 @@ bool SolveOnSupports(const StageGame& g, const Supports& sup, double scale, int 
       break;
     }
     z -= jac.completeOrthogonalDecomposition().solve(f);
-    if (!z.allFinite() || z.cwiseAbs().maxCoeff() > 1e6 * scale) return false;  // Diverging.
+    if (!z.allFinite() || z.cwiseAbs().maxCoeff() > 1e6) return false;  // Diverging.
   }
   if (!converged) {
     evaluate();
-    if (!(f.cwiseAbs().maxCoeff() <= 1e-9 * scale)) return false;
+    if (!(f.cwiseAbs().maxCoeff() <= 1e-9)) return false;
   }
   unpack();
   out->x = x;
@@ -277,8 +268,7 @@ StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
   const int m = game.rows(), n = game.cols();
   const int c0 = static_cast<int>(game.payoffs[0].size());
   const int c1 = static_cast<int>(game.payoffs[1].size());
-  const double scale = Scale(game);
-  const double tol = options.tolerance * scale;
+  const double tol = options.tolerance;
 
   if (n == 1 || m == 1) {  // The single-action agent's only strategy is a best response.
     Eigen::VectorXd x = Eigen::VectorXd::Ones(m), y = Eigen::VectorXd::Ones(n);
@@ -310,7 +300,7 @@ StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
       if (solves >= options.max_newton_solves) return false;
       ++solves;
       Profile p;
-      if (!SolveOnSupports(game, sup, scale, start, &p)) continue;
+      if (!SolveOnSupports(game, sup, start, &p)) continue;
       if (!Normalize(&p.x, 1e-9) || !Normalize(&p.y, 1e-9) || !Normalize(&p.q, 1e-9) ||
           !Normalize(&p.r, 1e-9)) {
         continue;

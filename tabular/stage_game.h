@@ -66,7 +66,7 @@ struct StageSolution {
 
 struct StageOptions {
   // A candidate is accepted when its certified gain is at most this times the payoff scale
-  // (max |entry|, at least 1).
+  // (max |entry|: the game is solved scaled to 1).
   double tolerance = 1e-9;
   // Support enumeration gives up (kApproximate) after this many Newton solves: a bound on the
   // time one stage game may take (~0.02-0.3 ms per solve, by system size). Random games up to
