@@ -4,6 +4,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/tabular/test_games.h"
 
 namespace rmarl::tabular {
 namespace {
@@ -64,9 +65,7 @@ TEST(RobustGameTest, ParsesShapesTransitionsAndNatureChoices) {
 TEST(RobustGameTest, ShippedGamesLoad) {
   for (const char* name : {"robust_matching_pennies", "two_state_zero_sum", "risky_choice", "hedge",
                            "degraded_pennies", "stochastic_zero_sum"}) {
-    const std::string path =
-        std::string(RMARL_SOURCE_DIR) + "/tabular/games/" + name + ".textproto";
-    absl::StatusOr<RobustGame> g = LoadRobustGame(path);
+    absl::StatusOr<RobustGame> g = LoadRobustGame(testing::ShippedGamePath(name));
     EXPECT_TRUE(g.ok()) << g.status();
   }
 }

@@ -4,16 +4,12 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/tabular/test_games.h"
 
 namespace rmarl::tabular {
 namespace {
 
-RobustGame Load(const std::string& name) {
-  absl::StatusOr<RobustGame> g =
-      LoadRobustGame(std::string(RMARL_SOURCE_DIR) + "/tabular/games/" + name + ".textproto");
-  EXPECT_TRUE(g.ok()) << g.status();
-  return *g;
-}
+using ::rmarl::tabular::testing::Load;
 
 TEST(NashQTest, ConvergesToTheValueIterationSolutionOnAStochasticZeroSumGame) {
   const RobustGame g = Load("stochastic_zero_sum");

@@ -4,22 +4,13 @@
 
 #include "gtest/gtest.h"
 #include "tabular/game.h"
+#include "tests/tabular/test_games.h"
 
 namespace rmarl::tabular {
 namespace {
 
-RobustGame Load(const std::string& name) {
-  absl::StatusOr<RobustGame> g =
-      LoadRobustGame(std::string(RMARL_SOURCE_DIR) + "/tabular/games/" + name + ".textproto");
-  EXPECT_TRUE(g.ok()) << g.status();
-  return *g;
-}
-
-RobustGame Parse(const std::string& text) {
-  absl::StatusOr<RobustGame> g = ParseRobustGame(text, "inline");
-  EXPECT_TRUE(g.ok()) << g.status();
-  return *g;
-}
+using ::rmarl::tabular::testing::Load;
+using ::rmarl::tabular::testing::Parse;
 
 TEST(RobustViTest, RobustMatchingPenniesClosedForm) {
   // gamma = 0: the stage game. y(H) = 2 / (3 + a), a = 1 - d = 0.5; values -1/7 and 0.
