@@ -48,17 +48,9 @@ void PrioritizedSampler::Sample(int64_t oldest, int64_t size, int64_t capacity, 
         node = 2 * node + 1;
       }
     }
-    // Rounding can land on a zero leaf at the edge; step to the nearest live one.
-    int64_t slot = node - leaves_;
-    if (tree_[node] <= 0) {
-      for (int64_t s = slot; s >= 0; --s) {
-        if (tree_[leaves_ + s] > 0) {
-          slot = s;
-          break;
-        }
-      }
-    }
-    slots[k] = slot;
+    // Only subtrees of positive weight are entered (left when u < left or the right one is
+    // empty), so the leaf is a written row even when rounding leaves u >= a node's sum.
+    slots[k] = node - leaves_;
   }
 }
 

@@ -26,8 +26,20 @@ absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& 
   t.rate_limiter.min_size_to_sample = limiter.min_size_to_sample();
   t.rate_limiter.error_buffer = limiter.error_buffer();
   t.seed = config.seed();
+  // Also checked by the config loader; repeated for configs built in code.
+  if (!v1::ReplaySampler_IsValid(config.replay().sampler())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("replay.sampler: must be SAMPLER_UNIFORM or SAMPLER_PRIORITIZED, got ",
+                     static_cast<int>(config.replay().sampler())));
+  }
   if (config.replay().sampler() == v1::SAMPLER_PRIORITIZED) {
     const double exponent = config.replay().priority_exponent();
+    if (!(exponent > 0 && exponent <= 1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("replay.priority_exponent: must be in (0, 1] with replay.sampler = "
+                       "SAMPLER_PRIORITIZED, got ",
+                       exponent));
+    }
     t.make_sampler = [exponent](int64_t capacity) -> std::unique_ptr<Sampler> {
       return std::make_unique<PrioritizedSampler>(capacity, exponent);
     };

@@ -204,20 +204,20 @@ absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time
 
 absl::StatusOr<UpdatePrioritiesResult> Table::UpdatePriorities(
     const std::vector<uint64_t>& keys, const std::vector<double>& priorities) {
+  absl::MutexLock lock(&mu_);
+  if (!sampler_->prioritized()) {
+    return absl::FailedPreconditionError(
+        "UpdatePriorities: the table samples uniformly; set replay.sampler=SAMPLER_PRIORITIZED");
+  }
   if (keys.size() != priorities.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("priorities: ", priorities.size(), " values for ", keys.size(), " keys"));
   }
   for (size_t k = 0; k < priorities.size(); ++k) {
-    if (!(std::isfinite(priorities[k]) && priorities[k] >= 0)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("priorities[", k, "]: must be finite and >= 0, got ", priorities[k]));
+    if (!(priorities[k] >= 0 && priorities[k] <= kMaxPriority)) {  // Also false for NaN.
+      return absl::InvalidArgumentError(absl::StrCat("priorities[", k, "]: must be in [0, ",
+                                                     kMaxPriority, "], got ", priorities[k]));
     }
-  }
-  absl::MutexLock lock(&mu_);
-  if (!sampler_->prioritized()) {
-    return absl::FailedPreconditionError(
-        "UpdatePriorities: the table samples uniformly; set replay.sampler=SAMPLER_PRIORITIZED");
   }
   UpdatePrioritiesResult result;
   const uint64_t first = total_inserts_ - static_cast<uint64_t>(size_);

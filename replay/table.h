@@ -58,6 +58,10 @@ struct SampledKeys {
   std::vector<double> probabilities;
 };
 
+// Largest priority UpdatePriorities accepts: with exponents <= 1 the sum-tree's total stays
+// finite for any capacity up to 2^32.
+inline constexpr double kMaxPriority = 1e100;
+
 struct UpdatePrioritiesResult {
   int64_t updated = 0;
   int64_t stale = 0;  // Rows evicted (or never written): ignored.
@@ -100,9 +104,10 @@ class Table {
                                                       const std::atomic<bool>* cancelled = nullptr,
                                                       SampledKeys* keys = nullptr);
 
-  // Sets the priorities of rows by key (prioritized sampler). InvalidArgument naming the entry
-  // for a size mismatch or a negative or non-finite priority (then nothing changes);
-  // FailedPrecondition with the uniform sampler.
+  // Sets the priorities of rows by key (prioritized sampler). FailedPrecondition with the
+  // uniform sampler; InvalidArgument naming the entry for a size mismatch or a priority
+  // outside [0, kMaxPriority] (then nothing changes). Keys of rows no longer (or never) in
+  // the table count as stale.
   absl::StatusOr<UpdatePrioritiesResult> UpdatePriorities(const std::vector<uint64_t>& keys,
                                                           const std::vector<double>& priorities);
 

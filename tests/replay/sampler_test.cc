@@ -129,6 +129,8 @@ TEST(PrioritizedTableTest, BadPrioritiesNameTheEntryAndChangeNothing) {
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("priorities[1]")));
   EXPECT_THAT(table->UpdatePriorities({0, 1}, {0.0, INFINITY}).status(),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("priorities[1]")));
+  EXPECT_THAT(table->UpdatePriorities({0, 1}, {0.0, std::nan("")}).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("priorities[1]")));
   EXPECT_THAT(table->UpdatePriorities({0}, {}).status(),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("0 values for 1 keys")));
   // Row 0 keeps its priority: the rejected requests set nothing.
@@ -218,6 +220,20 @@ TEST(SamplerConfigTest, TheConfigSelectsAndValidatesTheSampler) {
               StatusIs(absl::StatusCode::kInvalidArgument,
                        HasSubstr("replay.priority_exponent: must be in (0, 1]")));
   EXPECT_THAT(ParseExperimentConfig("", {"replay.sampler=SAMPLER_FANCY"}).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("replay.sampler")));
+  // An unknown number passes the text parser (proto3 enums are open): the loader refuses it.
+  EXPECT_THAT(
+      ParseExperimentConfig("", {"replay.sampler=7"}).status(),
+      StatusIs(absl::StatusCode::kInvalidArgument,
+               HasSubstr("replay.sampler: must be SAMPLER_UNIFORM or SAMPLER_PRIORITIZED")));
+  // A config built in code, bypassing the loader: TableOptionsFromConfig checks again.
+  v1::ExperimentConfig raw = *ParseExperimentConfig("", {});
+  raw.mutable_replay()->set_sampler(v1::SAMPLER_PRIORITIZED);
+  raw.mutable_replay()->set_priority_exponent(0);
+  EXPECT_THAT(TableOptionsFromConfig(raw).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("replay.priority_exponent")));
+  raw.mutable_replay()->set_sampler(static_cast<v1::ReplaySampler>(7));
+  EXPECT_THAT(TableOptionsFromConfig(raw).status(),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("replay.sampler")));
 }
 

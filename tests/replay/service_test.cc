@@ -360,7 +360,10 @@ TEST_F(PrioritizedServiceTest, BatchesCarryKeysAndPrioritiesSteerTheDraws) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->updated(), 50);
   EXPECT_EQ(r->stale(), 1);
-  for (const v1::SampleBatch& b : Draw(3, 20)) {
+  const std::vector<v1::SampleBatch> steered = Draw(3, 20);
+  ASSERT_EQ(steered.size(), 3u);
+  for (const v1::SampleBatch& b : steered) {
+    ASSERT_EQ(b.keys_size(), 20);
     for (int k = 0; k < b.keys_size(); ++k) {
       EXPECT_EQ(b.keys(k), 7u);
       EXPECT_EQ(RowValueOf(b, k), 7.0f);
@@ -371,12 +374,15 @@ TEST_F(PrioritizedServiceTest, BatchesCarryKeysAndPrioritiesSteerTheDraws) {
   absl::StatusOr<v1::UpdatePrioritiesResponse> bad =
       client_->UpdatePriorities({1, 2}, {1.0, std::nan("")});
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities[1]: must be finite"));
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities[1]: must be in [0, "));
+  bad = client_->UpdatePriorities({1, 2}, {1.0, 1e308});  // Would overflow the tree's sum.
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities[1]: must be in [0, "));
   bad = client_->UpdatePriorities({1, 2}, {1.0});
   EXPECT_THAT(std::string(bad.status().message()), HasSubstr("priorities: 1 values for 2 keys"));
-  for (const v1::SampleBatch& b : Draw(1, 20)) {
-    for (int k = 0; k < b.keys_size(); ++k) EXPECT_EQ(b.keys(k), 7u);
-  }
+  const std::vector<v1::SampleBatch> after = Draw(1, 20);
+  ASSERT_EQ(after.size(), 1u);
+  ASSERT_EQ(after[0].keys_size(), 20);
+  for (int k = 0; k < after[0].keys_size(); ++k) EXPECT_EQ(after[0].keys(k), 7u);
 }
 
 TEST_F(ReplayServiceTest, UniformTablesRefusePrioritiesAndSendNoKeys) {
@@ -384,6 +390,9 @@ TEST_F(ReplayServiceTest, UniformTablesRefusePrioritiesAndSendNoKeys) {
   EXPECT_EQ(Info().sampler(), "uniform");
   absl::StatusOr<v1::UpdatePrioritiesResponse> r = client_->UpdatePriorities({0}, {1.0});
   EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition);
+  // Checked before the values: a bad priority on a uniform table is still the wrong table.
+  EXPECT_EQ(client_->UpdatePriorities({0}, {-1.0}).status().code(),
+            absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(r.status().message()), HasSubstr("replay.sampler=SAMPLER_PRIORITIZED"));
   grpc::ClientContext context;
   context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
