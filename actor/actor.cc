@@ -11,6 +11,7 @@
 #include "actor/weight_subscriber.h"
 #include "core/backoff.h"
 #include "core/columnar.h"
+#include "core/config.h"
 #include "core/logging.h"
 #include "core/status_macros.h"
 #include "envs/rng.h"
@@ -80,10 +81,7 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   const v1::ExperimentConfig& c = o.config;
   const int k = o.num_envs > 0 ? o.num_envs : c.actors().envs_per_actor();
   const uint64_t seed = o.seed != 0 ? o.seed : envs::DeriveSeed(c.seed(), 1000 + o.actor_id);
-  envs::EnvOptions env_options;
-  env_options.episode_limit = c.env().episode_limit();
-  env_options.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
-  env_options.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  const envs::EnvOptions env_options = EnvOptionsFor(c);
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
                          envs::VectorEnv::Create(c.env().scenario(), k, seed, env_options));
   const envs::ScenarioInfo& info = vec->info();
@@ -195,7 +193,10 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
     for (int i = 0; i < n; ++i) {
       chunk.Append(4 * i, obs[i].data());
       chunk.Append(4 * i + 1, actions[i].data());
-      chunk.Append(4 * i + 2, vec->noisy_rewards(i).data());
+      // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
+      chunk.Append(4 * i + 2, (c.algorithm().oracle_true_reward() ? vec->rewards(i)
+                                                                  : vec->noisy_rewards(i))
+                                  .data());
       chunk.Append(4 * i + 3, vec->next_obs(i).data());
     }
     for (int e = 0; e < k; ++e) {

@@ -45,7 +45,53 @@ absl::Status ValidateEnv(const v1::EnvConfig& env) {
   const double kappa = env.reward_uncertainty().kappa();
   RMARL_RETURN_IF_ERROR(Require(Finite(lambda) && lambda >= 0, "env.reward_uncertainty.lambda",
                                 lambda, "finite and >= 0"));
-  return Require(kappa > 0, "env.reward_uncertainty.kappa", kappa, "> 0");
+  RMARL_RETURN_IF_ERROR(Require(kappa > 0, "env.reward_uncertainty.kappa", kappa, "> 0"));
+  return Require(v1::NoisePlacement_IsValid(env.reward_uncertainty().placement()),
+                 "env.reward_uncertainty.placement",
+                 static_cast<int>(env.reward_uncertainty().placement()),
+                 "AFTER_SHARED_SUM or BEFORE_SHARED_SUM");
+}
+
+// The nature's own fields: enums in range, rates finite, and each option only where the
+// nature form has the part it changes.
+absl::Status ValidateNature(const v1::AlgorithmConfig& a, double kappa_lambda) {
+  RMARL_RETURN_IF_ERROR(Require(a.nature_form() != v1::NATURE_FORM_UNSPECIFIED &&
+                                    v1::NatureForm_IsValid(a.nature_form()),
+                                "algorithm.nature_form", static_cast<int>(a.nature_form()),
+                                "MODEL_BOX, SAMPLE_BOX, PENALIZED or MODEL_BALL"));
+  RMARL_RETURN_IF_ERROR(Require(v1::RewardModelScope_IsValid(a.reward_model_scope()),
+                                "algorithm.reward_model_scope",
+                                static_cast<int>(a.reward_model_scope()), "PER_AGENT or PER_TEAM"));
+  RMARL_RETURN_IF_ERROR(Require(v1::RewardModelInput_IsValid(a.reward_model_input()),
+                                "algorithm.reward_model_input",
+                                static_cast<int>(a.reward_model_input()),
+                                "STATE_ACTION or NEXT_STATE"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(a.lr_reward_model()) && a.lr_reward_model() >= 0,
+                                "algorithm.lr_reward_model", a.lr_reward_model(),
+                                "finite and >= 0 (0: algorithm.lr_nature)"));
+  if (a.has_nature_rho()) {
+    RMARL_RETURN_IF_ERROR(Require(Finite(a.nature_rho()) && a.nature_rho() >= 0,
+                                  "algorithm.nature_rho", a.nature_rho(),
+                                  "finite and >= 0 (unset: kappa * lambda)"));
+  }
+  const bool has_model = a.nature_form() == v1::MODEL_BOX || a.nature_form() == v1::MODEL_BALL;
+  const bool model_options = a.reward_model_scope() != v1::PER_AGENT ||
+                             a.reward_model_input() != v1::STATE_ACTION ||
+                             a.lr_reward_model() != 0;
+  if (model_options && !has_model) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.nature_form: ", v1::NatureForm_Name(a.nature_form()),
+        " has no reward model, so algorithm.reward_model_scope, reward_model_input and "
+        "lr_reward_model do not apply (use MODEL_BOX or MODEL_BALL)"));
+  }
+  const double rho = a.has_nature_rho() ? a.nature_rho() : kappa_lambda;
+  const bool uses_nature = a.agents() == v1::RMADDPG || a.adversaries() == v1::RMADDPG;
+  if (uses_nature && a.nature_form() == v1::PENALIZED && !(rho > 0)) {
+    return absl::InvalidArgumentError(
+        "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
+        "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
+  }
+  return absl::OkStatus();
 }
 
 absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
@@ -82,8 +128,7 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
       Require(a.m3ddpg_adv_eps() >= 0, "algorithm.m3ddpg_adv_eps", a.m3ddpg_adv_eps(), ">= 0"));
   RMARL_RETURN_IF_ERROR(Require(a.m3ddpg_adv_eps_s() >= 0, "algorithm.m3ddpg_adv_eps_s",
                                 a.m3ddpg_adv_eps_s(), ">= 0"));
-  return Require(a.nature_form() != v1::NATURE_FORM_UNSPECIFIED, "algorithm.nature_form",
-                 v1::NatureForm_Name(a.nature_form()), "MODEL_BOX, SAMPLE_BOX or PENALIZED");
+  return absl::OkStatus();
 }
 
 absl::Status ValidateReplay(const v1::ReplayConfig& r, const v1::RateLimiterConfig& l,
@@ -301,6 +346,8 @@ absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
       ValidateReplay(c.replay(), EffectiveRateLimiter(c),
                      static_cast<int64_t>(NumAgents(c)) * c.algorithm().batch_size()));
   RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
+  RMARL_RETURN_IF_ERROR(ValidateNature(
+      c.algorithm(), c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda()));
   return ValidateProcesses(c);
 }
 
@@ -348,6 +395,22 @@ absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::st
 absl::StatusOr<v1::ExperimentConfig> LoadCompleteExperimentConfig(const std::string& path) {
   RMARL_ASSIGN_OR_RETURN(std::string text, ReadTextFile(path));
   return ParseCompleteExperimentConfig(text, path);
+}
+
+envs::EnvOptions EnvOptionsFor(const v1::ExperimentConfig& c) {
+  envs::EnvOptions o;
+  o.episode_limit = c.env().episode_limit();
+  o.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
+  o.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  o.reward_uncertainty.noise_before_shared_sum =
+      c.env().reward_uncertainty().placement() == v1::BEFORE_SHARED_SUM;
+  return o;
+}
+
+double NatureRho(const v1::ExperimentConfig& c) {
+  return c.algorithm().has_nature_rho()
+             ? c.algorithm().nature_rho()
+             : c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda();
 }
 
 std::string ConfigToText(const v1::ExperimentConfig& config) {

@@ -10,6 +10,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "envs/env.h"
 #include "rmarl/v1/config.pb.h"
 
 namespace rmarl {
@@ -54,6 +55,13 @@ v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& config);
 
 // Agents of the config's scenario (1 if the scenario is unknown).
 int NumAgents(const v1::ExperimentConfig& config);
+
+// The engine options a config means (episode limit, reward uncertainty and its placement).
+// track_metrics is left at its default.
+envs::EnvOptions EnvOptionsFor(const v1::ExperimentConfig& config);
+
+// Half-width of the nature's uncertainty set: algorithm.nature_rho if set, else kappa * lambda.
+double NatureRho(const v1::ExperimentConfig& config);
 
 // Text format of a config (for status pages, logs and run directories). Proto3 leaves out
 // fields equal to zero, so the text is complete only when read without defaults: use

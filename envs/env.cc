@@ -154,7 +154,14 @@ void Env::DoStep(const T* const* agent_actions) {
   } else {
     std::copy(individual_.begin(), individual_.end(), rewards_.begin());
   }
-  uncertainty_.Apply(rewards_.data(), noisy_.data(), n, noise_rng_);
+  if (info().shared_reward && options_.reward_uncertainty.noise_before_shared_sum) {
+    uncertainty_.Apply(individual_.data(), noisy_.data(), n, noise_rng_);
+    double total = noisy_[0];
+    for (int i = 1; i < n; ++i) total += noisy_[i];
+    std::fill(noisy_.begin(), noisy_.end(), total);
+  } else {
+    uncertainty_.Apply(rewards_.data(), noisy_.data(), n, noise_rng_);
+  }
   ++episode_.steps;
   for (int i = 0; i < n; ++i) {
     episode_.true_return[i] += rewards_[i];

@@ -13,6 +13,10 @@ namespace rmarl::envs {
 struct RewardUncertaintyOptions {
   double lambda = 0.0;  // Uncertainty level, >= 0.
   double kappa = 2.0;   // Truncation in standard deviations, > 0.
+  // Shared-reward scenarios only: false (the default) noises the team sum once per agent;
+  // true noises each agent's individual reward and shares the noisy sum, so every agent sees
+  // the same r~ with N times the noise variance.
+  bool noise_before_shared_sum = false;
 
   // InvalidArgument naming the field if lambda is negative or not finite, or kappa <= 0/NaN.
   absl::Status Validate() const;

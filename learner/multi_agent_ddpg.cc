@@ -11,6 +11,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/synchronization/mutex.h"
+#include "core/config.h"
+#include "envs/scenario.h"
 
 namespace rmarl::learner {
 namespace {
@@ -50,12 +52,19 @@ DdpgOptions DdpgOptions::FromConfig(const v1::ExperimentConfig& config,
   o.m3ddpg_adv_eps = c.m3ddpg_adv_eps();
   o.m3ddpg_adv_eps_s = c.m3ddpg_adv_eps_s();
   o.m3ddpg_reference_quirks = c.m3ddpg_reference_quirks();
-  o.nature_form = c.nature_form() == v1::SAMPLE_BOX  ? NatureForm::kSampleBox
-                  : c.nature_form() == v1::PENALIZED ? NatureForm::kPenalized
-                                                     : NatureForm::kModelBox;
-  o.nature_rho =
-      config.env().reward_uncertainty().kappa() * config.env().reward_uncertainty().lambda();
+  o.nature_form = c.nature_form() == v1::SAMPLE_BOX   ? NatureForm::kSampleBox
+                  : c.nature_form() == v1::PENALIZED  ? NatureForm::kPenalized
+                  : c.nature_form() == v1::MODEL_BALL ? NatureForm::kModelBall
+                                                      : NatureForm::kModelBox;
+  o.nature_rho = NatureRho(config);
   o.lr_nature = c.lr_nature();
+  o.lr_reward_model = c.lr_reward_model();
+  o.nature_target_init_copy = c.nature_target_init_copy();
+  o.reward_model_per_team = c.reward_model_scope() == v1::PER_TEAM;
+  o.reward_model_next_state = c.reward_model_input() == v1::NEXT_STATE;
+  if (auto scenario = envs::CreateScenario(config.env().scenario()); scenario.ok()) {
+    o.shared_reward = (*scenario)->info().shared_reward;
+  }
   o.lr_actor = c.lr_actor();
   o.lr_critic = c.lr_critic();
   o.gamma = c.gamma();
@@ -87,7 +96,8 @@ absl::Status DdpgOptions::Validate() const {
   }
   for (const auto& [name, lr] :
        {std::pair{"algorithm.lr_actor", lr_actor}, std::pair{"algorithm.lr_critic", lr_critic},
-        std::pair{"algorithm.lr_nature", lr_nature}}) {
+        std::pair{"algorithm.lr_nature", lr_nature},
+        std::pair{"algorithm.lr_reward_model", lr_reward_model == 0 ? lr_nature : lr_reward_model}}) {
     if (!(lr > 0) || !std::isfinite(lr)) {
       return absl::InvalidArgumentError(absl::StrCat(name, ": must be finite and > 0, got ", lr));
     }
@@ -107,8 +117,8 @@ absl::Status DdpgOptions::Validate() const {
   }
   if (nature_form == NatureForm::kPenalized && !(nature_rho > 0)) {
     return absl::InvalidArgumentError(
-        "algorithm.nature_form: PENALIZED needs env.reward_uncertainty.lambda > 0 (its fidelity "
-        "term divides by (kappa * lambda)^2)");
+        "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
+        "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
   }
   return absl::OkStatus();
 }
@@ -138,29 +148,51 @@ std::vector<MultiAgentDdpg::Agent> MultiAgentDdpg::BuildAgents(const DdpgOptions
   auto adam = [](models::Mlp& net, double lr) {
     return std::make_unique<models::FlatAdam>(net, lr, 0.9, 0.999, 1e-8);
   };
-  auto pair = [&](int64_t in, int64_t out, models::Mlp* online, models::Mlp* target) {
+  auto pair = [&](int64_t in, int64_t out, models::Mlp* online, models::Mlp* target,
+                  bool copy) {
     *online = models::Mlp(models::MlpOptions{in, o.hidden, out, o.init});
     *target = models::Mlp(models::MlpOptions{in, o.hidden, out, o.init});
-    if (o.target_init_copy) models::CopyParameters(**online, **target);
+    if (copy) models::CopyParameters(**online, **target);
   };
   // MADDPG's networks for every agent first, natures after: the draws of the shared
   // initialization stream are then the same whatever the rules (the equivalence tests need it).
   for (size_t i = 0; i < agents.size(); ++i) {
     Agent& a = agents[i];
     a.rule = o.rules.empty() ? Rule::kMaddpg : o.rules[i];
-    pair(o.obs_dims[i], o.action_dim, &a.actor, &a.target_actor);
-    pair(joint, 1, &a.critic, &a.target_critic);
+    pair(o.obs_dims[i], o.action_dim, &a.actor, &a.target_actor, o.target_init_copy);
+    pair(joint, 1, &a.critic, &a.target_critic, o.target_init_copy);
     a.actor_opt = adam(a.actor, o.lr_actor);
     a.critic_opt = adam(a.critic, o.lr_critic);
   }
-  for (Agent& a : agents) {
+  int64_t all_obs = 0;
+  for (int64_t d : o.obs_dims) all_obs += d;
+  const bool copy = o.target_init_copy || o.nature_target_init_copy;
+  const bool has_model =
+      o.nature_form == NatureForm::kModelBox || o.nature_form == NatureForm::kModelBall;
+  for (size_t i = 0; i < agents.size(); ++i) {
+    Agent& a = agents[i];
     if (a.rule != Rule::kRmaddpg) continue;
-    pair(joint, 1, &a.nature, &a.target_nature);
-    a.nature_opt = adam(a.nature, o.lr_nature);
-    if (o.nature_form == NatureForm::kModelBox) {
-      pair(joint, 1, &a.reward_model, &a.target_reward_model);
-      a.reward_opt = adam(a.reward_model, o.lr_nature);
+    // Reward group: the R-MADDPG agents of i's team when they share a reward, else i alone.
+    const bool team = o.reward_model_per_team && o.shared_reward;
+    for (size_t j = 0; j < agents.size(); ++j) {
+      const bool same_team = o.adversary.empty() || o.adversary[j] == o.adversary[i];
+      if (j == i || (team && same_team && agents[j].rule == Rule::kRmaddpg)) {
+        a.reward_group.push_back(static_cast<int>(j));
+      }
     }
+    if (o.nature_form != NatureForm::kModelBall) {
+      pair(joint, 1, &a.nature, &a.target_nature, copy);
+      a.nature_opt = adam(a.nature, o.lr_nature);
+    }
+    if (!has_model) continue;
+    if (a.reward_group.front() != static_cast<int>(i)) {  // A teammate's model.
+      a.reward_model = agents[a.reward_group.front()].reward_model;
+      a.target_reward_model = agents[a.reward_group.front()].target_reward_model;
+      continue;
+    }
+    pair(o.reward_model_next_state ? all_obs : joint, 1, &a.reward_model, &a.target_reward_model,
+         copy);
+    a.reward_opt = adam(a.reward_model, o.lr_reward_model > 0 ? o.lr_reward_model : o.lr_nature);
   }
   return agents;
 }
@@ -225,6 +257,29 @@ std::vector<torch::Tensor> MultiAgentDdpg::Perturb(int i, models::Mlp& q,
   return actions;
 }
 
+torch::Tensor MultiAgentDdpg::RewardModelInput(const Batch& b) const {
+  std::vector<torch::Tensor> parts;
+  if (options_.reward_model_next_state) {
+    for (const AgentBatch& a : b.agents) parts.push_back(a.next_obs);
+    return Cat(parts);
+  }
+  for (const AgentBatch& a : b.agents) parts.push_back(a.obs);
+  for (const AgentBatch& a : b.agents) parts.push_back(a.action);
+  return Cat(parts);
+}
+
+torch::Tensor MultiAgentDdpg::BallWeight(const Batch& b, bool target) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor weight;
+  for (int j = 0; j < num_agents(); ++j) {
+    models::Mlp& actor = target ? agents_[j].target_actor : agents_[j].actor;
+    const torch::Tensor p = torch::softmax(actor->forward(b.agents[j].obs), -1);
+    const torch::Tensor w = (b.agents[j].action * p).sum(-1) / p.norm(2, -1);
+    weight = j == 0 ? w : weight * w;
+  }
+  return weight;
+}
+
 torch::Tensor MultiAgentDdpg::NatureReward(int i, const Batch& b, bool target) {
   torch::NoGradGuard no_grad;
   Agent& me = agents_[i];
@@ -237,7 +292,12 @@ torch::Tensor MultiAgentDdpg::NatureReward(int i, const Batch& b, bool target) {
   switch (options_.nature_form) {
     case NatureForm::kModelBox: {
       models::Mlp& model = target ? me.target_reward_model : me.reward_model;
-      return model->forward(x).squeeze(-1) + rho * torch::tanh(nature->forward(x).squeeze(-1));
+      return model->forward(RewardModelInput(b)).squeeze(-1) +
+             rho * torch::tanh(nature->forward(x).squeeze(-1));
+    }
+    case NatureForm::kModelBall: {
+      models::Mlp& model = target ? me.target_reward_model : me.reward_model;
+      return model->forward(RewardModelInput(b)).squeeze(-1) - rho * BallWeight(b, target);
     }
     case NatureForm::kSampleBox:
       return b.agents[i].reward + rho * torch::tanh(nature->forward(x).squeeze(-1));
@@ -255,17 +315,28 @@ void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
   const torch::Tensor x = Cat(joint);
   const torch::Tensor& observed = b.agents[i].reward;
   const double rho = options_.nature_rho;
-  if (me.reward_model) {  // The reward model: least squares on the observed reward.
-    const torch::Tensor loss = (me.reward_model->forward(x).squeeze(-1) - observed).pow(2).mean();
+  if (me.reward_opt) {  // The reward model's owner: least squares on the group's mean reward.
+    torch::Tensor target = b.agents[me.reward_group[0]].reward;
+    for (size_t k = 1; k < me.reward_group.size(); ++k) {
+      target = target + b.agents[me.reward_group[k]].reward;
+    }
+    if (me.reward_group.size() > 1) target = target / static_cast<double>(me.reward_group.size());
+    const torch::Tensor loss =
+        (me.reward_model->forward(RewardModelInput(b)).squeeze(-1) - target).pow(2).mean();
     me.reward_model->ZeroGrad();
     loss.backward();
     Clip(*me.reward_model);
     me.reward_opt->Step();
   }
+  if (!me.nature) {  // kModelBall: the worst case is closed-form; report its mean shift.
+    stats->nature_loss[i] = -rho * BallWeight(b, /*target=*/false).mean().item<double>();
+    return;
+  }
   const torch::Tensor out = me.nature->forward(x).squeeze(-1);
-  // Gradient descent on the reward the nature hands the critic (eq. 3.7).
+  // Gradient descent on the reward the nature hands the critic (eq. 3.7). PENALIZED's
+  // fidelity coefficient 1 / (2 rho) puts its minimiser at r~ - rho, the set's edge.
   const torch::Tensor loss = options_.nature_form == NatureForm::kPenalized
-                                 ? out.mean() + (observed - out).pow(2).mean() / (2 * rho * rho)
+                                 ? out.mean() + (observed - out).pow(2).mean() / (2 * rho)
                                  : (rho * torch::tanh(out)).mean();
   me.nature->ZeroGrad();
   loss.backward();
@@ -332,7 +403,7 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   models::SoftUpdate(*me.actor, *me.target_actor, options_.tau);
   models::SoftUpdate(*me.critic, *me.target_critic, options_.tau);
   if (me.nature) models::SoftUpdate(*me.nature, *me.target_nature, options_.tau);
-  if (me.reward_model) models::SoftUpdate(*me.reward_model, *me.target_reward_model, options_.tau);
+  if (me.reward_opt) models::SoftUpdate(*me.reward_model, *me.target_reward_model, options_.tau);
   stats->critic_loss[i] = critic_loss.item<double>();
   stats->actor_loss[i] = actor_loss.item<double>();
   stats->q_mean[i] = q.mean().item<double>();

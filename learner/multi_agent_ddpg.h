@@ -25,7 +25,15 @@
 namespace rmarl::learner {
 
 enum class Rule { kMaddpg, kM3ddpg, kRmaddpg };
-enum class NatureForm { kModelBox, kSampleBox, kPenalized };
+// R-MADDPG's nature (rmarl.v1.NatureForm): what replaces agent i's reward in its critic target.
+//   kModelBox:  Rhat_i(x, a) + rho * tanh(M_i(x, a)); Rhat_i least squares on r~, M_i descends
+//               on its own output.
+//   kSampleBox: r~_i + rho * tanh(N_i(x, a)); N_i descends.
+//   kPenalized: N_i(x, a), trained on mean N + (N - r~)^2 / (2 rho) (minimiser r~ - rho).
+//   kModelBall: Rhat_i(x, a) - rho * prod_j <a_j, p_j> / |p_j|_2, p_j = softmax of actor j's
+//               logits at o_j: the worst case of the L2 ball of radius rho around Rhat_i(s, .)
+//               over joint actions, against the product policy (no adversarial network).
+enum class NatureForm { kModelBox, kSampleBox, kPenalized, kModelBall };
 
 struct DdpgOptions {
   std::vector<int64_t> obs_dims;   // Per agent, in agent order.
@@ -37,6 +45,13 @@ struct DdpgOptions {
   NatureForm nature_form = NatureForm::kModelBox;
   double nature_rho = 0.0;  // kappa * lambda: half-width of the reward uncertainty set.
   double lr_nature = 1e-2;
+  double lr_reward_model = 0.0;          // 0: lr_nature.
+  bool nature_target_init_copy = false;  // Nature targets start as copies (or per the preset).
+  // Agents of one team share one reward model fit to the team's mean noisy reward, when
+  // shared_reward says team members receive one reward (simple_spread).
+  bool reward_model_per_team = false;
+  bool shared_reward = false;
+  bool reward_model_next_state = false;  // Rhat(x') instead of Rhat(x, a).
   int64_t action_dim = 5;
   double lr_actor = 1e-2;
   double lr_critic = 1e-2;
@@ -76,6 +91,11 @@ class MultiAgentDdpg final : public Algorithm {
   // R-MADDPG agents: the reward model Rhat (model_box) and the adversarial head (M, or N).
   models::Mlp& reward_model(int i) { return agents_[i].reward_model; }
   models::Mlp& nature(int i) { return agents_[i].nature; }
+  models::Mlp& target_reward_model(int i) { return agents_[i].target_reward_model; }
+  models::Mlp& target_nature(int i) { return agents_[i].target_nature; }
+  // The agents whose rewards agent i's reward model is fit to (their mean): agent i alone,
+  // or its team with reward_model_per_team in a shared-reward scenario.
+  const std::vector<int>& reward_group(int i) const { return agents_[i].reward_group; }
   // The (target) nature's reward for agent i at the batch's (x, a) and observed reward r~.
   torch::Tensor NatureReward(int i, const Batch& batch, bool target);
   // Rate of M3DDPG's perturbation of agent j's action when agent i learns (0 for j == i).
@@ -89,8 +109,11 @@ class MultiAgentDdpg final : public Algorithm {
   struct Agent {
     Rule rule = Rule::kMaddpg;
     models::Mlp actor{nullptr}, critic{nullptr}, target_actor{nullptr}, target_critic{nullptr};
-    models::Mlp reward_model{nullptr}, target_reward_model{nullptr};  // kModelBox only.
-    models::Mlp nature{nullptr}, target_nature{nullptr};              // R-MADDPG only.
+    // kModelBox and kModelBall. With a team model every member holds the same module and
+    // only the first member (the owner, which has reward_opt) trains and soft-updates it.
+    models::Mlp reward_model{nullptr}, target_reward_model{nullptr};
+    models::Mlp nature{nullptr}, target_nature{nullptr};  // The adversarial head, if any.
+    std::vector<int> reward_group;
     std::unique_ptr<models::FlatAdam> actor_opt, critic_opt, reward_opt, nature_opt;
     // Every (name, network) of this agent, for checkpoints and tests.
     std::vector<std::pair<std::string, models::Mlp>> Networks() const;
@@ -101,6 +124,9 @@ class MultiAgentDdpg final : public Algorithm {
   torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, torch::Tensor* logits = nullptr);
   void UpdateAgent(int i, const Batch& batch, UpdateStats* stats);
   void UpdateNature(int i, const Batch& batch, UpdateStats* stats);
+  torch::Tensor RewardModelInput(const Batch& batch) const;
+  // prod_j <a_j, p_j> / |p_j|_2 over the batch rows (kModelBall's worst-case direction).
+  torch::Tensor BallWeight(const Batch& batch, bool target);
   static std::vector<std::pair<std::string, models::FlatAdam*>> Optimizers(const Agent& a);
   void Clip(models::MlpImpl& net) const;
 

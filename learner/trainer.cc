@@ -49,10 +49,7 @@ Trainer::~Trainer() {
 
 absl::Status Trainer::Init() {
   const v1::ExperimentConfig& c = options_.config;
-  envs::EnvOptions env_options;
-  env_options.episode_limit = c.env().episode_limit();
-  env_options.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
-  env_options.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  const envs::EnvOptions env_options = EnvOptionsFor(c);
   RMARL_ASSIGN_OR_RETURN(
       vec_, envs::VectorEnv::Create(c.env().scenario(), options_.num_envs, c.seed(), env_options));
   // The trainer paces updates itself: the table's limiter never blocks.
@@ -135,7 +132,10 @@ absl::Status Trainer::StoreStep() {
   for (int i = 0; i < vec_->num_agents(); ++i) {
     view.columns.push_back(reinterpret_cast<const char*>(obs_[i].data()));
     view.columns.push_back(reinterpret_cast<const char*>(actions_[i].data()));
-    view.columns.push_back(reinterpret_cast<const char*>(vec_->noisy_rewards(i).data()));
+    // The oracle diagnostic stores the true reward: every critic target then uses R.
+    const bool oracle = options_.config.algorithm().oracle_true_reward();
+    view.columns.push_back(reinterpret_cast<const char*>(
+        (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data()));
     view.columns.push_back(reinterpret_cast<const char*>(vec_->next_obs(i).data()));
   }
   view.columns.push_back(reinterpret_cast<const char*>(done_.data()));

@@ -104,14 +104,17 @@ for sc in scenarios:
                 continue
             n = min(len(t) for t in tables)
             with open(f"{out}/curve_{sc}_{a}_lambda{l}.dat", "w") as f:
-                f.write("# episodes agents_true mean lo hi success_mean success_lo success_hi\n")
+                f.write("# episodes agents_true mean lo hi success_mean success_lo success_hi "
+                        "covered_any_step_mean covered_lo covered_hi\n")
                 for k in range(n):
                     ep = int(tables[0][k]["episodes"])
                     m, ci = stats([float(t[k]["agents_true_return"]) for t in tables])
                     line = f"{ep} {m:.4f} {m - ci:.4f} {m + ci:.4f}"
-                    if "success" in tables[0][k]:
-                        sm, sci = stats([float(t[k]["success"]) for t in tables])
-                        line += f" {sm:.4f} {sm - sci:.4f} {sm + sci:.4f}"
+                    # Success at the last step (ours), then cover at any step (the lineage's).
+                    for name in ("success", "covered_any_step"):
+                        if name in tables[0][k]:
+                            sm, sci = stats([float(t[k][name]) for t in tables])
+                            line += f" {sm:.4f} {sm - sci:.4f} {sm + sci:.4f}"
                     f.write(line + "\n")
 print("\n".join(summary))
 PY
@@ -140,6 +143,15 @@ if command -v gnuplot >/dev/null; then
           sep=", "
         done
         [[ -n $plot ]] && gnuplot -e "set terminal pngcairo size 900,540 noenhanced; set output '$OUT/fig2_success_lambda${l}.png'; set title 'cooperative navigation, lambda $l: success rate (all landmarks occupied at the last step)'; set xlabel 'episodes'; set yrange [0:*]; plot $plot" 2>/dev/null || true
+        plot="" sep="" c=0
+        for a in $ALGORITHMS; do
+          f="$OUT/curve_${sc}_${a}_lambda${l}.dat"
+          c=$((c + 1))
+          [[ -s $f ]] && (($(awk '!/^#/ { print NF; exit }' "$f") >= 10)) || continue
+          plot+="$sep'$f' using 1:9:10 with filledcurves fs transparent solid 0.2 noborder lc $c title '$a 95%', '$f' using 1:8 with lines lw 2 lc $c title '$a'"
+          sep=", "
+        done
+        [[ -n $plot ]] && gnuplot -e "set terminal pngcairo size 900,540 noenhanced; set output '$OUT/fig2_cover_lambda${l}.png'; set title 'cooperative navigation, lambda $l: every landmark overlapped by an agent at some step (the R-MADDPG lineage success)'; set xlabel 'episodes'; set yrange [0:*]; plot $plot" 2>/dev/null || true
       fi
     done
   done

@@ -54,7 +54,8 @@ add_test(NAME deploy.check
 set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
 
 if(RMARL_WITH_TORCH)
-  add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/trainer_test.cc models/models_test.cc)
+  add_executable(learner_test learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
+                learner/trainer_test.cc models/models_test.cc)
   target_link_libraries(learner_test PRIVATE rmarl_learner GTest::gmock GTest::gtest_main rmarl_warnings)
   gtest_discover_tests(learner_test DISCOVERY_TIMEOUT 60)
 
@@ -90,6 +91,11 @@ if(RMARL_WITH_TORCH)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_quick_test.sh
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(reproduce_paper.quick PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+                       ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
+  add_test(NAME nature_study.quick
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/nature_study_quick_test.sh
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(nature_study.quick PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
                        ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
 

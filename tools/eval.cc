@@ -94,11 +94,8 @@ absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   if (!same) {
     RMARL_ASSIGN_OR_RETURN(adversaries, LoadRun(o.adversaries_run, &info));
   }
-  envs::EnvOptions env_options;
-  env_options.episode_limit = agents.config.env().episode_limit();
-  env_options.reward_uncertainty.lambda =
-      o.lambda >= 0 ? o.lambda : agents.config.env().reward_uncertainty().lambda();
-  env_options.reward_uncertainty.kappa = agents.config.env().reward_uncertainty().kappa();
+  envs::EnvOptions env_options = EnvOptionsFor(agents.config);
+  if (o.lambda >= 0) env_options.reward_uncertainty.lambda = o.lambda;
   const int k = static_cast<int>(std::min<int64_t>(o.envs, o.episodes));
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
                          envs::VectorEnv::Create(info.name, k, o.seed, env_options));

@@ -10,6 +10,10 @@ namespace {
 constexpr int kAgents = 3;
 constexpr int kLandmarks = 3;
 constexpr double kOccupiedDistance = 0.1;
+constexpr double kAgentSize = 0.15;
+constexpr double kLandmarkSize = 0.05;
+// The R-MADDPG lineage's success test: a landmark is covered while an agent overlaps it.
+constexpr double kCoverDistance = kAgentSize + kLandmarkSize;
 
 class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
  public:
@@ -22,11 +26,12 @@ class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
                          kLandmarks,
                          /*shared_reward=*/true,
                          /*has_goal=*/false,
-                         {"success", "min_dist_sum", "occupied_landmarks", "collisions"}}) {}
+                         {"success", "min_dist_sum", "occupied_landmarks", "collisions",
+                          "covered_any_step"}}) {}
 
   World MakeWorld() const override {
-    return World(std::vector<EntitySpec>(kAgents, internal::Spec(0.15, true, true)),
-                 std::vector<EntitySpec>(kLandmarks, internal::Spec(0.05, false, false)));
+    return World(std::vector<EntitySpec>(kAgents, internal::Spec(kAgentSize, true, true)),
+                 std::vector<EntitySpec>(kLandmarks, internal::Spec(kLandmarkSize, false, false)));
   }
 
   void ResetWorld(Rng& rng, World* w) const override {
@@ -86,16 +91,20 @@ class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
     out[3] = occupied;
   }
 
-  // success: all landmarks occupied now; min_dist_sum: now; occupied_landmarks: mean per
-  // step; collisions: colliding agent pairs (unordered, self excluded) summed over steps.
+  // success: all landmarks occupied (an agent within 0.1) now, i.e. at the last step at
+  // episode end; min_dist_sum: now; occupied_landmarks: mean per step; collisions: colliding
+  // agent pairs (unordered, self excluded) summed over steps; covered_any_step: 1 once every
+  // landmark overlapped an agent (distance < agent size + landmark size = 0.2) at one step,
+  // the success of the R-MADDPG lineage, whose episodes end there.
   void UpdateMetrics(const World& w, int t, double* m) const override {
     double min_dist[kLandmarks];
     MinDistances(w, min_dist);
     double min_sum = 0.0;
-    int occupied = 0;
+    int occupied = 0, covered = 0;
     for (double d : min_dist) {
       min_sum += d;
       if (d < kOccupiedDistance) ++occupied;
+      if (d < kCoverDistance) ++covered;
     }
     int pairs = 0;
     for (int a = 0; a < kAgents; ++a) {
@@ -105,6 +114,7 @@ class SimpleSpread final : public internal::ScenarioBase<SimpleSpread> {
     m[1] = min_sum;
     m[2] += (occupied - m[2]) / t;
     m[3] += pairs;
+    if (covered == kLandmarks) m[4] = 1.0;
   }
 
  private:

@@ -139,6 +139,63 @@ TEST(ConfigTest, RunDirectoryConfigsKeepZeroValuesThatDifferFromTheDefaults) {
   EXPECT_EQ(ParseExperimentConfig(text)->env().reward_uncertainty().lambda(), 1.0);
 }
 
+TEST(ConfigTest, NatureVariantsNameTheBadField) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"algorithm.nature_form=MODEL_CUBE"}, "algorithm.nature_form"},
+      {{"algorithm.nature_form=9"}, "algorithm.nature_form"},
+      {{"algorithm.reward_model_scope=7"}, "algorithm.reward_model_scope"},
+      {{"algorithm.reward_model_input=3"}, "algorithm.reward_model_input"},
+      {{"env.reward_uncertainty.placement=4"}, "env.reward_uncertainty.placement"},
+      {{"algorithm.nature_rho=-1"}, "algorithm.nature_rho"},
+      {{"algorithm.nature_rho=nan"}, "algorithm.nature_rho"},
+      {{"algorithm.lr_reward_model=-0.1"}, "algorithm.lr_reward_model"},
+      // A variant given a lambda it cannot use: PENALIZED divides by the set's half-width.
+      {{"env.reward_uncertainty.lambda=0", "algorithm.nature_form=PENALIZED"},
+       "algorithm.nature_form"},
+      // Reward-model options on a form that has no reward model.
+      {{"algorithm.nature_form=SAMPLE_BOX", "algorithm.reward_model_scope=PER_TEAM"},
+       "algorithm.nature_form"},
+  };
+  for (const auto& [overrides, field] : cases) {
+    EXPECT_THAT(ParseExperimentConfig("", overrides), StatusIs(kInvalid, HasSubstr(field)))
+        << overrides.back();
+  }
+  // PENALIZED at lambda 0 is fine with an explicit set, and for MADDPG-only runs.
+  EXPECT_TRUE(ParseExperimentConfig("", {"env.reward_uncertainty.lambda=0",
+                                         "algorithm.nature_form=PENALIZED",
+                                         "algorithm.nature_rho=1"})
+                  .ok());
+  EXPECT_TRUE(ParseExperimentConfig("", {"env.reward_uncertainty.lambda=0",
+                                         "algorithm.nature_form=PENALIZED",
+                                         "algorithm.agents=MADDPG", "algorithm.adversaries=MADDPG"})
+                  .ok());
+}
+
+TEST(ConfigTest, AnExplicitZeroRhoSurvivesTheRunDirectory) {
+  absl::StatusOr<v1::ExperimentConfig> c =
+      ParseExperimentConfig("", {"algorithm.nature_rho=0", "env.reward_uncertainty.lambda=2"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_DOUBLE_EQ(NatureRho(*c), 0.0);
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(*c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->algorithm().has_nature_rho());
+  EXPECT_DOUBLE_EQ(NatureRho(*back), 0.0);
+  back->mutable_algorithm()->clear_nature_rho();
+  EXPECT_DOUBLE_EQ(NatureRho(*back), 4.0);  // kappa 2 x lambda 2.
+}
+
+TEST(ConfigTest, EnvOptionsCarryTheNoisePlacement) {
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "", {"env.reward_uncertainty.placement=BEFORE_SHARED_SUM", "env.episode_limit=30",
+           "env.reward_uncertainty.lambda=3"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  const envs::EnvOptions o = EnvOptionsFor(*c);
+  EXPECT_TRUE(o.reward_uncertainty.noise_before_shared_sum);
+  EXPECT_EQ(o.episode_limit, 30);
+  EXPECT_EQ(o.reward_uncertainty.lambda, 3.0);
+  EXPECT_FALSE(EnvOptionsFor(DefaultExperimentConfig()).reward_uncertainty.noise_before_shared_sum);
+}
+
 TEST(ConfigTest, TextRoundTrips) {
   const v1::ExperimentConfig c = DefaultExperimentConfig();
   absl::StatusOr<v1::ExperimentConfig> again = ParseExperimentConfig(ConfigToText(c));

@@ -116,6 +116,31 @@ TEST(SpreadMetricsSuccessTest, AllLandmarksCoveredIsSuccess) {
   EXPECT_NEAR(m[1], 0.05, 1e-12);
   EXPECT_EQ(m[2], 3.0);
   EXPECT_EQ(m[3], 0.0);
+  EXPECT_EQ(m[4], 1.0);
+}
+
+// covered_any_step: every landmark overlapped (distance < 0.15 + 0.05) at some step, kept
+// after the agents leave; success needs all within 0.1 at the current step.
+TEST(SpreadMetricsSuccessTest, CoverAtAnyStepUsesTheOverlapAndIsKept) {
+  auto env = *Env::Create("cooperative_navigation");
+  WorldState s;
+  s.agents = {At(-1.0, 0.0), At(1.0, 0.0), At(0.0, 1.5)};
+  s.agents[0].vel = Vec2(0.0, -1.0);  // Moves 0.075 down in step 1, 0.05625 in step 2.
+  s.landmarks = {At(-1.0, 0.12), At(1.0, 0.0), At(0.0, 1.5)};
+  ASSERT_TRUE(env->LoadState(s).ok());
+  const std::vector<double> still(15, 0.0);
+  ASSERT_TRUE(env->Step(still).ok());  // Landmark 0 is 0.195 from agent 0: covered, not occupied.
+  EXPECT_EQ(env->episode().metrics[0], 0.0);
+  EXPECT_EQ(env->episode().metrics[4], 1.0);
+  ASSERT_TRUE(env->Step(still).ok());  // 0.25125 away now: no longer covered, still counted.
+  EXPECT_NEAR(env->episode().metrics[1], 0.12 + 0.075 + 0.05625, 1e-12);
+  EXPECT_EQ(env->episode().metrics[4], 1.0);
+  // Never all covered: landmark 2 stays 0.3 from every agent.
+  s.agents[0].vel = Vec2::Zero();
+  s.landmarks[2] = At(0.0, 1.8);
+  ASSERT_TRUE(env->LoadState(s).ok());
+  for (int t = 0; t < 3; ++t) ASSERT_TRUE(env->Step(still).ok());
+  EXPECT_EQ(env->episode().metrics[4], 0.0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 
+#include "envs/env.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/status_matchers.h"
@@ -88,6 +89,53 @@ TEST(RewardUncertaintyTest, ValidateNamesTheBadField) {
   EXPECT_THAT(o.Validate(), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("kappa")));
   o.kappa = 2;
   EXPECT_TRUE(o.Validate().ok());
+}
+
+// BEFORE_SHARED_SUM draws the same z_i as the default placement (one per agent and step, in
+// agent order) but adds them to the individual rewards before the team sum: every agent then
+// sees R + lambda * sum_i z_i, where the default gives agent i R + lambda * z_i.
+TEST(NoisePlacementTest, BeforeTheSharedSumEveryAgentSeesTheSumOfTheDraws) {
+  EnvOptions after, before;
+  after.reward_uncertainty.lambda = before.reward_uncertainty.lambda = 1.5;
+  before.reward_uncertainty.noise_before_shared_sum = true;
+  auto a = *Env::Create("simple_spread", after);
+  auto b = *Env::Create("simple_spread", before);
+  a->Reset(11);
+  b->Reset(11);
+  std::vector<double> joint(15);
+  double spread = 0;
+  for (int t = 0; t < 25; ++t) {
+    for (size_t k = 0; k < joint.size(); ++k) joint[k] = std::sin(0.3 * t + k);
+    ASSERT_TRUE(a->Step(joint).ok());
+    ASSERT_TRUE(b->Step(joint).ok());
+    double sum_of_draws = 0;
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_EQ(a->rewards()[i], b->rewards()[i]);  // The true reward is unchanged.
+      sum_of_draws += a->noisy_rewards()[i] - a->rewards()[i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(b->noisy_rewards()[i] - b->rewards()[i], sum_of_draws, 1e-9) << t;
+      EXPECT_EQ(b->noisy_rewards()[i], b->noisy_rewards()[0]);
+    }
+    spread += std::abs(a->noisy_rewards()[0] - a->noisy_rewards()[1]);
+  }
+  EXPECT_GT(spread, 0) << "the default placement draws per agent";
+}
+
+TEST(NoisePlacementTest, ScenariosWithoutASharedRewardIgnoreIt) {
+  EnvOptions after, before;
+  after.reward_uncertainty.lambda = before.reward_uncertainty.lambda = 2.0;
+  before.reward_uncertainty.noise_before_shared_sum = true;
+  auto a = *Env::Create("simple_push", after);
+  auto b = *Env::Create("simple_push", before);
+  a->Reset(5);
+  b->Reset(5);
+  for (int t = 0; t < 25; ++t) {
+    const std::vector<double> joint(10, 0.1 * t);
+    ASSERT_TRUE(a->Step(joint).ok());
+    ASSERT_TRUE(b->Step(joint).ok());
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(a->noisy_rewards()[i], b->noisy_rewards()[i]);
+  }
 }
 
 }  // namespace

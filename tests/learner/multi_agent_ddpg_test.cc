@@ -13,6 +13,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rmarl/v1/config.pb.h"
+#include "tests/learner/hand_nets.h"
 #include "tests/testing/status_matchers.h"
 
 namespace rmarl::learner {
@@ -20,107 +21,6 @@ namespace {
 
 using ::rmarl::testing::StatusIs;
 using ::testing::HasSubstr;
-
-// A dense layer copied out of a module, evaluated in double.
-struct Layer {
-  std::vector<double> w, b;
-  int64_t in = 0, out = 0;
-  std::vector<double> operator()(const std::vector<double>& x, bool relu) const {
-    std::vector<double> y(out);
-    for (int64_t o = 0; o < out; ++o) {
-      double s = b[o];
-      for (int64_t k = 0; k < in; ++k) s += w[o * in + k] * x[k];
-      y[o] = relu ? std::max(0.0, s) : s;
-    }
-    return y;
-  }
-};
-
-std::vector<double> ToDoubles(const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().to(torch::kFloat64).contiguous();
-  return std::vector<double>(c.data_ptr<double>(), c.data_ptr<double>() + c.numel());
-}
-
-// The MLP of a module, in double.
-struct Net {
-  explicit Net(models::Mlp& m) {
-    auto p = m->named_parameters();
-    for (const char* name : {"fc1", "fc2", "out"}) {
-      const torch::Tensor& w = p[std::string(name) + ".weight"];
-      layers.push_back(
-          {ToDoubles(w), ToDoubles(p[std::string(name) + ".bias"]), w.size(1), w.size(0)});
-    }
-  }
-  std::vector<double> operator()(const std::vector<double>& x) const {
-    return layers[2](layers[1](layers[0](x, true), true), false);
-  }
-  // d out[0] / d x for a scalar-output net (back-propagation by hand).
-  std::vector<double> Gradient(const std::vector<double>& x) const {
-    const auto h1 = layers[0](x, true), h2 = layers[1](h1, true);
-    std::vector<double> g2(layers[1].out), g1(layers[0].out, 0.0), gx(layers[0].in, 0.0);
-    for (int64_t o = 0; o < layers[1].out; ++o) g2[o] = h2[o] > 0 ? layers[2].w[o] : 0.0;
-    for (int64_t o = 0; o < layers[1].out; ++o) {
-      for (int64_t k = 0; k < layers[1].in; ++k) g1[k] += g2[o] * layers[1].w[o * layers[1].in + k];
-    }
-    for (int64_t k = 0; k < layers[0].out; ++k) g1[k] = h1[k] > 0 ? g1[k] : 0.0;
-    for (int64_t o = 0; o < layers[0].out; ++o) {
-      for (int64_t k = 0; k < layers[0].in; ++k) gx[k] += g1[o] * layers[0].w[o * layers[0].in + k];
-    }
-    return gx;
-  }
-  std::vector<Layer> layers;
-};
-
-std::vector<double> Softmax(const std::vector<double>& z) {
-  double m = *std::max_element(z.begin(), z.end()), sum = 0;
-  std::vector<double> e(z.size());
-  for (size_t k = 0; k < z.size(); ++k) sum += (e[k] = std::exp(z[k] - m));
-  for (double& v : e) v /= sum;
-  return e;
-}
-
-std::vector<double> Row(const torch::Tensor& t, int64_t b) { return ToDoubles(t[b]); }
-
-std::vector<double> Concat(std::initializer_list<std::vector<double>> parts) {
-  std::vector<double> out;
-  for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
-  return out;
-}
-
-// Deterministic, distinct weights for every parameter of a module.
-void FillWeights(models::Mlp& m, double phase) {
-  torch::NoGradGuard no_grad;
-  int k = 0;
-  for (auto& p : m->parameters()) {
-    torch::Tensor flat = p.view({-1});
-    for (int64_t j = 0; j < flat.numel(); ++j) flat[j] = 0.4 * std::sin(phase + 0.7 * (k++));
-  }
-}
-
-constexpr int64_t kB = 4, kObs = 2, kAct = 5;
-
-Batch TinyBatch() {
-  Batch b;
-  for (int i = 0; i < 2; ++i) {
-    AgentBatch a;
-    a.obs = torch::linspace(-1.0 + i, 1.0 + i, kB * kObs).view({kB, kObs});
-    a.next_obs = torch::linspace(0.5 - i, -0.5 - i, kB * kObs).view({kB, kObs});
-    a.action = torch::softmax(torch::linspace(-2.0, 2.0 + i, kB * kAct).view({kB, kAct}), -1);
-    a.reward = torch::tensor({-1.0, 0.5, 2.0, -0.25}) * (i + 1);
-    b.agents.push_back(a);
-  }
-  b.done = torch::tensor({0.0, 0.0, 1.0, 0.0});
-  return b;
-}
-
-DdpgOptions TinyOptions() {
-  DdpgOptions o;
-  o.obs_dims = {kObs, kObs};
-  o.hidden = 3;
-  // u = exp(-1): -log(-log u) = 0, so every Gumbel-softmax sample is softmax(logits).
-  o.noise = [](at::IntArrayRef shape) { return torch::full(shape, std::exp(-1.0)); };
-  return o;
-}
 
 TEST(MaddpgTest, LossesMatchAHandComputationOnATinyCase) {
   auto algo = *MultiAgentDdpg::Create(TinyOptions());
@@ -185,25 +85,6 @@ TEST(MaddpgTest, LossesMatchAHandComputationOnATinyCase) {
     EXPECT_NEAR(target[k], 0.99 * t_actor0_params[k] + 0.01 * online[k], 1e-6) << k;
   }
   EXPECT_EQ(algo->updates(), 1);
-}
-
-DdpgOptions TinyRuleOptions(Rule rule) {
-  DdpgOptions o = TinyOptions();
-  o.rules = {rule, rule};
-  o.adversary = {true, false};  // Opponents: M3DDPG perturbs each other with adv_eps.
-  o.m3ddpg_adv_eps = 0.05;
-  o.m3ddpg_adv_eps_s = 0.001;
-  o.nature_rho = 1.5;
-  return o;
-}
-
-void FillAll(MultiAgentDdpg& algo) {
-  for (int i = 0; i < 2; ++i) {
-    FillWeights(algo.actor(i), 0.1 + i);
-    FillWeights(algo.critic(i), 1.3 + i);
-    FillWeights(algo.target_actor(i), 2.9 + i);
-    FillWeights(algo.target_critic(i), 4.1 + i);
-  }
 }
 
 TEST(M3ddpgTest, CriticLossMatchesAHandComputationWithPerturbedTargetActions) {

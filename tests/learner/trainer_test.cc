@@ -80,6 +80,23 @@ TEST(TrainerTest, SameSeedSameReturns) {
   EXPECT_NE(run(3), run(4));
 }
 
+// The oracle stores the true reward: the learner never sees the noise, so a lambda 2 oracle
+// run trains exactly as a lambda 0 run (the noise has its own random stream).
+TEST(TrainerTest, OracleTrainsOnTheTrueReward) {
+  auto run = [](double lambda, bool oracle) {
+    TrainerOptions o;
+    o.config = Small("simple_spread", "MADDPG");
+    o.config.mutable_env()->mutable_reward_uncertainty()->set_lambda(lambda);
+    o.config.mutable_algorithm()->set_oracle_true_reward(oracle);
+    o.max_episodes = 40;
+    o.log_every_episodes = 40;
+    return (*(*Trainer::Create(o))->Run()).last_agents_true_return;
+  };
+  const double clean = run(0.0, false);
+  EXPECT_EQ(run(2.0, true), clean);
+  EXPECT_NE(run(2.0, false), clean) << "noisy rewards change the updates";
+}
+
 TEST(TrainerTest, BadOptionsAreRejected) {
   TrainerOptions o;
   o.config = Small("simple_spread", "MADDPG");

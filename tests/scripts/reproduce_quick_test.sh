@@ -23,8 +23,8 @@ for sc in simple_spread simple_push; do
   [[ -s $R/table_$sc.csv && -s $R/table_$sc.md && -s $R/fig1_${sc}_lambda0.png ]] \
     || fail "missing table or figure for $sc"
 done
-for f in fig2_success_lambda0.png fig3_spread.png provenance.md; do [[ -s $R/$f ]] || fail "missing $f"; done
-head -n1 "$R/table_simple_spread.csv" | grep -q "^scenario,lambda,agents,adversaries,evaluations,episodes_each,success,success_ci95,min_dist_sum,min_dist_sum_ci95,occupied_landmarks,occupied_landmarks_ci95,collisions,collisions_ci95,agents_true_return,agents_true_return_ci95$" \
+for f in fig2_success_lambda0.png fig2_cover_lambda0.png fig3_spread.png provenance.md; do [[ -s $R/$f ]] || fail "missing $f"; done
+head -n1 "$R/table_simple_spread.csv" | grep -q "^scenario,lambda,agents,adversaries,evaluations,episodes_each,success,success_ci95,min_dist_sum,min_dist_sum_ci95,occupied_landmarks,occupied_landmarks_ci95,collisions,collisions_ci95,covered_any_step,covered_any_step_ci95,agents_true_return,agents_true_return_ci95$" \
   || fail "table_simple_spread.csv header: $(head -n1 "$R/table_simple_spread.csv")"
 head -n1 "$R/table_simple_push.csv" | grep -q "agent_on_target_steps,agent_on_target_steps_ci95,adversary_on_target_steps" \
   || fail "table_simple_push.csv header: $(head -n1 "$R/table_simple_push.csv")"
