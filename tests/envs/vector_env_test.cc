@@ -52,7 +52,7 @@ TEST(VectorEnvTest, AutoResetsAtTheLimitAndReportsEachFinishedEpisode) {
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(done[k].steps, 10);
     EXPECT_NEAR(done[k].true_return[0], returns[k], 1e-4 * std::abs(returns[k]));
-    EXPECT_EQ(done[k].metrics.size(), 4u);
+    EXPECT_EQ(done[k].metrics.size(), 5u);  // simple_spread reports five metrics.
   }
   EXPECT_TRUE(vec->TakeFinishedEpisodes().empty());
   ASSERT_TRUE(StepAll(*vec, actions).ok());
