@@ -9,12 +9,13 @@
 #include "actor/episode_reporter.h"
 #include "actor/policy.h"
 #include "actor/weight_subscriber.h"
-#include "core/backoff.h"
-#include "core/columnar.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/status_macros.h"
-#include "envs/rng.h"
+#include "base/backoff.h"
+#include "codec/chunk_builder.h"
+#include "codec/columnar.h"
+#include "config/config.h"
+#include "base/logging.h"
+#include "base/status_macros.h"
+#include "base/rng.h"
 #include "envs/vector_env.h"
 #include "replay/client.h"
 
@@ -40,47 +41,13 @@ absl::StatusOr<v1::Schema> ServerSchema(const ActorOptions& o) {
   }
 }
 
-// Staging buffers for one chunk: per column, rows appended step by step.
-class ChunkBuilder {
- public:
-  ChunkBuilder(const v1::Schema& schema, int k)
-      : schema_(schema), specs_(ColumnsOf(schema)), k_(k) {
-    columns_.resize(specs_.size());
-  }
-  // Appends column c's k rows.
-  void Append(size_t c, const float* data) {
-    columns_[c].insert(columns_[c].end(), data, data + static_cast<size_t>(k_) * specs_[c].width);
-  }
-  void EndStep() { rows_ += k_; }
-  int64_t rows() const { return rows_; }
-  v1::TransitionChunk Take(uint64_t policy_version) {
-    v1::TransitionChunk chunk;
-    *chunk.mutable_schema() = schema_;
-    chunk.set_policy_version(policy_version);
-    const std::vector<char*> dest = AllocateColumns(schema_, rows_, chunk.mutable_columns());
-    for (size_t c = 0; c < specs_.size(); ++c) {
-      std::memcpy(dest[c], columns_[c].data(), columns_[c].size() * sizeof(float));
-      columns_[c].clear();
-    }
-    rows_ = 0;
-    return chunk;
-  }
-
- private:
-  v1::Schema schema_;
-  std::vector<ColumnSpec> specs_;
-  int k_;
-  int64_t rows_ = 0;
-  std::vector<std::vector<float>> columns_;
-};
-
 }  // namespace
 
 absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
   auto log = GetLogger("actor");
   const v1::ExperimentConfig& c = o.config;
   const int k = o.num_envs > 0 ? o.num_envs : c.actors().envs_per_actor();
-  const uint64_t seed = o.seed != 0 ? o.seed : envs::DeriveSeed(c.seed(), 1000 + o.actor_id);
+  const uint64_t seed = o.seed != 0 ? o.seed : DeriveSeed(c.seed(), 1000 + o.actor_id);
   const envs::EnvOptions env_options = EnvOptionsFor(c);
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
                          envs::VectorEnv::Create(c.env().scenario(), k, seed, env_options));
@@ -190,22 +157,23 @@ absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
     policy.Act(obs_spans, k, &actions);
     std::vector<absl::Span<const float>> action_spans(actions.begin(), actions.end());
     if (status = vec->Step(action_spans); !status.ok()) break;
+    StepColumns step(n);
     for (int i = 0; i < n; ++i) {
-      chunk.Append(4 * i, obs[i].data());
-      chunk.Append(4 * i + 1, actions[i].data());
+      step.obs[i] = obs[i].data();
+      step.action[i] = actions[i].data();
       // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
-      chunk.Append(4 * i + 2, (c.algorithm().oracle_true_reward() ? vec->rewards(i)
-                                                                  : vec->noisy_rewards(i))
-                                  .data());
-      chunk.Append(4 * i + 3, vec->next_obs(i).data());
+      step.reward[i] = (c.algorithm().oracle_true_reward() ? vec->rewards(i)
+                                                           : vec->noisy_rewards(i))
+                           .data();
+      step.next_obs[i] = vec->next_obs(i).data();
     }
     for (int e = 0; e < k; ++e) {
       done[e] = vec->dones()[e];
       time_limit[e] = vec->time_limits()[e];
     }
-    chunk.Append(4 * n, done.data());
-    chunk.Append(4 * n + 1, time_limit.data());
-    chunk.EndStep();
+    step.done = done.data();
+    step.time_limit = time_limit.data();
+    chunk.AppendStep(step);
     r.env_steps += k;
     for (const envs::EpisodeSummary& e : vec->TakeFinishedEpisodes()) {
       v1::EpisodeSummary s;

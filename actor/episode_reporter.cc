@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include "core/logging.h"
+#include "base/logging.h"
 #include "grpcpp/client_context.h"
 #include "replay/client.h"
 

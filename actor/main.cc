@@ -18,10 +18,10 @@
 #include "absl/flags/usage.h"
 #include "absl/hash/hash.h"
 #include "actor/actor.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/malloc_tuning.h"
-#include "core/stop_signal.h"
+#include "config/config.h"
+#include "base/logging.h"
+#include "base/malloc_tuning.h"
+#include "base/stop_signal.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
 ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
@@ -38,13 +38,8 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rmarl rollout worker");
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("actor");
-  if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) {
-    log->error("--log_level: {}", std::string(s.message()));
-    return 2;
-  }
-  const std::string path = absl::GetFlag(FLAGS_config);
-  absl::StatusOr<rmarl::v1::ExperimentConfig> config =
-      rmarl::LoadExperimentConfigOrDefaults(path, absl::GetFlag(FLAGS_set));
+  absl::StatusOr<rmarl::v1::ExperimentConfig> config = rmarl::InitLoggingAndLoadConfig(
+      absl::GetFlag(FLAGS_log_level), absl::GetFlag(FLAGS_config), absl::GetFlag(FLAGS_set));
   if (!config.ok()) {
     log->error("{}", config.status().ToString());
     return 2;

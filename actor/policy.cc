@@ -6,9 +6,9 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
-#include "core/models/gumbel.h"
-#include "core/models/networks.h"
-#include "core/models/weights.h"
+#include "models/gumbel.h"
+#include "models/networks.h"
+#include "models/weights.h"
 
 namespace rmarl::actor {
 

@@ -2,8 +2,10 @@
 
 #include <utility>
 
-#include "core/backoff.h"
-#include "core/logging.h"
+#include "base/backoff.h"
+#include "base/logging.h"
+#include "rpc/grpc_status.h"
+#include "rpc/retry.h"
 #include "replay/client.h"
 
 namespace rmarl::actor {
@@ -74,7 +76,7 @@ void WeightSubscriber::Run() {
     context_ = nullptr;
     connected_ = false;
     if (stop_) return;
-    if (status.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED) {
+    if (RetryFor(FromGrpcStatus(status).code()) != Retry::kNow) {  // Not a lifetime end.
       log->debug("weights stream from {} ended: {}", address_, status.error_message());
     }
     auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_; };

@@ -3,8 +3,9 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "core/backoff.h"
-#include "core/logging.h"
+#include "actor/ack_policy.h"
+#include "base/backoff.h"
+#include "base/logging.h"
 #include "replay/client.h"
 
 namespace rmarl::actor {
@@ -118,8 +119,8 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
         log->error("writer: ack for sequence {} out of order; reconnecting", ack.sequence());
         break;
       }
-      const auto code = static_cast<absl::StatusCode>(ack.status().code());
-      if (code == absl::StatusCode::kOk) {
+      const AckAction action = ClassifyAck(ack);
+      if (action == AckAction::kStored) {
         progressed = true;
         if (queue_.front().request->accept_gap()) ++stats_.gaps_accepted;
         ++stats_.chunks_acked;
@@ -133,26 +134,31 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
         accept_gap_ = false;
         continue;
       }
-      if (code == absl::StatusCode::kOutOfRange) {
-        // The server lost chunks it had acked: they are gone; continue after the gap.
-        log->warn(
-            "writer: replay server expects sequence {}, oldest unacked is {} ({}); "
-            "resending with accept_gap",
-            ack.next_expected_sequence(), ack.sequence(), ack.status().message());
-        accept_gap_ = true;
-        progressed = true;
-      } else if (code == absl::StatusCode::kDeadlineExceeded) {
-        log->debug("writer: chunk {} held by the rate limiter past its timeout; resending",
-                   ack.sequence());
-      } else if (code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kAborted ||
-                 code == absl::StatusCode::kCancelled || code == absl::StatusCode::kInternal ||
-                 code == absl::StatusCode::kUnknown) {
-        log->info("writer: chunk {} not stored ({}); resending after reconnecting", ack.sequence(),
-                  ack.status().message());
-      } else {
-        error_ = absl::Status(code, absl::StrCat("replay server refused chunk ", ack.sequence(),
-                                                 ": ", ack.status().message()));
-        log->error("writer: {}", error_.ToString());
+      switch (action) {
+        case AckAction::kResendWithGap:
+          // The server lost chunks it had acked: they are gone; continue after the gap.
+          log->warn(
+              "writer: replay server expects sequence {}, oldest unacked is {} ({}); "
+              "resending with accept_gap",
+              ack.next_expected_sequence(), ack.sequence(), ack.status().message());
+          accept_gap_ = true;
+          progressed = true;
+          break;
+        case AckAction::kResendNow:
+          log->debug("writer: chunk {} held by the rate limiter past its timeout; resending",
+                     ack.sequence());
+          break;
+        case AckAction::kResendAfterReconnect:
+          log->info("writer: chunk {} not stored ({}); resending after reconnecting",
+                    ack.sequence(), ack.status().message());
+          break;
+        case AckAction::kStored:
+        case AckAction::kFail:
+          error_ = absl::Status(static_cast<absl::StatusCode>(ack.status().code()),
+                                absl::StrCat("replay server refused chunk ", ack.sequence(), ": ",
+                                             ack.status().message()));
+          log->error("writer: {}", error_.ToString());
+          break;
       }
       break;
     }

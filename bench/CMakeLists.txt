@@ -12,7 +12,7 @@ target_include_directories(rmarl_bench_echo PUBLIC "${CMAKE_CURRENT_BINARY_DIR}"
 target_link_libraries(rmarl_bench_echo PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 add_executable(replay_bench replay_bench.cc)
-target_link_libraries(replay_bench PRIVATE rmarl_replay rmarl_bench_echo rmarl_warnings)
+target_link_libraries(replay_bench PRIVATE rmarl_replay_rpc rmarl_bench_echo rmarl_warnings)
 
 if(RMARL_WITH_TORCH)
   add_executable(learner_bench learner_bench.cc)

@@ -21,7 +21,7 @@
 #include "absl/strings/str_format.h"
 #include "bench/bench_util.h"
 #include "envs/env.h"
-#include "envs/rng.h"
+#include "base/rng.h"
 #include "envs/vector_env.h"
 
 namespace rmarl::envs {
@@ -30,7 +30,8 @@ namespace {
 using ::rmarl::bench::Median;
 using ::rmarl::bench::ParseFlags;
 
-// Python MPE steps/s on this machine (shared/mpe/throughput.md, run 3 medians, train mode).
+// Python MPE steps/s measured on this kind of machine (2-vCPU VM; OpenAI's MPE at commit 83ba4d1,
+// medians of 3 runs, train mode).
 double PythonStepsPerSecond(const std::string& scenario) {
   if (scenario == "simple_spread") return 5932;
   if (scenario == "simple_push") return 23120;

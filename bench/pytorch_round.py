@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The MADDPG update round of learner_bench, written in PyTorch-Python, for a same-machine ratio.
 
-Not the peer (shared/peer/ measured shariqiqbal2810/maddpg-pytorch on another VM): this is our
+Not the peer (shariqiqbal2810/maddpg-pytorch, measured on another VM): this is our
 own openai-tf MADDPG round (2x64 ReLU MLPs, Glorot init, Adam lr 0.01, per-tensor clip 0.5,
 soft Gumbel-softmax actions, tau 0.01, one batch of 1024 per agent) in plain PyTorch, the way
 a Python implementation writes it. Run with Debian's python3-torch (same LibTorch 1.13 and

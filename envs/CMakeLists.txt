@@ -1,8 +1,7 @@
-# rmarl_envs: the particle games. Depends on Eigen and Abseil's status/span only: no torch,
-# no gRPC. Built without FMA contraction or fast-math: the physics must match the Python
-# reference bit for bit (shared SPEC §8).
+# rmarl_envs: the particle games. Depends on base (status, Rng), Eigen and Abseil only: no
+# torch, no gRPC, no protobuf messages. Built without FMA contraction or fast-math: the physics
+# must match OpenAI's Python MPE bit for bit, which fixes the floating-point evaluation order.
 add_library(rmarl_envs
-  rng.cc
   world.cc
   scenario.cc
   scenarios/simple_spread.cc
@@ -13,7 +12,7 @@ add_library(rmarl_envs
   env.cc
   vector_env.cc)
 target_link_libraries(rmarl_envs
-  PUBLIC Eigen3::Eigen absl::status absl::statusor absl::span absl::strings
+  PUBLIC rmarl_base Eigen3::Eigen absl::status absl::statusor absl::span absl::strings
   PRIVATE rmarl_warnings)
 target_compile_options(rmarl_envs PRIVATE -ffp-contract=off -fno-fast-math)
 
@@ -21,7 +20,7 @@ target_compile_options(rmarl_envs PRIVATE -ffp-contract=off -fno-fast-math)
 # rmarl-envcheck. Kept out of rmarl_envs so the engine carries no JSON dependency.
 add_library(rmarl_envs_golden golden.cc parity.cc)
 target_link_libraries(rmarl_envs_golden
-  PUBLIC rmarl_envs rmarl_core
+  PUBLIC rmarl_envs rmarl_base
   PRIVATE nlohmann_json::nlohmann_json rmarl_warnings)
 target_compile_options(rmarl_envs_golden PRIVATE -ffp-contract=off)
 

@@ -22,7 +22,7 @@
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "envs/reward_uncertainty.h"
-#include "envs/rng.h"
+#include "base/rng.h"
 #include "envs/scenario.h"
 #include "envs/world.h"
 

@@ -6,7 +6,7 @@
 #define RMARL_ENVS_REWARD_UNCERTAINTY_H_
 
 #include "absl/status/status.h"
-#include "envs/rng.h"
+#include "base/rng.h"
 
 namespace rmarl::envs {
 

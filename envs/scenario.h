@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "envs/rng.h"
+#include "base/rng.h"
 #include "envs/world.h"
 
 namespace rmarl::envs {

@@ -4,8 +4,8 @@
 // every loop, as in the reference. World::Step is the reference's world step: action forces,
 // pairwise contact forces (softplus penetration, applied at every distance), damping,
 // semi-implicit Euler integration and max-speed clipping, with the reference's exact
-// evaluation order so that results agree bit for bit (see shared SPEC §4, §8; this file must
-// be compiled without FMA contraction or fast-math).
+// evaluation order so that results agree bit for bit with OpenAI's MPE (this file must be
+// compiled without FMA contraction or fast-math, which would reorder that arithmetic).
 //
 // A World is a value: specs are fixed by the scenario at construction; state (positions,
 // velocities, communication, colors, goal) is mutated by Step, by the scenario's reset and by

@@ -9,7 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/types/span.h"
-#include "core/models/weights.h"
+#include "models/weights.h"
 #include "learner/batch.h"
 
 namespace rmarl::learner {

@@ -10,12 +10,13 @@ Batch BatchFromColumns(const std::vector<ColumnSpec>& specs, int64_t rows,
     return specs[c].width == 1 ? torch::from_blob(columns[c], {rows})
                                : torch::from_blob(columns[c], {rows, specs[c].width});
   };
-  const size_t agents = (specs.size() - 2) / 4;  // Per agent 4 columns, then done, time_limit.
+  const ColumnLayout layout = *ColumnLayout::OfColumns(specs.size());  // From ColumnsOf().
   Batch b;
-  for (size_t i = 0; i < agents; ++i) {
-    b.agents.push_back({column(4 * i), column(4 * i + 1), column(4 * i + 2), column(4 * i + 3)});
+  for (int i = 0; i < layout.num_agents(); ++i) {
+    b.agents.push_back({column(layout.obs(i)), column(layout.action(i)), column(layout.reward(i)),
+                        column(layout.next_obs(i))});
   }
-  b.done = column(4 * agents);
+  b.done = column(layout.done());
   return b;
 }
 

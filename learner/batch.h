@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "core/columnar.h"
+#include "codec/columnar.h"
 
 namespace rmarl::learner {
 

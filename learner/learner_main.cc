@@ -16,10 +16,12 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/malloc_tuning.h"
-#include "core/stop_signal.h"
+#include "config/config.h"
+#include "absl/strings/str_cat.h"
+#include "base/file_util.h"
+#include "base/logging.h"
+#include "base/malloc_tuning.h"
+#include "base/stop_signal.h"
 #include "learner/learner_server.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -37,8 +39,10 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rmarl central learner");
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("learner");
-  if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) {
-    log->error("--log_level: {}", std::string(s.message()));
+  absl::StatusOr<rmarl::v1::ExperimentConfig> config = rmarl::InitLoggingAndLoadConfig(
+      absl::GetFlag(FLAGS_log_level), absl::GetFlag(FLAGS_config), absl::GetFlag(FLAGS_set));
+  if (!config.ok()) {
+    log->error("{}", config.status().ToString());
     return 2;
   }
   if (absl::GetFlag(FLAGS_threads) < 1) {
@@ -46,13 +50,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   at::set_num_threads(absl::GetFlag(FLAGS_threads));
-  const std::string path = absl::GetFlag(FLAGS_config);
-  absl::StatusOr<rmarl::v1::ExperimentConfig> config =
-      rmarl::LoadExperimentConfigOrDefaults(path, absl::GetFlag(FLAGS_set));
-  if (!config.ok()) {
-    log->error("{}", config.status().ToString());
-    return 2;
-  }
   rmarl::learner::LearnerServerOptions o;
   o.config = *config;
   o.listen = absl::GetFlag(FLAGS_listen);
@@ -72,8 +69,11 @@ int main(int argc, char** argv) {
                : 1;
   }
   if (const std::string pf = absl::GetFlag(FLAGS_port_file); !pf.empty()) {
-    std::ofstream(pf + ".tmp") << (*server)->port() << "\n";
-    std::rename((pf + ".tmp").c_str(), pf.c_str());
+    if (absl::Status s = rmarl::WriteFileAtomically(pf, absl::StrCat((*server)->port(), "\n"));
+        !s.ok()) {
+      log->error("--port_file: {}", s.ToString());
+      return 1;
+    }
   }
   absl::StatusOr<rmarl::learner::LearnerRunResult> r = (*server)->Run();
   if (!r.ok()) {

@@ -13,11 +13,15 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
-#include "core/backoff.h"
-#include "core/columnar.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/status_macros.h"
+#include "base/backoff.h"
+#include "codec/columnar.h"
+#include "config/config.h"
+#include "base/atomic_max.h"
+#include "base/file_util.h"
+#include "base/logging.h"
+#include "rpc/grpc_status.h"
+#include "rpc/retry.h"
+#include "base/status_macros.h"
 #include "envs/scenario.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
@@ -32,33 +36,6 @@ namespace {
 
 constexpr char kStateFile[] = "learner_state.pb";
 constexpr char kAlgorithmFile[] = "algorithm.ckpt";
-
-// The column bytes of a sampled batch, in ColumnsOf() order.
-std::vector<const std::string*> ColumnBytes(const v1::TransitionColumns& c) {
-  std::vector<const std::string*> out;
-  for (const v1::AgentColumns& a : c.agents()) {
-    for (const v1::Tensor* t : {&a.obs(), &a.action(), &a.reward(), &a.next_obs()}) {
-      out.push_back(&t->data());
-    }
-  }
-  out.push_back(&c.done().data());
-  out.push_back(&c.time_limit().data());
-  return out;
-}
-
-absl::Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) return absl::InternalError(absl::StrCat("cannot write ", tmp));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("rename ", tmp, ": ", ec.message()));
-  return absl::OkStatus();
-}
 
 }  // namespace
 
@@ -172,7 +149,7 @@ struct LearnerServer::State {
       auto batch = std::make_shared<v1::SampleBatch>();
       while (reader->Read(batch.get())) {
         backoff.Reset();
-        if (batch->table_inserts() > env_steps.load()) env_steps = batch->table_inserts();
+        AtomicMax<uint64_t>(&env_steps, batch->table_inserts());
         absl::MutexLock lock(&queue_mu);
         auto room = [this]() ABSL_SHARED_LOCKS_REQUIRED(queue_mu) {
           return stopping || queue.size() < 2;
@@ -187,7 +164,7 @@ struct LearnerServer::State {
       sample_context = nullptr;
       if (stopping) return;
       if (status.ok()) continue;  // The round was delivered: ask for the next.
-      if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+      if (RetryFor(FromGrpcStatus(status).code()) == Retry::kNow) {
         continue;  // The limiter held a batch past its timeout (actors slow or away): again.
       }
       log->info("sample stream from {} ended: {}; reconnecting", replay_address,
@@ -239,7 +216,7 @@ struct LearnerServer::State {
     s->set_replay_address(replay_address);
     absl::StatusOr<v1::ReplayInfo> info = replay->Info(absl::Seconds(1));
     if (info.ok()) {
-      if (info->total_inserts() > env_steps.load()) env_steps = info->total_inserts();
+      AtomicMax<uint64_t>(&env_steps, info->total_inserts());
       *s->mutable_replay() = *info;
     } else {
       s->set_replay_error(std::string(info.status().message()));
@@ -322,7 +299,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   }
 
   RMARL_RETURN_IF_ERROR(s->Resume());
-  std::ofstream(s->run_dir + "/config.textproto") << ConfigToText(c);
+  RMARL_RETURN_IF_ERROR(WriteFileAtomically(s->run_dir + "/config.textproto", ConfigToText(c)));
   s->Publish();
 
   State* raw = s.get();
@@ -387,11 +364,12 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
           absl::DataLossError(absl::StrCat("replay sent a batch of another schema: ", m.message()));
       break;
     }
-    const std::vector<const std::string*> bytes = ColumnBytes(round->columns());
+    const std::vector<const v1::Tensor*> tensors = TensorsOf(round->columns());
     const int64_t rows = s.num_agents * s.batch_size;
-    bool sizes_ok = bytes.size() == specs.size();
+    bool sizes_ok = tensors.size() == specs.size();
     for (size_t col = 0; sizes_ok && col < specs.size(); ++col) {
-      sizes_ok = bytes[col]->size() == static_cast<size_t>(rows) * specs[col].width * sizeof(float);
+      sizes_ok =
+          tensors[col]->data().size() == static_cast<size_t>(rows) * specs[col].width * sizeof(float);
     }
     if (!sizes_ok) {
       error = absl::DataLossError(
@@ -402,7 +380,8 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
     for (int k = 0; k < s.num_agents; ++k) {  // Agent k learns from rows [k B, (k+1) B).
       std::vector<float*> columns;
       for (size_t col = 0; col < specs.size(); ++col) {
-        columns.push_back(const_cast<float*>(reinterpret_cast<const float*>(bytes[col]->data())) +
+        columns.push_back(
+            const_cast<float*>(reinterpret_cast<const float*>(tensors[col]->data().data())) +
                           k * s.batch_size * specs[col].width);
       }
       batches.push_back(BatchFromColumns(specs, s.batch_size, columns));

@@ -4,6 +4,7 @@
 #include <torch/autograd.h>
 #include <torch/serialize.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +12,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/synchronization/mutex.h"
-#include "core/config.h"
+#include "base/file_util.h"
+#include "config/config.h"
 #include "envs/scenario.h"
 
 namespace rmarl::learner {
@@ -22,6 +24,24 @@ namespace {
 absl::Mutex init_mu(absl::kConstInit);
 
 torch::Tensor Cat(const std::vector<torch::Tensor>& parts) { return torch::cat(parts, /*dim=*/1); }
+
+// concat(o_1..o_N, a_1..a_N): the input of the critics and of the natures.
+torch::Tensor Joint(const std::vector<torch::Tensor>& obs,
+                    const std::vector<torch::Tensor>& actions) {
+  std::vector<torch::Tensor> parts = obs;
+  parts.insert(parts.end(), actions.begin(), actions.end());
+  return Cat(parts);
+}
+
+// The same at a batch's own observations and replay actions.
+torch::Tensor Joint(const Batch& b) {
+  std::vector<torch::Tensor> obs, actions;
+  for (const AgentBatch& a : b.agents) {
+    obs.push_back(a.obs);
+    actions.push_back(a.action);
+  }
+  return Joint(obs, actions);
+}
 
 // Turns off weight gradients of a network while another's loss back-propagates through it.
 class FrozenWeights {
@@ -113,9 +133,11 @@ absl::Status DdpgOptions::Validate() const {
   }
   if (!(nature_rho >= 0) || !std::isfinite(nature_rho)) {
     return absl::InvalidArgumentError(
-        "env.reward_uncertainty: kappa * lambda must be finite and >= 0");
+        "algorithm.nature_rho (or env.reward_uncertainty kappa * lambda): must be finite and "
+        ">= 0");
   }
-  if (nature_form == NatureForm::kPenalized && !(nature_rho > 0)) {
+  const bool any_nature = std::find(rules.begin(), rules.end(), Rule::kRmaddpg) != rules.end();
+  if (any_nature && nature_form == NatureForm::kPenalized && !(nature_rho > 0)) {
     return absl::InvalidArgumentError(
         "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
         "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
@@ -244,9 +266,7 @@ std::vector<torch::Tensor> MultiAgentDdpg::Perturb(int i, models::Mlp& q,
     if (j != i) wrt.push_back(leaves.back());
   }
   if (wrt.empty()) return actions;
-  std::vector<torch::Tensor> input = obs;
-  input.insert(input.end(), leaves.begin(), leaves.end());
-  const torch::Tensor lowered = -q->forward(Cat(input)).mean();
+  const torch::Tensor lowered = -q->forward(Joint(obs, leaves)).mean();
   const std::vector<torch::Tensor> grads = torch::autograd::grad({lowered}, wrt);
   for (int j = 0, k = 0; j < n; ++j) {
     if (j == i) continue;
@@ -263,9 +283,7 @@ torch::Tensor MultiAgentDdpg::RewardModelInput(const Batch& b) const {
     for (const AgentBatch& a : b.agents) parts.push_back(a.next_obs);
     return Cat(parts);
   }
-  for (const AgentBatch& a : b.agents) parts.push_back(a.obs);
-  for (const AgentBatch& a : b.agents) parts.push_back(a.action);
-  return Cat(parts);
+  return Joint(b);
 }
 
 torch::Tensor MultiAgentDdpg::BallWeight(const Batch& b, bool target) {
@@ -283,10 +301,7 @@ torch::Tensor MultiAgentDdpg::BallWeight(const Batch& b, bool target) {
 torch::Tensor MultiAgentDdpg::NatureReward(int i, const Batch& b, bool target) {
   torch::NoGradGuard no_grad;
   Agent& me = agents_[i];
-  std::vector<torch::Tensor> joint;
-  for (const AgentBatch& a : b.agents) joint.push_back(a.obs);
-  for (const AgentBatch& a : b.agents) joint.push_back(a.action);
-  const torch::Tensor x = Cat(joint);
+  const torch::Tensor x = Joint(b);
   models::Mlp& nature = target ? me.target_nature : me.nature;
   const double rho = options_.nature_rho;
   switch (options_.nature_form) {
@@ -309,10 +324,7 @@ torch::Tensor MultiAgentDdpg::NatureReward(int i, const Batch& b, bool target) {
 
 void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
   Agent& me = agents_[i];
-  std::vector<torch::Tensor> joint;
-  for (const AgentBatch& a : b.agents) joint.push_back(a.obs);
-  for (const AgentBatch& a : b.agents) joint.push_back(a.action);
-  const torch::Tensor x = Cat(joint);
+  const torch::Tensor x = Joint(b);
   const torch::Tensor& observed = b.agents[i].reward;
   const double rho = options_.nature_rho;
   if (me.reward_opt) {  // The reward model's owner: least squares on the group's mean reward.
@@ -329,7 +341,7 @@ void MultiAgentDdpg::UpdateNature(int i, const Batch& b, UpdateStats* stats) {
     me.reward_opt->Step();
   }
   if (!me.nature) {  // kModelBall: the worst case is closed-form; report its mean shift.
-    stats->nature_loss[i] = -rho * BallWeight(b, /*target=*/false).mean().item<double>();
+    stats->nature_loss[i] = -rho * BallWeight(b, /*target=*/true).mean().item<double>();
     return;
   }
   const torch::Tensor out = me.nature->forward(x).squeeze(-1);
@@ -366,13 +378,11 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   torch::Tensor y;
   {
     torch::NoGradGuard no_grad;
-    next_obs.insert(next_obs.end(), next_actions.begin(), next_actions.end());
-    const torch::Tensor target_q = me.target_critic->forward(Cat(next_obs)).squeeze(-1);
+    const torch::Tensor target_q =
+        me.target_critic->forward(Joint(next_obs, next_actions)).squeeze(-1);
     y = reward + options_.gamma * (1.0 - b.done) * target_q;
   }
-  std::vector<torch::Tensor> joint = obs;
-  joint.insert(joint.end(), actions.begin(), actions.end());
-  const torch::Tensor q = me.critic->forward(Cat(joint)).squeeze(-1);
+  const torch::Tensor q = me.critic->forward(Joint(obs, actions)).squeeze(-1);
   const torch::Tensor critic_loss = (q - y).pow(2).mean();
   me.critic->ZeroGrad();
   critic_loss.backward();
@@ -385,14 +395,12 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   if (me.rule == Rule::kM3ddpg && !options_.m3ddpg_reference_quirks) {
     policy_actions = Perturb(i, me.critic, obs, policy_actions, /*critic_target=*/false);
   }
-  std::vector<torch::Tensor> policy_joint = obs;
-  policy_joint.insert(policy_joint.end(), policy_actions.begin(), policy_actions.end());
   torch::Tensor actor_loss;
   {
     // The actor's loss runs through the critic, whose own weight gradients are not needed.
     FrozenWeights frozen(*me.critic);
     actor_loss =
-        -me.critic->forward(Cat(policy_joint)).mean() + options_.actor_reg * logits.pow(2).mean();
+        -me.critic->forward(Joint(obs, policy_actions)).mean() + options_.actor_reg * logits.pow(2).mean();
     me.actor->ZeroGrad();
     actor_loss.backward();
   }
@@ -458,10 +466,7 @@ absl::Status MultiAgentDdpg::Save(const std::string& path) const {
   } catch (const c10::Error& e) {
     return absl::InternalError(absl::StrCat("checkpoint ", tmp, ": ", e.what_without_backtrace()));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("checkpoint: rename ", tmp, ": ", ec.message()));
-  return absl::OkStatus();
+  return CommitFileAtomically(tmp, path);
 }
 
 absl::Status MultiAgentDdpg::Load(const std::string& path) {

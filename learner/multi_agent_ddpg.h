@@ -1,4 +1,5 @@
-// MultiAgentDdpg: MADDPG exactly as openai/maddpg updates it (shared/algorithms.md §1.4–§2).
+// MultiAgentDdpg: MADDPG exactly as openai/maddpg (commit 3ceefa0) updates it, plus M3DDPG's
+// and R-MADDPG's rules for the agents that use them.
 //
 // Per update round, for each agent i in index order: critic target with the target actors'
 // Gumbel-softmax next actions and the target critic; one Adam step on the critic (gradients
@@ -17,8 +18,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/models/gumbel.h"
-#include "core/models/networks.h"
+#include "models/gumbel.h"
+#include "models/networks.h"
 #include "learner/algorithm.h"
 #include "rmarl/v1/config.pb.h"
 

@@ -4,7 +4,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "core/grpc_status.h"
+#include "rpc/grpc_status.h"
 
 namespace rmarl::learner {
 

@@ -10,10 +10,10 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/malloc_tuning.h"
-#include "core/stop_signal.h"
+#include "config/config.h"
+#include "base/logging.h"
+#include "base/malloc_tuning.h"
+#include "base/stop_signal.h"
 #include "learner/trainer.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -61,6 +61,13 @@ int main(int argc, char** argv) {
   if (!result.ok()) {
     rmarl::GetLogger("learner")->error("{}", result.status().ToString());
     return 1;
+  }
+  if (result->episodes < options.max_episodes) {
+    // Stopped by a signal: the checkpoint is saved, but the run is not the one asked for.
+    rmarl::GetLogger("learner")->warn(
+        "stopped at episode {} of {} ({} updates); the run in {} is incomplete (exit 3)",
+        result->episodes, options.max_episodes, result->updates, options.run_dir);
+    return 3;
   }
   rmarl::GetLogger("learner")->info(
       "done: {} episodes, {} env steps, {} updates in {:.1f} s; run in {}", result->episodes,

@@ -11,10 +11,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "core/columnar.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/status_macros.h"
+#include "base/file_util.h"
+#include "codec/chunk_builder.h"
+#include "codec/columnar.h"
+#include "config/config.h"
+#include "base/logging.h"
+#include "base/status_macros.h"
 #include "replay/server.h"
 
 namespace rmarl::learner {
@@ -86,7 +88,7 @@ absl::Status Trainer::Init() {
   std::filesystem::create_directories(options_.run_dir, ec);
   if (ec)
     return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
-  std::ofstream(options_.run_dir + "/config.textproto") << ConfigToText(c);
+  RMARL_RETURN_IF_ERROR(WriteFileAtomically(options_.run_dir + "/config.textproto", ConfigToText(c)));
   csv_ = std::fopen((options_.run_dir + "/metrics.csv").c_str(), "w");
   jsonl_ = std::fopen((options_.run_dir + "/metrics.jsonl").c_str(), "w");
   if (csv_ == nullptr || jsonl_ == nullptr) {
@@ -127,19 +129,20 @@ absl::Status Trainer::StoreStep() {
     done_[e] = vec_->dones()[e];
     time_limit_[e] = vec_->time_limits()[e];
   }
+  // The oracle diagnostic stores the true reward: every critic target then uses R.
+  const bool oracle = options_.config.algorithm().oracle_true_reward();
+  StepColumns step(vec_->num_agents());
+  for (int i = 0; i < vec_->num_agents(); ++i) {
+    step.obs[i] = obs_[i].data();
+    step.action[i] = actions_[i].data();
+    step.reward[i] = (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data();
+    step.next_obs[i] = vec_->next_obs(i).data();
+  }
+  step.done = done_.data();
+  step.time_limit = time_limit_.data();
   ColumnsView view;
   view.rows = k;
-  for (int i = 0; i < vec_->num_agents(); ++i) {
-    view.columns.push_back(reinterpret_cast<const char*>(obs_[i].data()));
-    view.columns.push_back(reinterpret_cast<const char*>(actions_[i].data()));
-    // The oracle diagnostic stores the true reward: every critic target then uses R.
-    const bool oracle = options_.config.algorithm().oracle_true_reward();
-    view.columns.push_back(reinterpret_cast<const char*>(
-        (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data()));
-    view.columns.push_back(reinterpret_cast<const char*>(vec_->next_obs(i).data()));
-  }
-  view.columns.push_back(reinterpret_cast<const char*>(done_.data()));
-  view.columns.push_back(reinterpret_cast<const char*>(time_limit_.data()));
+  for (const float* c : step.InWireOrder()) view.columns.push_back(reinterpret_cast<const char*>(c));
   return table_->Insert({0, 1, sequence_++}, false, view, absl::Now() + absl::Seconds(10)).status();
 }
 

@@ -1,8 +1,15 @@
-# rmarl_replay: table, rate limiter, sampler, checkpoints and the gRPC service. No torch.
-add_library(rmarl_replay rate_limiter.cc sampler.cc table.cc batch_prefetcher.cc checkpoint.cc service.cc server.cc client.cc)
+# rmarl_replay: the table, samplers, rate limiter, checkpoints and batch prefetcher: no gRPC,
+# no engine. rmarl_replay_rpc: the gRPC service, the server (which reads the config) and the
+# client.
+add_library(rmarl_replay rate_limiter.cc sampler.cc table.cc batch_prefetcher.cc checkpoint.cc)
 target_link_libraries(rmarl_replay
-  PUBLIC rmarl_core rmarl_grpc absl::synchronization absl::flat_hash_map absl::time
+  PUBLIC rmarl_base rmarl_codec rmarl_proto absl::synchronization absl::flat_hash_map absl::time
   PRIVATE ZLIB::ZLIB rmarl_warnings)
 
+add_library(rmarl_replay_rpc service.cc server.cc client.cc)
+target_link_libraries(rmarl_replay_rpc
+  PUBLIC rmarl_replay rmarl_rpc rmarl_config rmarl_grpc
+  PRIVATE rmarl_warnings)
+
 add_executable(rmarl-replay main.cc)
-target_link_libraries(rmarl-replay PRIVATE rmarl_replay absl::flags absl::flags_parse rmarl_warnings)
+target_link_libraries(rmarl-replay PRIVATE rmarl_replay_rpc absl::flags absl::flags_parse rmarl_warnings)

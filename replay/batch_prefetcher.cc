@@ -1,6 +1,6 @@
 #include "replay/batch_prefetcher.h"
 
-#include "core/columnar.h"
+#include "codec/columnar.h"
 
 namespace rmarl::replay {
 

@@ -12,8 +12,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "core/columnar.h"
-#include "core/status_macros.h"
+#include "codec/columnar.h"
+#include "base/file_util.h"
+#include "base/status_macros.h"
 
 namespace rmarl::replay {
 namespace {
@@ -137,14 +138,6 @@ absl::Status WriteBlocks(const Table& table, const TableSnapshot& snap, int64_t 
   return absl::OkStatus();
 }
 
-absl::Status SyncDirectory(const std::string& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return Errno("open", dir);
-  const int rc = ::fsync(fd);
-  ::close(fd);
-  return rc == 0 ? absl::OkStatus() : Errno("fsync", dir);
-}
-
 }  // namespace
 
 absl::StatusOr<v1::CheckpointInfo> WriteCheckpoint(const Table& table, const std::string& dir,
@@ -176,14 +169,13 @@ absl::StatusOr<v1::CheckpointInfo> WriteCheckpoint(const Table& table, const std
     if (s.ok()) s = w.WriteU64(bytes.size());
   }
   if (s.ok()) s = w.Write(kEndMagic, 8);
-  if (s.ok() && ::fsync(fd) != 0) s = Errno("fsync", tmp);
   if (::close(fd) != 0 && s.ok()) s = Errno("close", tmp);
-  if (s.ok() && ::rename(tmp.c_str(), path.c_str()) != 0) s = Errno("rename", tmp);
-  if (s.ok()) s = SyncDirectory(dir);
-  if (!s.ok()) {
+  if (s.ok()) {
+    s = CommitFileAtomically(tmp, path);  // fsync, rename, fsync the directory.
+  } else {
     ::unlink(tmp.c_str());
-    return s;
   }
+  if (!s.ok()) return s;
   v1::CheckpointInfo info;
   info.set_path(path);
   info.set_transitions(trailer.rows());

@@ -1,6 +1,6 @@
 #include "replay/client.h"
 
-#include "core/grpc_status.h"
+#include "rpc/grpc_status.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"

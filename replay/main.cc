@@ -11,8 +11,10 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
-#include "core/config.h"
-#include "core/logging.h"
+#include "config/config.h"
+#include "absl/strings/str_cat.h"
+#include "base/file_util.h"
+#include "base/logging.h"
 #include "replay/server.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -59,9 +61,11 @@ int main(int argc, char** argv) {
       rmarl::replay::ReplayServer::Start(options);
   if (!server.ok()) return Fail(server.status());
   if (const std::string port_file = absl::GetFlag(FLAGS_port_file); !port_file.empty()) {
-    const std::string tmp = port_file + ".tmp";
-    std::ofstream(tmp) << (*server)->port() << "\n";
-    std::rename(tmp.c_str(), port_file.c_str());
+    if (absl::Status s =
+            rmarl::WriteFileAtomically(port_file, absl::StrCat((*server)->port(), "\n"));
+        !s.ok()) {
+      return Fail(s);
+    }
   }
   int signal = 0;
   sigwait(&stop_signals, &signal);

@@ -30,7 +30,7 @@ void PrioritizedSampler::OnInsert(int64_t first_slot, int64_t n) {
 }
 
 void PrioritizedSampler::Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n,
-                                envs::Rng& rng, int64_t* slots) {
+                                Rng& rng, int64_t* slots) {
   const double total = tree_[1];
   if (!(total > 0)) {  // Every live priority is 0: uniform.
     UniformSampler().Sample(oldest, size, capacity, n, rng, slots);

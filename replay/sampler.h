@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "envs/rng.h"
+#include "base/rng.h"
 
 namespace rmarl::replay {
 
@@ -22,7 +22,7 @@ class Sampler {
   virtual void OnInsert(int64_t first_slot, int64_t n) = 0;
   // Writes n slot indices drawn from the `size` live rows, the oldest at slot `oldest`
   // (slots wrap at `capacity`).
-  virtual void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, envs::Rng& rng,
+  virtual void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, Rng& rng,
                       int64_t* slots) = 0;
   // Drops all state (used before a restore).
   virtual void Clear() = 0;
@@ -43,7 +43,7 @@ class Sampler {
 class UniformSampler final : public Sampler {
  public:
   void OnInsert(int64_t, int64_t) override {}
-  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, envs::Rng& rng,
+  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, Rng& rng,
               int64_t* slots) override {
     for (int64_t k = 0; k < n; ++k) {
       const int64_t offset = static_cast<int64_t>(rng.UniformInt(static_cast<uint64_t>(size)));
@@ -64,7 +64,7 @@ class PrioritizedSampler final : public Sampler {
   PrioritizedSampler(int64_t capacity, double exponent);
 
   void OnInsert(int64_t first_slot, int64_t n) override;
-  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, envs::Rng& rng,
+  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, Rng& rng,
               int64_t* slots) override;
   void Clear() override;
   std::string Describe() const override;

@@ -3,11 +3,10 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
-#include "core/columnar.h"
-#include "core/config.h"
-#include "core/logging.h"
-#include "core/status_macros.h"
-#include "envs/scenario.h"
+#include "codec/columnar.h"
+#include "config/config.h"
+#include "base/logging.h"
+#include "base/status_macros.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "replay/checkpoint.h"
@@ -15,10 +14,8 @@
 namespace rmarl::replay {
 
 absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& config) {
-  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
-                         envs::CreateScenario(config.env().scenario()));
   TableOptions t;
-  t.schema = SchemaOf(scenario->info());
+  RMARL_ASSIGN_OR_RETURN(t.schema, SchemaFor(config));
   t.capacity = config.replay().capacity();
   t.max_chunk_transitions = config.replay().max_chunk_transitions();
   const v1::RateLimiterConfig limiter = EffectiveRateLimiter(config);

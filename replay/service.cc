@@ -1,9 +1,10 @@
 #include "replay/service.h"
 
 #include "absl/strings/str_cat.h"
-#include "core/columnar.h"
-#include "core/grpc_status.h"
-#include "core/logging.h"
+#include "codec/columnar.h"
+#include "rpc/grpc_status.h"
+#include "rpc/retry.h"
+#include "base/logging.h"
 #include "replay/batch_prefetcher.h"
 
 namespace rmarl::replay {
@@ -63,8 +64,8 @@ grpc::Status ReplayServiceImpl::Insert(
   v1::InsertRequest request;
   while (stream->Read(&request)) {
     const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0));
-    if (ack.status().code() != 0 &&
-        ack.status().code() != static_cast<int>(absl::StatusCode::kDeadlineExceeded)) {
+    const auto code = static_cast<absl::StatusCode>(ack.status().code());
+    if (code != absl::StatusCode::kOk && RetryFor(code) != Retry::kNow) {
       GetLogger("replay")->warn("insert from actor {} sequence {} rejected: {}", ack.actor_id(),
                                 ack.sequence(), ack.status().message());
     }

@@ -22,8 +22,8 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
-#include "core/columnar.h"
-#include "envs/rng.h"
+#include "codec/columnar.h"
+#include "base/rng.h"
 #include "replay/rate_limiter.h"
 #include "replay/sampler.h"
 #include "rmarl/v1/checkpoint.pb.h"
@@ -188,7 +188,7 @@ class Table {
   uint64_t sample_timeouts_ ABSL_GUARDED_BY(mu_) = 0;
   absl::flat_hash_map<uint64_t, ActorState> actors_ ABSL_GUARDED_BY(mu_);
   std::unique_ptr<Sampler> sampler_ ABSL_GUARDED_BY(mu_);
-  envs::Rng rng_ ABSL_GUARDED_BY(mu_);
+  Rng rng_ ABSL_GUARDED_BY(mu_);
   std::vector<int64_t> slots_ ABSL_GUARDED_BY(mu_);
 };
 

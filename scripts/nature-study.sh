@@ -51,9 +51,8 @@ while (($#)); do
     *) echo "nature-study: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-for v in EPISODES EVAL_EPISODES JOBS; do
-  [[ "${!v}" =~ ^[1-9][0-9]*$ ]] || { echo "nature-study: --${v,,} must be a positive integer, got '${!v}'" >&2; exit 2; }
-done
+source scripts/lib/runs.sh
+require_positive_ints nature-study EPISODES EVAL_EPISODES JOBS
 for v in $VARIANTS; do
   [[ " $ALL_VARIANTS " == *" $v "* ]] || { echo "nature-study: --variants: unknown variant '$v' (known: $ALL_VARIANTS)" >&2; exit 2; }
 done
@@ -61,9 +60,7 @@ done
 mkdir -p "$OUT/runs"
 OUT=$(cd "$OUT" && pwd)
 BUILD=${BUILD_DIR:-build}
-for b in learner/rmarl-train tools/rmarlctl; do
-  [[ -x "$BUILD/$b" ]] || scripts/setup.sh
-done
+ensure_built
 
 overrides_of() { awk -F'|' -v n="$1" '$1 == n { print $3 }' <<< "$VARIANTS_TABLE"; }
 when_of() { awk -F'|' -v n="$1" '$1 == n { print $2 }' <<< "$VARIANTS_TABLE"; }
@@ -76,11 +73,6 @@ runs_at() {  # variant scenario lambda: does this cell differ from another varia
   esac
 }
 
-EXTRA=""
-if ((EPISODES * 25 < 51200)); then
-  EXTRA=",replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024"
-fi
-
 cells=()
 for v in $VARIANTS; do for sc in $SCENARIOS; do for l in $LAMBDAS; do for s in $SEEDS; do
   runs_at "$v" "$sc" "$l" && cells+=("$v $sc $l $s")
@@ -91,14 +83,8 @@ train_one() {  # index variant scenario lambda seed
   local k=$1 v=$2 sc=$3 l=$4 s=$5
   local dir="$OUT/runs/$sc/${v}_lambda${l}_seed${s}"
   [[ -f "$dir/DONE" ]] && return 0
-  mkdir -p "$dir"
-  local start=$SECONDS
-  if "$BUILD/learner/rmarl-train" \
-      --set="env.scenario=$sc,env.reward_uncertainty.lambda=$l,seed=$s,checkpoint.dir=$dir,$(overrides_of "$v")$EXTRA" \
-      --episodes="$EPISODES" --log_every=$((EPISODES >= 10000 ? 1000 : (EPISODES >= 100 ? EPISODES / 10 : 1))) \
-      --checkpoint_every="$EPISODES" --run_dir="$dir" 2>"$dir/train.log"; then
-    echo "$((SECONDS - start))" > "$dir/DONE"
-    echo "nature-study: [$k/${#cells[@]}] trained $sc/${v}_lambda${l}_seed${s} in $((SECONDS - start)) s"
+  if train_run "$dir" "$EPISODES" "env.scenario=$sc,env.reward_uncertainty.lambda=$l,seed=$s,$(overrides_of "$v")"; then
+    echo "nature-study: [$k/${#cells[@]}] trained $sc/${v}_lambda${l}_seed${s} in $(cat "$dir/DONE") s"
   else
     echo "nature-study: FAILED $sc/${v}_lambda${l}_seed${s}; see $dir/train.log" >&2
     return 1
@@ -122,14 +108,9 @@ fi
 # Evaluation: cooperative navigation plays each run alone; keep-away plays each run's agents
 # against every MADDPG adversary of the same lambda (and seeds), and each run's adversary
 # against every MADDPG agents team.
-CTL="$BUILD/tools/rmarlctl"
-eval_one() {  # out.json agents_run adversaries_run lambda
-  [[ -s "$1" ]] && return 0
+eval_one() {  # out.json agents_run adversaries_run lambda: only pairs of finished runs
   [[ -f "$2/DONE" && -f "$3/DONE" ]] || return 0
-  mkdir -p "$(dirname "$1")"
-  "$CTL" eval --agents="$2" --adversaries="$3" --lambda="$4" --episodes="$EVAL_EPISODES" \
-    --json --progress=false > "$1.tmp" || { rm -f "$1.tmp"; echo "nature-study: eval failed: $2 vs $3" >&2; exit 1; }
-  mv "$1.tmp" "$1"
+  eval_json "$1" "$2" "$3" "$4" "$EVAL_EPISODES" nature-study
 }
 echo "nature-study: evaluating ($EVAL_EPISODES episodes each)"
 for cell in "${cells[@]}"; do

@@ -7,6 +7,7 @@ averaged over the MADDPG opponents it met); each cell is mean +- the Student-t 9
 over seeds. The decision rule is the protocol's (OUT/README.md).
 """
 import argparse
+import csv
 import glob
 import json
 import math
@@ -59,12 +60,20 @@ def seed_values(out, sc, lam, variant, seeds, side):
     for s in seeds:
         if side == "self":
             files = [f"{out}/eval/{sc}/lambda{lam}/{variant}/s{s}.json"]
+        elif len(seeds) == 1:  # Smoke runs: the one opponent there is.
+            files = [f"{out}/eval/{sc}/lambda{lam}/" +
+                     (f"{variant}_vs_maddpg/s{s}_s{s}.json" if side == "agents"
+                      else f"maddpg_vs_{variant}/s{s}_s{s}.json")]
         elif side == "agents":
-            files = sorted(glob.glob(f"{out}/eval/{sc}/lambda{lam}/{variant}_vs_maddpg/s{s}_s*.json"))
+            files = [f"{out}/eval/{sc}/lambda{lam}/{variant}_vs_maddpg/s{s}_s{t}.json"
+                     for t in seeds if t != s]
         else:
-            files = sorted(glob.glob(f"{out}/eval/{sc}/lambda{lam}/maddpg_vs_{variant}/s*_s{s}.json"))
+            files = [f"{out}/eval/{sc}/lambda{lam}/maddpg_vs_{variant}/s{t}_s{s}.json"
+                     for t in seeds if t != s]
         files = [f for f in files if os.path.exists(f)]
-        if not files:
+        # Every opponent, or none: a seed is never averaged over a partial set.
+        expected = 1 if side == "self" else max(len(seeds) - 1, 1)
+        if len(files) < expected:
             continue
         evals = [load(f) for f in files]
         per_seed[s] = {k: sum(e[k]["mean"] for e in evals) / len(evals) for k in evals[0]}
@@ -144,9 +153,54 @@ def main():
         c = table.get(sc, {}).get(side, {}).get(lam, {}).get(v)
         return None if c is None else c.get(metric)
 
+    # Part 1: the two success criteria, at evaluation (deterministic actions) and at the end of
+    # training (the last logging window, exploration on: how the paper's curves are measured).
+    if "simple_spread" in scenarios:
+        lines += ["## Cooperative navigation: which success criterion", "",
+                  "`success`: every landmark within 0.1 of an agent at the last step (ours); "
+                  "`covered_any_step`: every landmark overlapped (< 0.2) at some step (the "
+                  "R-MADDPG lineage's). Evaluation: 1000 episodes, deterministic actions. "
+                  "Training: the last 1000 training episodes (Gumbel exploration on).", "",
+                  "| λ | variant | eval success | eval covered_any_step | training success | "
+                  "training covered_any_step |", "|---|---|---|---|---|---|"]
+        for lam in lambdas:
+            for v in variants:
+                ev = table.get("simple_spread", {}).get("self", {}).get(lam, {}).get(v)
+                if ev is None:
+                    continue
+                train = {"success": [], "covered_any_step": []}
+                for sd in seeds:
+                    path = f"{out}/runs/simple_spread/{v}_lambda{lam}_seed{sd}/metrics.csv"
+                    if not os.path.exists(path):
+                        continue
+                    with open(path) as f:
+                        rows = list(csv.DictReader(f))
+                    if rows and "covered_any_step" in rows[-1]:
+                        for k in train:
+                            train[k].append(float(rows[-1][k]))
+                lines.append(f"| {lam} | {v} | {fmt(ev.get('success'))} | "
+                             f"{fmt(ev.get('covered_any_step'))} | {fmt(stats(train['success']))} | "
+                             f"{fmt(stats(train['covered_any_step']))} |")
+        lines.append("")
+
     lines += ["## Decision (the protocol's rule)", ""]
     decision = {"passed": [], "checks": {}}
-    if "2" in lambdas and "0" in lambdas:
+
+    def complete(sc, side, lam, v):
+        c = table.get(sc, {}).get(side, {}).get(lam, {}).get(v)
+        return c is not None and all(st["n"] == len(seeds) for st in c.values())
+
+    needed = [(sc, "self" if sc == "simple_spread" else "agents", lam, v)
+              for sc in ("simple_spread", "simple_push") for lam in ("0", "2")
+              for v in ["maddpg"] + [x for x in ELIGIBLE if x in variants]
+              if not (lam == "0" and v == "penalized") and not (sc == "simple_push" and lam == "0")]
+    missing = [n for n in needed if not complete(*n)]
+    if missing or set(scenarios) != {"simple_spread", "simple_push"} or len(seeds) < 2:
+        lines.append("Incomplete: the rule needs both scenarios, λ = 0 and 2, `maddpg`, and every "
+                     f"seed in every cell it reads; missing {len(missing)} cell(s): " +
+                     ", ".join("/".join(n) for n in missing[:8]) + ". No decision.")
+        decision["default"] = None
+    elif "2" in lambdas and "0" in lambdas:
         for v in ELIGIBLE:
             if v not in variants:
                 continue
@@ -166,7 +220,7 @@ def main():
                 mine is not None and base is not None and
                 mine["mean"] >= base["mean"] - base["ci95"])
             decision["checks"][v] = checks
-            ok = all(checks.values()) and len(checks) == 2 * len(scenarios) + 1
+            ok = all(checks.values()) and len(checks) == 5
             if ok:
                 decision["passed"].append(v)
             lines.append(f"- **{v}**: " + ("passes" if ok else "fails") + " — " + "; ".join(

@@ -19,17 +19,11 @@ while (($#)); do
 done
 [[ -d "$OUT/runs" ]] || { echo "paper-tables: --out $OUT has no runs/ (train first)" >&2; exit 2; }
 BUILD=${BUILD_DIR:-build}
-CTL="$BUILD/tools/rmarlctl"
 START=$SECONDS
 
 has_adversaries() { [[ "$1" != "simple_spread" ]]; }
-eval_one() {  # out.json agents_run adversaries_run lambda
-  [[ -s "$1" ]] && return 0
-  mkdir -p "$(dirname "$1")"
-  "$CTL" eval --agents="$2" --adversaries="$3" --lambda="$4" --episodes="$EVAL_EPISODES" \
-    --json --progress=false > "$1.tmp" || { rm -f "$1.tmp"; echo "paper-tables: eval failed: $2 vs $3" >&2; exit 1; }
-  mv "$1.tmp" "$1"
-}
+source scripts/lib/runs.sh
+eval_one() { eval_json "$1" "$2" "$3" "$4" "$EVAL_EPISODES" paper-tables; }  # out agents adv lambda
 
 echo "paper-tables: cross-play evaluation ($EVAL_EPISODES episodes each)"
 for sc in $SCENARIOS; do for l in $LAMBDAS; do

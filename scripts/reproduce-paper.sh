@@ -42,36 +42,21 @@ if ((QUICK)); then
   EPISODES=300 SEEDS="1" LAMBDAS="0" EVAL_EPISODES=20
   SCENARIOS="simple_spread simple_push" ALGORITHMS="MADDPG RMADDPG"
 fi
-for v in EPISODES EVAL_EPISODES JOBS; do
-  [[ "${!v}" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce-paper: --${v,,} must be a positive integer, got '${!v}'" >&2; exit 2; }
-done
+source scripts/lib/runs.sh
+require_positive_ints reproduce-paper EPISODES EVAL_EPISODES JOBS
 OUT=${OUT:-results/$(date -u +%Y-%m-%d)}
 mkdir -p "$OUT/runs"
 OUT=$(cd "$OUT" && pwd)
 BUILD=${BUILD_DIR:-build}
-for b in learner/rmarl-train tools/rmarlctl; do
-  [[ -x "$BUILD/$b" ]] || scripts/setup.sh
-done
-
-# Small budgets: learning must start within the run (25,600 transitions by default).
-EXTRA=""
-if ((EPISODES * 25 < 51200)); then
-  EXTRA=",replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024"
-fi
+ensure_built
 
 run_name() { echo "$1/${2}_lambda${3}_seed${4}"; }  # scenario algo lambda seed
-
 train_one() {  # scenario algo lambda seed
   local dir="$OUT/runs/$(run_name "$@")"
   [[ -f "$dir/DONE" ]] && { echo "reproduce-paper: skip $(run_name "$@") (done)"; return 0; }
-  mkdir -p "$dir"
-  local start=$SECONDS
-  if "$BUILD/learner/rmarl-train" \
-      --set="env.scenario=$1,algorithm.agents=$2,algorithm.adversaries=$2,env.reward_uncertainty.lambda=$3,seed=$4,checkpoint.dir=$dir$EXTRA" \
-      --episodes="$EPISODES" --log_every=$((EPISODES >= 10000 ? 1000 : (EPISODES >= 100 ? EPISODES / 10 : 1))) \
-      --checkpoint_every="$EPISODES" --run_dir="$dir" 2>"$dir/train.log"; then
-    echo "$((SECONDS - start))" > "$dir/DONE"
-    echo "reproduce-paper: trained $(run_name "$@") in $((SECONDS - start)) s"
+  if train_run "$dir" "$EPISODES" \
+      "env.scenario=$1,algorithm.agents=$2,algorithm.adversaries=$2,env.reward_uncertainty.lambda=$3,seed=$4"; then
+    echo "reproduce-paper: trained $(run_name "$@") in $(cat "$dir/DONE") s"
   else
     echo "reproduce-paper: FAILED $(run_name "$@"); see $dir/train.log" >&2
     return 1

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "core/status_macros.h"
-#include "core/text_proto.h"
+#include "base/status_macros.h"
+#include "base/text_proto.h"
 #include "rmarl/v1/robust_game.pb.h"
 
 namespace rmarl::tabular {

@@ -10,10 +10,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/config.h"
-#include "core/models/gumbel.h"
-#include "core/models/networks.h"
-#include "core/status_macros.h"
+#include "config/config.h"
+#include "models/gumbel.h"
+#include "models/networks.h"
+#include "base/status_macros.h"
 #include "envs/vector_env.h"
 
 namespace rmarl::tools {

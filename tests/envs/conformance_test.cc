@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "envs/env.h"
-#include "envs/rng.h"
+#include "base/rng.h"
 #include "envs/scenario.h"
 #include "envs/vector_env.h"
 #include "gtest/gtest.h"

@@ -51,7 +51,11 @@ TEST_P(SpreadMetricsTest, AgreeWithTheReferenceBenchmarkRecords) {
 
 INSTANTIATE_TEST_SUITE_P(Files, SpreadMetricsTest,
                          testing::Values("simple_spread_0.json", "simple_spread_1.json",
-                                         "simple_spread_7.json", "simple_spread_42.json"));
+                                         "simple_spread_7.json", "simple_spread_42.json"),
+                         [](const testing::TestParamInfo<const char*>& p) {
+                           std::string name = p.param;
+                           return name.substr(0, name.find('.'));  // "simple_spread_7".
+                         });
 
 TEST(TagMetricsTest, PreyTouchesAgreeWithTheReferenceBenchmarkRecords) {
   double total = 0;

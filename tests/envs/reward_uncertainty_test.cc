@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <utility>
 
 #include "envs/env.h"
 #include "gmock/gmock.h"
@@ -94,14 +96,21 @@ TEST(RewardUncertaintyTest, ValidateNamesTheBadField) {
 // BEFORE_SHARED_SUM draws the same z_i as the default placement (one per agent and step, in
 // agent order) but adds them to the individual rewards before the team sum: every agent then
 // sees R + lambda * sum_i z_i, where the default gives agent i R + lambda * z_i.
-TEST(NoisePlacementTest, BeforeTheSharedSumEveryAgentSeesTheSumOfTheDraws) {
+// Two envs of one scenario, reset alike: the default placement and BEFORE_SHARED_SUM.
+std::pair<std::unique_ptr<Env>, std::unique_ptr<Env>> PlacementPair(const char* scenario,
+                                                                    double lambda, uint64_t seed) {
   EnvOptions after, before;
-  after.reward_uncertainty.lambda = before.reward_uncertainty.lambda = 1.5;
+  after.reward_uncertainty.lambda = before.reward_uncertainty.lambda = lambda;
   before.reward_uncertainty.noise_before_shared_sum = true;
-  auto a = *Env::Create("simple_spread", after);
-  auto b = *Env::Create("simple_spread", before);
-  a->Reset(11);
-  b->Reset(11);
+  std::pair<std::unique_ptr<Env>, std::unique_ptr<Env>> envs{*Env::Create(scenario, after),
+                                                             *Env::Create(scenario, before)};
+  envs.first->Reset(seed);
+  envs.second->Reset(seed);
+  return envs;
+}
+
+TEST(NoisePlacementTest, BeforeTheSharedSumEveryAgentSeesTheSumOfTheDraws) {
+  auto [a, b] = PlacementPair("simple_spread", 1.5, 11);
   std::vector<double> joint(15);
   double spread = 0;
   for (int t = 0; t < 25; ++t) {
@@ -123,13 +132,7 @@ TEST(NoisePlacementTest, BeforeTheSharedSumEveryAgentSeesTheSumOfTheDraws) {
 }
 
 TEST(NoisePlacementTest, ScenariosWithoutASharedRewardIgnoreIt) {
-  EnvOptions after, before;
-  after.reward_uncertainty.lambda = before.reward_uncertainty.lambda = 2.0;
-  before.reward_uncertainty.noise_before_shared_sum = true;
-  auto a = *Env::Create("simple_push", after);
-  auto b = *Env::Create("simple_push", before);
-  a->Reset(5);
-  b->Reset(5);
+  auto [a, b] = PlacementPair("simple_push", 2.0, 5);
   for (int t = 0; t < 25; ++t) {
     const std::vector<double> joint(10, 0.1 * t);
     ASSERT_TRUE(a->Step(joint).ok());

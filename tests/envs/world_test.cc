@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "envs/rng.h"
+#include "base/rng.h"
 #include "gtest/gtest.h"
 
 namespace rmarl::envs {

@@ -199,7 +199,7 @@ TEST(ClusterTest, TransitionsFlowAtTheScheduleAndWeightsReachBothActors) {
   // Weight versions: one per publish_every updates, plus the initial one.
   EXPECT_GE(s.weights_version(), s.updates() / kPublishEvery);
   EXPECT_GT(s.weight_swaps(), 0);
-  EXPECT_GE(s.weight_swap_latency_p99_us(), s.weight_swap_latency_p50_us());
+  EXPECT_GT(s.weight_swap_latency_p50_us(), 0) << "swaps happened, so their latency is measured";
 }
 
 TEST(ClusterTest, AKilledActorIsMarkedDeadAndARestartedOneRejoinsWithTheLatestWeights) {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/models/networks.h"
+#include "models/networks.h"
 #include "learner/batch.h"
 #include "learner/multi_agent_ddpg.h"
 
@@ -135,6 +135,29 @@ inline void FillAll(MultiAgentDdpg& algo) {
     FillWeights(algo.target_actor(i), 2.9 + i);
     FillWeights(algo.target_critic(i), 4.1 + i);
   }
+}
+
+// concat(o_0, o_1, a_0, a_1) of row s of the tiny batch.
+inline std::vector<double> JointInput(const Batch& b, int64_t s) {
+  return Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s), Row(b.agents[0].action, s),
+                 Row(b.agents[1].action, s)});
+}
+
+// The critic loss of agent 0 for the given per-row rewards in place of r, by hand.
+inline double HandCriticLoss(MultiAgentDdpg& algo, const Batch& b, const std::vector<double>& reward) {
+  const Net critic0(algo.critic(0)), t_actor0(algo.target_actor(0)),
+      t_actor1(algo.target_actor(1)), t_critic0(algo.target_critic(0));
+  const auto d = ToDoubles(b.done);
+  double loss = 0;
+  for (int64_t s = 0; s < kB; ++s) {
+    const auto no0 = Row(b.agents[0].next_obs, s), no1 = Row(b.agents[1].next_obs, s);
+    const double tq =
+        t_critic0(Concat({no0, no1, Softmax(t_actor0(no0)), Softmax(t_actor1(no1))}))[0];
+    const double y = reward[s] + 0.95 * (1 - d[s]) * tq;
+    const double q = critic0(JointInput(b, s))[0];
+    loss += (q - y) * (q - y) / kB;
+  }
+  return loss;
 }
 
 }  // namespace rmarl::learner

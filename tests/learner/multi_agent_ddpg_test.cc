@@ -7,9 +7,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/models/gumbel.h"
-#include "core/models/networks.h"
-#include "core/models/weights.h"
+#include "models/gumbel.h"
+#include "models/networks.h"
+#include "models/weights.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rmarl/v1/config.pb.h"
@@ -124,23 +124,9 @@ TEST(RmaddpgTest, CriticLossMatchesAHandComputationWithTheTargetNaturesReward) {
   FillWeights(algo->nature(0), 7.3);
   // The targets of a fresh run are independent: read them through NatureReward's inputs.
   const Batch b = TinyBatch();
-  const Net critic0(algo->critic(0)), t_actor0(algo->target_actor(0)),
-      t_actor1(algo->target_actor(1));
-  const Net t_critic0(algo->target_critic(0));
   const auto r_nat = ToDoubles(algo->NatureReward(0, b, /*target=*/true));
-  const UpdateStats stats = algo->Update({b});
-  const auto d = ToDoubles(b.done);
-  double loss = 0;
-  for (int64_t s = 0; s < kB; ++s) {
-    const auto no0 = Row(b.agents[0].next_obs, s), no1 = Row(b.agents[1].next_obs, s);
-    const double tq =
-        t_critic0(Concat({no0, no1, Softmax(t_actor0(no0)), Softmax(t_actor1(no1))}))[0];
-    const double y = r_nat[s] + 0.95 * (1 - d[s]) * tq;
-    const double q = critic0(Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s),
-                                     Row(b.agents[0].action, s), Row(b.agents[1].action, s)}))[0];
-    loss += (q - y) * (q - y) / kB;
-  }
-  EXPECT_NEAR(stats.critic_loss[0], loss, 1e-5);
+  const double loss = HandCriticLoss(*algo, b, r_nat);
+  EXPECT_NEAR(algo->Update({b}).critic_loss[0], loss, 1e-5);
 }
 
 TEST(RmaddpgTest, TargetNatureRewardIsRewardModelPlusRhoTanh) {

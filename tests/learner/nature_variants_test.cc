@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "core/config.h"
+#include "config/config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "learner/multi_agent_ddpg.h"
@@ -13,28 +13,6 @@
 
 namespace rmarl::learner {
 namespace {
-
-std::vector<double> JointInput(const Batch& b, int64_t s) {
-  return Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s), Row(b.agents[0].action, s),
-                 Row(b.agents[1].action, s)});
-}
-
-// The critic loss of agent 0 for the given per-row rewards in place of r, by hand.
-double HandCriticLoss(MultiAgentDdpg& algo, const Batch& b, const std::vector<double>& reward) {
-  const Net critic0(algo.critic(0)), t_actor0(algo.target_actor(0)),
-      t_actor1(algo.target_actor(1)), t_critic0(algo.target_critic(0));
-  const auto d = ToDoubles(b.done);
-  double loss = 0;
-  for (int64_t s = 0; s < kB; ++s) {
-    const auto no0 = Row(b.agents[0].next_obs, s), no1 = Row(b.agents[1].next_obs, s);
-    const double tq =
-        t_critic0(Concat({no0, no1, Softmax(t_actor0(no0)), Softmax(t_actor1(no1))}))[0];
-    const double y = reward[s] + 0.95 * (1 - d[s]) * tq;
-    const double q = critic0(JointInput(b, s))[0];
-    loss += (q - y) * (q - y) / kB;
-  }
-  return loss;
-}
 
 double OutBias(models::Mlp& m) { return m->named_parameters()["out.bias"].item<double>(); }
 
@@ -153,6 +131,20 @@ TEST(NatureVariantsTest, TeamRewardModelIsSharedAndFitToTheTeamMean) {
   const double moved = OutBias(algo->reward_model(0));
   EXPECT_NEAR(moved - bias, -0.02, 1e-6);
   EXPECT_NEAR(OutBias(algo->target_reward_model(0)), 0.99 * target_bias + 0.01 * moved, 1e-7);
+  // Exactly the step of a per-agent model fit to the pre-averaged reward (the same
+  // initialization: agent 0's model is drawn first either way).
+  DdpgOptions alone = o;
+  alone.reward_model_per_team = false;
+  auto reference = *MultiAgentDdpg::Create(alone);
+  Batch averaged = TinyBatch();
+  averaged.agents[0].reward = torch::full({kB}, m - 1.0);  // The mean of m + 1 and m - 3.
+  averaged.agents[1].reward = b.agents[1].reward;
+  reference->Update({averaged});
+  const auto team_params = algo->reward_model(0)->parameters();
+  const auto ref_params = reference->reward_model(0)->parameters();
+  for (size_t k = 0; k < team_params.size(); ++k) {
+    EXPECT_TRUE(torch::allclose(team_params[k], ref_params[k], 1e-6, 1e-7)) << k;
+  }
   // Without a shared reward every agent keeps its own model.
   o.shared_reward = false;
   auto separate = *MultiAgentDdpg::Create(o);
@@ -208,6 +200,22 @@ TEST(NatureVariantsTest, BallRewardIsTheClosedFormWorstCaseAgainstTheTargetPolic
   for (int64_t s = 0; s < kB; ++s) EXPECT_NEAR(r_nat[s], expected[s], 1e-5) << s;
   const double loss = HandCriticLoss(*algo, b, expected);
   EXPECT_NEAR(algo->Update({b}).critic_loss[0], loss, 1e-5);
+}
+
+TEST(NatureVariantsTest, TheLearnerAcceptsEveryConfigTheLoaderAccepts) {
+  // PENALIZED at lambda 0 is an error only when some team uses R-MADDPG.
+  for (const char* algo : {"MADDPG", "M3DDPG"}) {
+    absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+        "", {"env.reward_uncertainty.lambda=0", "algorithm.nature_form=PENALIZED",
+             std::string("algorithm.agents=") + algo, std::string("algorithm.adversaries=") + algo,
+             "env.scenario=simple_push"});
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_TRUE(MultiAgentDdpg::Create(DdpgOptions::FromConfig(*c, {8, 19}, {true, false})).ok())
+        << algo;
+  }
+  absl::StatusOr<v1::ExperimentConfig> bad = ParseExperimentConfig(
+      "", {"env.reward_uncertainty.lambda=0", "algorithm.nature_form=PENALIZED"});
+  EXPECT_FALSE(bad.ok());
 }
 
 TEST(NatureVariantsTest, ConfigMapsEveryVariantField) {

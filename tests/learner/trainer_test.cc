@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/config.h"
+#include "config/config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/status_matchers.h"

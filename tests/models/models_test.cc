@@ -1,4 +1,4 @@
-// The building blocks in core/models: the fused MLP and Gumbel-softmax against LibTorch's
+// The building blocks in models/: the fused MLP and Gumbel-softmax against LibTorch's
 // own ops, the flat Adam and Polyak update, clipping, weight export/import.
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/models/gumbel.h"
-#include "core/models/networks.h"
-#include "core/models/weights.h"
+#include "models/gumbel.h"
+#include "models/networks.h"
+#include "models/weights.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/status_matchers.h"
@@ -27,6 +27,103 @@ TEST(ModelsTest, PerTensorClippingRescalesOnlyTensorsAboveTheNorm) {
   EXPECT_NEAR(layer->weight.grad().norm().item<double>(), 0.5, 1e-6);
   EXPECT_NEAR(layer->weight.grad()[0][0].item<double>(), 0.25, 1e-7);
   EXPECT_NEAR(layer->bias.grad()[0].item<double>(), 0.3, 1e-7);
+}
+
+// Writes grad[k] = value(tensor index, k) into every gradient view of a flat-buffer Mlp.
+template <typename F>
+void SetGrads(MlpImpl& net, F value) {
+  torch::NoGradGuard no_grad;
+  int t = 0;
+  for (torch::Tensor& p : net.parameters()) {
+    torch::Tensor g = p.mutable_grad().view({-1});
+    for (int64_t k = 0; k < g.numel(); ++k) g[k] = value(t, k);
+    ++t;
+  }
+}
+
+std::vector<std::vector<double>> Grads(MlpImpl& net) {
+  std::vector<std::vector<double>> out;
+  for (const torch::Tensor& p : net.parameters()) {
+    const torch::Tensor g = p.grad().to(torch::kFloat64).contiguous().view({-1});
+    out.emplace_back(g.data_ptr<double>(), g.data_ptr<double>() + g.numel());
+  }
+  return out;
+}
+
+// The flat-buffer path training uses (ClipGradPerTensor(MlpImpl&)), against a hand
+// computation: each tensor whose own L2 norm exceeds the bound is scaled to it, the others
+// are untouched.
+TEST(ModelsTest, PerTensorClippingOfTheFlatBuffersMatchesAHandComputation) {
+  Mlp net = MakeActor(3, 4, Init::kGlorotUniform);
+  // Tensor t holds (t + 1) * 0.01 * (k + 1) * (-1)^k: fc1's weight (norm 0.255) and bias stay
+  // below 0.5, fc2's weight (1.16) and out's weight (2.68) are clipped.
+  auto value = [](int t, int64_t k) { return (t + 1) * 0.01 * (k + 1) * (k % 2 ? -1.0 : 1.0); };
+  SetGrads(*net, value);
+  const auto before = Grads(*net);
+  ClipGradPerTensor(*net, 0.5);
+  const auto after = Grads(*net);
+  int clipped = 0, kept = 0;
+  for (size_t t = 0; t < before.size(); ++t) {
+    double norm2 = 0;
+    for (double g : before[t]) norm2 += g * g;
+    const double norm = std::sqrt(norm2);
+    const double scale = norm > 0.5 ? 0.5 / norm : 1.0;
+    (norm > 0.5 ? clipped : kept) += 1;
+    for (size_t k = 0; k < before[t].size(); ++k) {
+      EXPECT_NEAR(after[t][k], before[t][k] * scale, 1e-6) << "tensor " << t << " entry " << k;
+    }
+  }
+  EXPECT_GT(clipped, 0);
+  EXPECT_GT(kept, 0);
+}
+
+TEST(ModelsTest, GlobalNormClippingOfTheFlatBuffersMatchesAHandComputation) {
+  Mlp net = MakeCentralized(6, 4, Init::kTorchDefault);
+  SetGrads(*net, [](int t, int64_t k) { return 0.05 * (t + 1) - 0.01 * k; });
+  const auto before = Grads(*net);
+  double norm2 = 0;
+  for (const auto& t : before) {
+    for (double g : t) norm2 += g * g;
+  }
+  const double norm = std::sqrt(norm2);
+  ASSERT_GT(norm, 0.5);
+  ClipGradGlobalNorm(*net, 0.5);
+  const auto after = Grads(*net);
+  for (size_t t = 0; t < before.size(); ++t) {
+    for (size_t k = 0; k < before[t].size(); ++k) {
+      EXPECT_NEAR(after[t][k], before[t][k] * 0.5 / norm, 1e-6);
+    }
+  }
+  // Below the bound nothing changes.
+  SetGrads(*net, [](int, int64_t) { return 1e-3; });
+  ClipGradGlobalNorm(*net, 0.5);
+  for (const auto& t : Grads(*net)) {
+    for (double g : t) EXPECT_NEAR(g, 1e-3, 1e-9);
+  }
+}
+
+// openai-tf: Glorot-uniform weights, |w| <= sqrt(6 / (fan_in + fan_out)), zero biases.
+// robust-marl-pytorch: PyTorch's Linear default, weights and biases in +-1/sqrt(fan_in).
+TEST(ModelsTest, InitializationStaysWithinEachSchemesBounds) {
+  torch::manual_seed(5);
+  for (Init init : {Init::kGlorotUniform, Init::kTorchDefault}) {
+    Mlp net = MakeCentralized(69, 64, init);
+    for (const auto& item : net->named_parameters()) {
+      const torch::Tensor& p = item.value();
+      const std::string layer = item.key().substr(0, item.key().find('.'));
+      const torch::Tensor& w = net->named_parameters()[layer + ".weight"];
+      const double fan_in = static_cast<double>(w.size(1)), fan_out = static_cast<double>(w.size(0));
+      const bool bias = item.key() == layer + ".bias";
+      const double bound = init == Init::kTorchDefault ? 1.0 / std::sqrt(fan_in)
+                           : bias                      ? 0.0
+                                                       : std::sqrt(6.0 / (fan_in + fan_out));
+      const double max_abs = p.abs().max().item<double>();
+      EXPECT_LE(max_abs, bound + 1e-7) << item.key();
+      if (bound > 0 && p.numel() >= 64) {
+        EXPECT_GT(max_abs, 0.8 * bound) << item.key() << ": the whole range is used";
+      }
+    }
+  }
 }
 
 TEST(ModelsTest, GumbelSoftmaxSamplesLieOnTheSimplex) {

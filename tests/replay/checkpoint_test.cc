@@ -23,8 +23,6 @@ std::string TempDir(const std::string& name) {
   return dir;
 }
 
-absl::Time Soon() { return absl::Now() + absl::Seconds(10); }
-
 // Capacity 50 filled past wrap-around by two actors, with samples drawn.
 std::unique_ptr<Table> FilledTable() {
   auto table = *Table::Create(SmallTable(50));
@@ -193,10 +191,22 @@ TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {
   for (; seq * 4096 < kCapacity; ++seq) {
     ASSERT_TRUE(table->Insert({1, 1, seq}, false, View(chunk), Soon()).ok());
   }
-  absl::Notification done;
+  absl::Notification done, mid_insert_done;
   absl::StatusOr<v1::CheckpointInfo> info;
+  bool mid_insert_ok = false, mid_insert_in_time = false;
+  std::thread mid_inserter;
+  const v1::TransitionChunk mid = MakeChunk(schema, 3, 0, 64, 0.0f);
   std::thread writer([&] {
-    info = WriteCheckpoint(*table, dir);
+    // Between two blocks, another thread's insert must complete while the write is still
+    // going: the table is never locked across blocks. (Checked by events, not by a duration.)
+    info = WriteCheckpoint(*table, dir, 4096, [&](int64_t written, int64_t) {
+      if (written != 4096) return;
+      mid_inserter = std::thread([&] {
+        mid_insert_ok = table->Insert({3, 1, 0}, false, View(mid), Soon()).ok();
+        mid_insert_done.Notify();
+      });
+      mid_insert_in_time = mid_insert_done.WaitForNotificationWithTimeout(absl::Seconds(60));
+    });
     done.Notify();
   });
   const v1::TransitionChunk small = MakeChunk(schema, 2, 0, 64, 0.0f);
@@ -208,14 +218,14 @@ TEST(CheckpointTest, InsertsAndSamplesFlowWhileACheckpointIsWritten) {
     if (s % 8 == 0 && table->Sample(1024, Soon(), batch.ptrs).ok()) ++samples_during;
   }
   writer.join();
+  if (mid_inserter.joinable()) mid_inserter.join();
   ASSERT_TRUE(info.ok()) << info.status();
   EXPECT_GT(inserts_during, 0);
   EXPECT_GT(samples_during, 0);
-  // The table is locked per block of 4096 rows (49 blocks here), never for the whole write:
-  // the longest hold is a small part of the write's duration. (A wall-clock bound alone is
-  // flaky on a loaded machine, where a descheduled copy can take 100+ ms.)
-  EXPECT_LT(info->max_lock_hold_us(), std::max<int64_t>(20'000, info->duration_ms() * 1000 / 4))
-      << "the table must never be locked for long; write took " << info->duration_ms() << " ms";
+  EXPECT_TRUE(mid_insert_in_time) << "an insert waited for the checkpoint's end";
+  EXPECT_TRUE(mid_insert_ok);
+  // The lock-hold figure is the benchmark's business (replay_bench); here it must be reported.
+  EXPECT_GT(info->max_lock_hold_us(), 0);
   // The checkpoint holds the snapshot's rows (those evicted meanwhile excepted).
   EXPECT_GT(info->transitions(), kCapacity - 64 * inserts_during - 1);
   auto restored = *Table::Create(SmallTable(kCapacity));

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "core/config.h"
+#include "config/config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "replay/server.h"
@@ -17,8 +17,6 @@ namespace {
 using ::rmarl::testing::StatusIs;
 using ::testing::HasSubstr;
 using namespace ::rmarl::replay::testing;
-
-absl::Time Soon() { return absl::Now() + absl::Seconds(10); }
 
 // Inserts `rows` rows whose values are their global indices, from `first`.
 void PutRows(Table& table, uint64_t seq, int64_t rows, float first) {
@@ -44,7 +42,7 @@ TEST(PrioritizedSamplerTest, DrawsInProportionToPriorityToTheExponent) {
     probability_sum += sampler.Probability(s, kSlots);
   }
   EXPECT_NEAR(probability_sum, 1, 1e-15);
-  envs::Rng rng(3, 1);
+  Rng rng(3, 1);
   std::vector<int64_t> slots(kDraws);
   sampler.Sample(0, kSlots, kSlots, kDraws, rng, slots.data());
   std::vector<int> counts(kSlots, 0);
@@ -65,7 +63,7 @@ TEST(PrioritizedSamplerTest, NewRowsGetTheLargestPriorityAndZeroRowsAreNeverDraw
   sampler.OnInsert(2, 1);  // Gets 5, the largest so far.
   EXPECT_DOUBLE_EQ(sampler.Probability(2, 3), 0.5);
   EXPECT_DOUBLE_EQ(sampler.Probability(1, 3), 0);
-  envs::Rng rng(1, 1);
+  Rng rng(1, 1);
   std::vector<int64_t> slots(10'000);
   sampler.Sample(0, 3, 4, 10'000, rng, slots.data());
   for (int64_t s : slots) ASSERT_TRUE(s == 0 || s == 2) << s;
@@ -156,7 +154,7 @@ TEST(PrioritizedTableTest, UniformTablesRefusePriorities) {
 class NewestSampler final : public Sampler {
  public:
   void OnInsert(int64_t, int64_t) override {}
-  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, envs::Rng&,
+  void Sample(int64_t oldest, int64_t size, int64_t capacity, int64_t n, Rng&,
               int64_t* slots) override {
     for (int64_t k = 0; k < n; ++k) slots[k] = (oldest + size - 1) % capacity;
   }

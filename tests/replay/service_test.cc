@@ -6,7 +6,7 @@
 #include <set>
 #include <thread>
 
-#include "core/config.h"
+#include "config/config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "replay/client.h"

@@ -16,8 +16,6 @@ using ::rmarl::testing::StatusIs;
 using ::testing::HasSubstr;
 using namespace ::rmarl::replay::testing;
 
-absl::Time Soon() { return absl::Now() + absl::Seconds(10); }
-
 absl::StatusOr<InsertResult> Put(Table& table, uint64_t actor, uint64_t seq, int64_t rows,
                                  float value0, bool accept_gap = false, uint64_t incarnation = 1) {
   const v1::TransitionChunk chunk =

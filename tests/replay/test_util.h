@@ -9,12 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "core/columnar.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "codec/columnar.h"
+#include "config/config.h"
 #include "envs/scenario.h"
 #include "replay/table.h"
 #include "rmarl/v1/transition.pb.h"
 
 namespace rmarl::replay::testing {
+
+// A deadline for calls that must not block: ten seconds from now.
+inline absl::Time Soon() { return absl::Now() + absl::Seconds(10); }
 
 inline v1::Schema SchemaFor(const std::string& scenario) {
   return SchemaOf((*envs::CreateScenario(scenario))->info());

@@ -1,5 +1,6 @@
 #include "tabular/game.h"
 
+#include <cctype>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -84,6 +85,22 @@ struct BadCase {
 
 class BadGameTest : public ::testing::TestWithParam<BadCase> {};
 
+// "3_transition_0_next_must_be_in_0_2": the case's index and the start of its expected error.
+std::string BadCaseName(const ::testing::TestParamInfo<BadCase>& info) {
+  std::string name = std::to_string(info.index) + "_";
+  for (char c : info.param.error) {
+    if (name.size() >= 48) break;
+    const bool word = std::isalnum(static_cast<unsigned char>(c)) != 0;
+    if (word) {
+      name += c;
+    } else if (name.back() != '_') {
+      name += '_';
+    }
+  }
+  while (name.back() == '_') name.pop_back();
+  return name;
+}
+
 TEST_P(BadGameTest, IsRejectedNamingTheEntry) {
   const BadCase& c = GetParam();
   absl::StatusOr<RobustGame> g = ParseRobustGame(Edit(c.from, c.to), "bad.textproto");
@@ -124,7 +141,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"num_actions: [2, 2]", "num_actions: [2, 0]", "num_actions[1]: must be in [1, 16]"},
         BadCase{"name: \"g\"", "name: \"g\" initial_state: 5", "initial_state: must be in [0, 2)"},
         BadCase{"name: \"g\"", "name: \"g\" discount: 0.9", "bad.textproto:2:"},
-        BadCase{"num_actions: [2, 2]", "num_actions: [2, 2", "bad.textproto:5:3: Expected \",\""}));
+        BadCase{"num_actions: [2, 2]", "num_actions: [2, 2", "bad.textproto:5:3: Expected \",\""}),
+    BadCaseName);
 
 TEST(RobustGameTest, MissingFileIsNotFound) {
   absl::StatusOr<RobustGame> g = LoadRobustGame("/nonexistent/game.textproto");

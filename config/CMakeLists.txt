@@ -1,0 +1,5 @@
+# rmarl_config: the experiment config loader and the values derived from a config (engine
+# options, schema, nature half-width, rate limiter). Depends on base, proto, envs and codec.
+add_library(rmarl_config config.cc)
+target_link_libraries(rmarl_config PUBLIC rmarl_base rmarl_proto rmarl_envs rmarl_codec
+                      PRIVATE rmarl_warnings)

@@ -1,0 +1,455 @@
+#include "config/config.h"
+
+#include <cmath>
+
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "base/logging.h"
+#include "base/status_macros.h"
+#include "base/text_proto.h"
+#include "envs/scenario.h"
+#include "google/protobuf/text_format.h"
+
+namespace rmarl {
+namespace {
+
+using google::protobuf::Descriptor;
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Message;
+using google::protobuf::TextFormat;
+
+absl::Status MergeText(const std::string& text, const std::string& source, Message* out) {
+  absl::Status status = MergeTextProto(text, source, out);
+  if (status.ok()) return status;
+  return absl::InvalidArgumentError(absl::StrCat("config: ", status.message()));
+}
+
+template <typename T>
+absl::Status Require(bool ok, const char* field, T value, const char* requirement) {
+  if (ok) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, ": must be ", requirement, ", got ", value));
+}
+
+bool Finite(double v) { return std::isfinite(v); }
+
+absl::Status ValidateEnv(const v1::EnvConfig& env) {
+  if (absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(env.scenario());
+      !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
+  }
+  RMARL_RETURN_IF_ERROR(
+      Require(env.episode_limit() >= 1, "env.episode_limit", env.episode_limit(), ">= 1"));
+  const double lambda = env.reward_uncertainty().lambda();
+  const double kappa = env.reward_uncertainty().kappa();
+  RMARL_RETURN_IF_ERROR(Require(Finite(lambda) && lambda >= 0, "env.reward_uncertainty.lambda",
+                                lambda, "finite and >= 0"));
+  RMARL_RETURN_IF_ERROR(Require(kappa > 0, "env.reward_uncertainty.kappa", kappa, "> 0"));
+  const v1::NoisePlacement placement = env.reward_uncertainty().placement();
+  RMARL_RETURN_IF_ERROR(Require(v1::NoisePlacement_IsValid(placement),
+                                "env.reward_uncertainty.placement", static_cast<int>(placement),
+                                "AFTER_SHARED_SUM or BEFORE_SHARED_SUM"));
+  if (placement == v1::BEFORE_SHARED_SUM && !(*envs::CreateScenario(env.scenario()))->info().shared_reward) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "env.reward_uncertainty.placement: BEFORE_SHARED_SUM needs a shared-reward scenario; ",
+        env.scenario(), " gives each agent its own reward"));
+  }
+  return absl::OkStatus();
+}
+
+// The nature's own fields: enums in range, rates finite, and each option only where the
+// nature form has the part it changes.
+absl::Status ValidateNature(const v1::AlgorithmConfig& a, double kappa_lambda) {
+  RMARL_RETURN_IF_ERROR(Require(a.nature_form() != v1::NATURE_FORM_UNSPECIFIED &&
+                                    v1::NatureForm_IsValid(a.nature_form()),
+                                "algorithm.nature_form", static_cast<int>(a.nature_form()),
+                                "MODEL_BOX, SAMPLE_BOX, PENALIZED or MODEL_BALL"));
+  RMARL_RETURN_IF_ERROR(Require(v1::RewardModelScope_IsValid(a.reward_model_scope()),
+                                "algorithm.reward_model_scope",
+                                static_cast<int>(a.reward_model_scope()), "PER_AGENT or PER_TEAM"));
+  RMARL_RETURN_IF_ERROR(Require(v1::RewardModelInput_IsValid(a.reward_model_input()),
+                                "algorithm.reward_model_input",
+                                static_cast<int>(a.reward_model_input()),
+                                "STATE_ACTION or NEXT_STATE"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(a.lr_reward_model()) && a.lr_reward_model() >= 0,
+                                "algorithm.lr_reward_model", a.lr_reward_model(),
+                                "finite and >= 0 (0: algorithm.lr_nature)"));
+  if (a.has_nature_rho()) {
+    RMARL_RETURN_IF_ERROR(Require(Finite(a.nature_rho()) && a.nature_rho() >= 0,
+                                  "algorithm.nature_rho", a.nature_rho(),
+                                  "finite and >= 0 (unset: kappa * lambda)"));
+  }
+  const bool has_model = a.nature_form() == v1::MODEL_BOX || a.nature_form() == v1::MODEL_BALL;
+  const bool model_options = a.reward_model_scope() != v1::PER_AGENT ||
+                             a.reward_model_input() != v1::STATE_ACTION ||
+                             a.lr_reward_model() != 0;
+  if (model_options && !has_model) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.nature_form: ", v1::NatureForm_Name(a.nature_form()),
+        " has no reward model, so algorithm.reward_model_scope, reward_model_input and "
+        "lr_reward_model do not apply (use MODEL_BOX or MODEL_BALL)"));
+  }
+  const double rho = a.has_nature_rho() ? a.nature_rho() : kappa_lambda;
+  const bool uses_nature = a.agents() == v1::RMADDPG || a.adversaries() == v1::RMADDPG;
+  if (uses_nature && a.nature_form() == v1::PENALIZED && !(rho > 0)) {
+    return absl::InvalidArgumentError(
+        "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
+        "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
+  RMARL_RETURN_IF_ERROR(AlgorithmPreset(a.preset()).status());
+  RMARL_RETURN_IF_ERROR(Require(a.agents() != v1::ALGORITHM_UNSPECIFIED, "algorithm.agents",
+                                v1::Algorithm_Name(a.agents()), "MADDPG, M3DDPG or RMADDPG"));
+  RMARL_RETURN_IF_ERROR(Require(a.adversaries() != v1::ALGORITHM_UNSPECIFIED,
+                                "algorithm.adversaries", v1::Algorithm_Name(a.adversaries()),
+                                "MADDPG, M3DDPG or RMADDPG"));
+  for (const auto& [name, lr] : {std::pair{"algorithm.lr_actor", a.lr_actor()},
+                                 std::pair{"algorithm.lr_critic", a.lr_critic()},
+                                 std::pair{"algorithm.lr_nature", a.lr_nature()}}) {
+    RMARL_RETURN_IF_ERROR(Require(Finite(lr) && lr > 0, name, lr, "finite and > 0"));
+  }
+  RMARL_RETURN_IF_ERROR(
+      Require(a.gamma() >= 0 && a.gamma() <= 1, "algorithm.gamma", a.gamma(), "in [0, 1]"));
+  RMARL_RETURN_IF_ERROR(
+      Require(a.tau() > 0 && a.tau() <= 1, "algorithm.tau", a.tau(), "in (0, 1]"));
+  RMARL_RETURN_IF_ERROR(Require(a.batch_size() >= 1 && a.batch_size() <= capacity,
+                                "algorithm.batch_size", a.batch_size(), "in [1, replay.capacity]"));
+  RMARL_RETURN_IF_ERROR(Require(a.hidden_units() >= 1 && a.hidden_units() <= 65536,
+                                "algorithm.hidden_units", a.hidden_units(), "in [1, 65536]"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(a.grad_clip_norm()) && a.grad_clip_norm() > 0,
+                                "algorithm.grad_clip_norm", a.grad_clip_norm(), "> 0"));
+  RMARL_RETURN_IF_ERROR(Require(a.grad_clip() != v1::GRAD_CLIP_UNSPECIFIED, "algorithm.grad_clip",
+                                v1::GradClip_Name(a.grad_clip()), "PER_TENSOR or GLOBAL_NORM"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(a.actor_reg()) && a.actor_reg() >= 0, "algorithm.actor_reg",
+                                a.actor_reg(), ">= 0"));
+  RMARL_RETURN_IF_ERROR(Require(a.update_every_env_steps() >= 1, "algorithm.update_every_env_steps",
+                                a.update_every_env_steps(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(a.learning_starts() >= a.batch_size(), "algorithm.learning_starts",
+                                a.learning_starts(), ">= algorithm.batch_size"));
+  RMARL_RETURN_IF_ERROR(
+      Require(a.m3ddpg_adv_eps() >= 0, "algorithm.m3ddpg_adv_eps", a.m3ddpg_adv_eps(), ">= 0"));
+  RMARL_RETURN_IF_ERROR(Require(a.m3ddpg_adv_eps_s() >= 0, "algorithm.m3ddpg_adv_eps_s",
+                                a.m3ddpg_adv_eps_s(), ">= 0"));
+  return absl::OkStatus();
+}
+
+absl::Status ValidateReplay(const v1::ReplayConfig& r, const v1::RateLimiterConfig& l,
+                            int64_t round_samples) {
+  RMARL_RETURN_IF_ERROR(Require(r.capacity() >= 1 && r.capacity() <= (int64_t{1} << 32),
+                                "replay.capacity", r.capacity(), "in [1, 2^32]"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(l.samples_per_insert()) && l.samples_per_insert() > 0,
+                                "replay.rate_limiter.samples_per_insert", l.samples_per_insert(),
+                                "finite and > 0 (or 0 in the file: the reference schedule)"));
+  RMARL_RETURN_IF_ERROR(Require(
+      l.min_size_to_sample() >= 1 && l.min_size_to_sample() <= r.capacity(),
+      "replay.rate_limiter.min_size_to_sample", l.min_size_to_sample(), "in [1, replay.capacity]"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.timeout_ms() >= 1, "replay.rate_limiter.timeout_ms", l.timeout_ms(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(
+      r.max_chunk_transitions() >= 1 && r.max_chunk_transitions() <= r.capacity(),
+      "replay.max_chunk_transitions", r.max_chunk_transitions(), "in [1, replay.capacity]"));
+  // Both an insert of the largest chunk and a sample of one batch must stay possible, or the
+  // limiter could block both sides forever.
+  const double needed =
+      (l.samples_per_insert() * r.max_chunk_transitions() + static_cast<double>(round_samples)) / 2;
+  RMARL_RETURN_IF_ERROR(Require(Finite(l.error_buffer()) && l.error_buffer() >= needed,
+                                "replay.rate_limiter.error_buffer", l.error_buffer(),
+                                absl::StrCat(">= (samples_per_insert * max_chunk_transitions + "
+                                             "agents * batch_size) / 2 = ",
+                                             needed)
+                                    .c_str()));
+  RMARL_RETURN_IF_ERROR(Require(v1::ReplaySampler_IsValid(r.sampler()), "replay.sampler",
+                                static_cast<int>(r.sampler()),
+                                "SAMPLER_UNIFORM or SAMPLER_PRIORITIZED"));
+  if (r.sampler() == v1::SAMPLER_PRIORITIZED) {
+    RMARL_RETURN_IF_ERROR(Require(r.priority_exponent() > 0 && r.priority_exponent() <= 1,
+                                  "replay.priority_exponent", r.priority_exponent(),
+                                  "in (0, 1] with replay.sampler = SAMPLER_PRIORITIZED"));
+  }
+  return Require(r.checkpoint_interval_s() >= 0, "replay.checkpoint_interval_s",
+                 r.checkpoint_interval_s(), ">= 0");
+}
+
+absl::Status ValidateProcesses(const v1::ExperimentConfig& c) {
+  const v1::ActorsConfig& a = c.actors();
+  RMARL_RETURN_IF_ERROR(Require(a.num_actors() >= 1, "actors.num_actors", a.num_actors(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(a.envs_per_actor() >= 1 && a.envs_per_actor() <= 65536,
+                                "actors.envs_per_actor", a.envs_per_actor(), "in [1, 65536]"));
+  RMARL_RETURN_IF_ERROR(Require(
+      a.chunk_transitions() >= 1 && a.chunk_transitions() <= c.replay().max_chunk_transitions(),
+      "actors.chunk_transitions", a.chunk_transitions(), "in [1, replay.max_chunk_transitions]"));
+  RMARL_RETURN_IF_ERROR(Require(a.max_unacked_chunks() >= 1, "actors.max_unacked_chunks",
+                                a.max_unacked_chunks(), ">= 1"));
+  const v1::LearnerConfig& l = c.learner();
+  RMARL_RETURN_IF_ERROR(Require(l.publish_every_updates() >= 1, "learner.publish_every_updates",
+                                l.publish_every_updates(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(l.checkpoint_every_updates() >= 1,
+                                "learner.checkpoint_every_updates", l.checkpoint_every_updates(),
+                                ">= 1"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.max_env_steps() >= 1, "learner.max_env_steps", l.max_env_steps(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.actor_timeout_s() >= 1, "learner.actor_timeout_s", l.actor_timeout_s(), ">= 1"));
+  for (const auto& [name, addr] : {std::pair{"addresses.replay", c.addresses().replay()},
+                                   std::pair{"addresses.learner", c.addresses().learner()}}) {
+    RMARL_RETURN_IF_ERROR(Require(addr.rfind(':') != std::string::npos && addr.back() != ':', name,
+                                  absl::StrCat("'", addr, "'"), "host:port"));
+  }
+  return Require(!c.checkpoint().dir().empty(), "checkpoint.dir", "''", "a directory");
+}
+
+}  // namespace
+
+absl::StatusOr<v1::AlgorithmConfig> AlgorithmPreset(const std::string& name) {
+  v1::AlgorithmConfig a;
+  a.set_gamma(0.95);
+  a.set_tau(0.01);
+  a.set_batch_size(1024);
+  a.set_hidden_units(64);
+  a.set_grad_clip_norm(0.5);
+  a.set_actor_reg(1e-3);
+  a.set_update_every_env_steps(100);
+  a.set_m3ddpg_adv_eps(1e-3);
+  a.set_m3ddpg_adv_eps_s(1e-5);
+  a.set_nature_form(v1::MODEL_BOX);
+  if (name == "openai-tf" || name.empty()) {
+    a.set_preset("openai-tf");
+    a.set_lr_actor(1e-2);
+    a.set_lr_critic(1e-2);
+    a.set_lr_nature(1e-2);
+    a.set_grad_clip(v1::PER_TENSOR);
+    a.set_learning_starts(1024 * 25);
+    return a;
+  }
+  if (name == "robust-marl-pytorch") {
+    a.set_preset(name);
+    a.set_lr_actor(1e-4);
+    a.set_lr_critic(1e-3);
+    a.set_lr_nature(1e-4);
+    a.set_grad_clip(v1::GLOBAL_NORM);
+    a.set_learning_starts(1024);  // No warm-up beyond one batch in that code.
+    a.set_target_init_copy(true);
+    a.set_train_with_softmax_actions(true);
+    return a;
+  }
+  return absl::InvalidArgumentError(absl::StrCat("algorithm.preset: unknown preset '", name,
+                                                 "' (openai-tf, robust-marl-pytorch)"));
+}
+
+v1::ExperimentConfig DefaultExperimentConfig() {
+  v1::ExperimentConfig c;
+  c.set_run_name("default");
+  c.set_seed(1);
+  c.mutable_env()->set_scenario("simple_spread");
+  c.mutable_env()->set_episode_limit(25);
+  c.mutable_env()->mutable_reward_uncertainty()->set_lambda(1.0);
+  c.mutable_env()->mutable_reward_uncertainty()->set_kappa(2.0);
+  *c.mutable_algorithm() = *AlgorithmPreset("openai-tf");
+  c.mutable_algorithm()->set_agents(v1::RMADDPG);
+  c.mutable_algorithm()->set_adversaries(v1::RMADDPG);
+  v1::ReplayConfig* r = c.mutable_replay();
+  r->set_capacity(1'000'000);
+  r->set_max_chunk_transitions(4096);
+  r->set_checkpoint_interval_s(300);
+  r->set_sampler(v1::SAMPLER_UNIFORM);
+  r->set_priority_exponent(0.6);
+  v1::RateLimiterConfig* l = r->mutable_rate_limiter();
+  // 0 = the reference schedule: one update round (a batch of 1024 per agent) per 100 env steps,
+  // i.e. agents * 10.24 samples per insert, and an error buffer derived from it.
+  l->set_samples_per_insert(0);
+  l->set_min_size_to_sample(1024 * 25);
+  l->set_error_buffer(0);
+  l->set_timeout_ms(10'000);
+  c.mutable_actors()->set_num_actors(2);
+  c.mutable_actors()->set_envs_per_actor(64);
+  c.mutable_actors()->set_chunk_transitions(640);
+  c.mutable_actors()->set_max_unacked_chunks(16);
+  c.mutable_learner()->set_publish_every_updates(10);
+  c.mutable_learner()->set_checkpoint_every_updates(1000);
+  c.mutable_learner()->set_max_env_steps(60'000 * 25);
+  c.mutable_learner()->set_actor_timeout_s(30);
+  c.mutable_addresses()->set_replay("127.0.0.1:50051");
+  c.mutable_addresses()->set_learner("127.0.0.1:50052");
+  c.mutable_checkpoint()->set_dir("runs/default/checkpoints");
+  return c;
+}
+
+absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* config) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("override '", assignment, "': expected field.path=value"));
+  }
+  const std::string path = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  Message* msg = config;
+  const std::vector<std::string> parts = absl::StrSplit(path, '.');
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const Descriptor* d = msg->GetDescriptor();
+    const FieldDescriptor* f = d->FindFieldByName(parts[i]);
+    if (f == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": ", d->full_name(), " has no field '", parts[i], "'"));
+    }
+    if (f->is_repeated()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": repeated fields cannot be overridden"));
+    }
+    const bool last = i + 1 == parts.size();
+    if (f->type() == FieldDescriptor::TYPE_MESSAGE) {
+      if (last) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("override ", path, ": is a message; name one of its fields"));
+      }
+      msg = msg->GetReflection()->MutableMessage(msg, f);
+      continue;
+    }
+    if (!last) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": '", parts[i], "' is not a message"));
+    }
+    const std::string text = f->type() == FieldDescriptor::TYPE_STRING
+                                 ? absl::StrCat("\"", absl::CEscape(value), "\"")
+                                 : value;
+    if (!TextFormat::ParseFieldValueFromString(text, f, msg)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("override ", path, ": '", value, "' is not a valid ", f->type_name()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+int NumAgents(const v1::ExperimentConfig& c) {
+  absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(c.env().scenario());
+  return s.ok() ? (*s)->info().num_agents() : 1;
+}
+
+v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& c) {
+  v1::RateLimiterConfig l = c.replay().rate_limiter();
+  const double round = static_cast<double>(NumAgents(c)) * c.algorithm().batch_size();
+  if (l.samples_per_insert() == 0 && c.algorithm().update_every_env_steps() > 0) {
+    l.set_samples_per_insert(round / c.algorithm().update_every_env_steps());
+  }
+  if (l.error_buffer() == 0) {
+    // Twice the least that keeps both sides unblockable, and at least 25 rounds of drift.
+    l.set_error_buffer(
+        std::max(l.samples_per_insert() * c.replay().max_chunk_transitions() + round, 25 * round));
+  }
+  return l;
+}
+
+absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
+  RMARL_RETURN_IF_ERROR(ValidateEnv(c.env()));
+  // The replay's derived rate limiter needs a sane batch size and update cadence.
+  if (c.algorithm().batch_size() < 1 || c.algorithm().update_every_env_steps() < 1) {
+    RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
+  }
+  RMARL_RETURN_IF_ERROR(
+      ValidateReplay(c.replay(), EffectiveRateLimiter(c),
+                     static_cast<int64_t>(NumAgents(c)) * c.algorithm().batch_size()));
+  RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
+  RMARL_RETURN_IF_ERROR(ValidateNature(
+      c.algorithm(), c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda()));
+  return ValidateProcesses(c);
+}
+
+absl::StatusOr<v1::ExperimentConfig> ParseExperimentConfig(
+    const std::string& text, const std::vector<std::string>& overrides,
+    const std::string& source_name) {
+  // First pass: which preset does the file (or an override) ask for?
+  v1::ExperimentConfig probe;
+  RMARL_RETURN_IF_ERROR(MergeText(text, source_name, &probe));
+  for (const std::string& o : overrides) RMARL_RETURN_IF_ERROR(ApplyOverride(o, &probe));
+  v1::ExperimentConfig config = DefaultExperimentConfig();
+  const v1::Algorithm agents = config.algorithm().agents();
+  const v1::Algorithm adversaries = config.algorithm().adversaries();
+  RMARL_ASSIGN_OR_RETURN(*config.mutable_algorithm(), AlgorithmPreset(probe.algorithm().preset()));
+  config.mutable_algorithm()->set_agents(agents);
+  config.mutable_algorithm()->set_adversaries(adversaries);
+  // Second pass: the file and the overrides over the defaults and the preset.
+  RMARL_RETURN_IF_ERROR(MergeText(text, source_name, &config));
+  for (const std::string& o : overrides) RMARL_RETURN_IF_ERROR(ApplyOverride(o, &config));
+  RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(config));
+  return config;
+}
+
+absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfig(
+    const std::string& path, const std::vector<std::string>& overrides) {
+  absl::StatusOr<std::string> text = ReadTextFile(path);
+  if (!text.ok()) return absl::NotFoundError(absl::StrCat("--config: cannot read '", path, "'"));
+  return ParseExperimentConfig(*text, overrides, path);
+}
+
+absl::StatusOr<v1::ExperimentConfig> LoadExperimentConfigOrDefaults(
+    const std::string& path, const std::vector<std::string>& overrides) {
+  return path.empty() ? ParseExperimentConfig("", overrides, "defaults")
+                      : LoadExperimentConfig(path, overrides);
+}
+
+absl::StatusOr<v1::ExperimentConfig> InitLoggingAndLoadConfig(
+    const std::string& log_level, const std::string& config_path,
+    const std::vector<std::string>& overrides) {
+  if (absl::Status s = InitLogging(log_level); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--log_level: ", s.message()));
+  }
+  return LoadExperimentConfigOrDefaults(config_path, overrides);
+}
+
+absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::string& text,
+                                                                   const std::string& source) {
+  v1::ExperimentConfig config;  // No defaults: the file holds every non-zero value.
+  RMARL_RETURN_IF_ERROR(MergeText(text, source, &config));
+  RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(config));
+  return config;
+}
+
+absl::StatusOr<v1::ExperimentConfig> LoadCompleteExperimentConfig(const std::string& path) {
+  RMARL_ASSIGN_OR_RETURN(std::string text, ReadTextFile(path));
+  return ParseCompleteExperimentConfig(text, path);
+}
+
+envs::EnvOptions EnvOptionsFor(const v1::ExperimentConfig& c) {
+  envs::EnvOptions o;
+  o.episode_limit = c.env().episode_limit();
+  o.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
+  o.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  o.reward_uncertainty.noise_before_shared_sum =
+      c.env().reward_uncertainty().placement() == v1::BEFORE_SHARED_SUM;
+  return o;
+}
+
+v1::Schema SchemaOf(const envs::ScenarioInfo& info) {
+  v1::Schema s;
+  s.set_scenario(info.name);
+  for (const envs::AgentInfo& a : info.agents) {
+    v1::AgentSchema* agent = s.add_agents();
+    agent->set_obs_dim(a.obs_dim);
+    agent->set_action_dim(envs::kActionDim);
+  }
+  return s;
+}
+
+absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config) {
+  absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(config.env().scenario());
+  if (!s.ok()) return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
+  return SchemaOf((*s)->info());
+}
+
+double NatureRho(const v1::ExperimentConfig& c) {
+  return c.algorithm().has_nature_rho()
+             ? c.algorithm().nature_rho()
+             : c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda();
+}
+
+std::string ConfigToText(const v1::ExperimentConfig& config) {
+  std::string out;
+  TextFormat::PrintToString(config, &out);
+  return out;
+}
+
+}  // namespace rmarl

@@ -1,0 +1,33 @@
+// Gumbel-softmax sampling of MADDPG's soft categorical actions (openai/maddpg's
+// SoftCategoricalPdType):
+// softmax(logits - log(-log u)), u ~ U[0, 1) elementwise, temperature 1, no straight-through.
+// The result lies on the simplex. Uniform noise comes from a NoiseSource so that tests can fix
+// it and checkpoints can save its state.
+#ifndef RMARL_MODELS_GUMBEL_H_
+#define RMARL_MODELS_GUMBEL_H_
+
+#include <ATen/core/Generator.h>
+#include <torch/types.h>
+
+#include <cstdint>
+#include <functional>
+
+namespace rmarl::models {
+
+// Draws uniform noise of a shape (values in [0, 1)).
+using NoiseSource = std::function<torch::Tensor(at::IntArrayRef shape)>;
+
+// A seeded source on a CPU generator; `generator` is kept by reference and must outlive it.
+NoiseSource UniformNoise(at::Generator generator);
+
+// Returns softmax(logits - log(-log u)) over the last dimension, with u clamped to
+// [1e-20, 1 - 2^-24] so neither log is infinite (TensorFlow does not clamp; the bounds only
+// matter for u exactly 0 or 1).
+torch::Tensor GumbelSoftmax(const torch::Tensor& logits, const torch::Tensor& u);
+torch::Tensor GumbelSoftmax(const torch::Tensor& logits, const NoiseSource& noise);
+// The same through LibTorch's ops (one fused pass above; tests compare the two).
+torch::Tensor ReferenceGumbelSoftmax(const torch::Tensor& logits, const torch::Tensor& u);
+
+}  // namespace rmarl::models
+
+#endif  // RMARL_MODELS_GUMBEL_H_

@@ -1,0 +1,53 @@
+# Shared by scripts/reproduce-paper.sh, scripts/paper-tables.sh and scripts/nature-study.sh:
+# training one run with rmarl-train, marking it done, evaluating a pair of runs, and the checks
+# of their common flags. Source it; every function reads BUILD (the build directory).
+
+# require_positive_ints PREFIX NAME...: exit 2 naming the flag unless each ${NAME} is > 0.
+require_positive_ints() {
+  local prefix=$1 v
+  shift
+  for v in "$@"; do
+    [[ "${!v}" =~ ^[1-9][0-9]*$ ]] || { echo "$prefix: --${v,,} must be a positive integer, got '${!v}'" >&2; exit 2; }
+  done
+}
+
+# ensure_built: the binaries the scripts call, built by scripts/setup.sh if missing.
+ensure_built() {
+  local b
+  for b in learner/rmarl-train tools/rmarlctl; do
+    [[ -x "$BUILD/$b" ]] || scripts/setup.sh
+  done
+}
+
+# small_budget_overrides EPISODES: learning must start within a small run (25,600
+# transitions by default), so budgets under 2048 episodes start it at 1024.
+small_budget_overrides() {
+  if (($1 * 25 < 51200)); then
+    echo ",replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024"
+  fi
+}
+
+# train_run DIR EPISODES SET: trains one run into DIR (config overrides SET, comma-separated)
+# unless DIR/DONE exists. A run is done when rmarl-train exited 0 and logged the whole budget;
+# one stopped by a signal exits 3, gets no DONE file, and is trained again next time.
+# Returns 0 when done (now or before), 1 on failure; prints nothing.
+train_run() {
+  local dir=$1 episodes=$2 set=$3 start=$SECONDS
+  [[ -f "$dir/DONE" ]] && return 0
+  mkdir -p "$dir"
+  "$BUILD/learner/rmarl-train" --set="checkpoint.dir=$dir,$set$(small_budget_overrides "$episodes")" \
+      --episodes="$episodes" --log_every=$((episodes >= 10000 ? 1000 : (episodes >= 100 ? episodes / 10 : 1))) \
+      --checkpoint_every="$episodes" --run_dir="$dir" 2>"$dir/train.log" \
+    && grep -q "done: $episodes episodes," "$dir/train.log" \
+    && echo "$((SECONDS - start))" > "$dir/DONE"
+}
+
+# eval_json OUT AGENTS_RUN ADVERSARIES_RUN LAMBDA EPISODES PREFIX: `rmarlctl eval --json`
+# into OUT (atomically), unless OUT exists. Exits the script naming the pair on failure.
+eval_json() {
+  [[ -s "$1" ]] && return 0
+  mkdir -p "$(dirname "$1")"
+  "$BUILD/tools/rmarlctl" eval --agents="$2" --adversaries="$3" --lambda="$4" --episodes="$5" \
+    --json --progress=false > "$1.tmp" || { rm -f "$1.tmp"; echo "$6: eval failed: $2 vs $3" >&2; exit 1; }
+  mv "$1.tmp" "$1"
+}

@@ -1,0 +1,26 @@
+// Flags shared by several rmarlctl subcommands (defined in rmarlctl.cc), and each
+// subcommand's entry point (one file each: ctl_status.cc, ctl_eval.cc, ctl_robust_game.cc).
+#ifndef RMARL_TOOLS_CTL_H_
+#define RMARL_TOOLS_CTL_H_
+
+#include <cstdint>
+#include <string>
+
+#include "absl/flags/declare.h"
+
+ABSL_DECLARE_FLAG(bool, json);
+ABSL_DECLARE_FLAG(uint64_t, seed);
+ABSL_DECLARE_FLAG(bool, progress);
+
+namespace rmarl::tools {
+
+// `rmarlctl status`: exit 0, 1 (the learner or replay server did not answer) or 2 (usage).
+int StatusCommand();
+// `rmarlctl eval`: exit 0, 1 (a run directory is missing) or 2 (bad flag or run).
+int EvalCommand();
+// `rmarlctl robust-game solve|learn FILE`: exit 0, 1 (not certified) or 2 (bad file or flag).
+int RobustGameCommand(const std::string& verb, const std::string& path);
+
+}  // namespace rmarl::tools
+
+#endif  // RMARL_TOOLS_CTL_H_

@@ -1,0 +1,150 @@
+// rmarlctl status: the learner's training status (and the replay server's Info, directly from
+// --replay when given, else as the learner last saw it) as a table or JSON.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "google/protobuf/util/json_util.h"
+#include "grpcpp/client_context.h"
+#include "replay/client.h"
+#include "rmarl/v1/learner.grpc.pb.h"
+#include "tabular/game.h"
+#include "tabular/nash_q.h"
+#include "tabular/robust_vi.h"
+#include "tools/eval.h"
+#include "tools/robust_game_report.h"
+#include "tools/ctl.h"
+
+ABSL_FLAG(std::string, learner, "127.0.0.1:50052", "Learner address");
+ABSL_FLAG(std::string, replay, "", "Replay server address (optional: queried directly)");
+ABSL_FLAG(bool, watch, false, "Refresh every --interval_s until interrupted");
+ABSL_FLAG(double, interval_s, 2.0, "Refresh interval for --watch");
+ABSL_FLAG(double, timeout_s, 5.0, "Deadline of each RPC");
+
+namespace rmarl::tools {
+namespace {
+
+std::string Ago(int64_t unix_ms) {
+  if (unix_ms <= 0) return "never";
+  return absl::StrFormat("%.1fs ago", (absl::ToUnixMillis(absl::Now()) - unix_ms) / 1000.0);
+}
+
+std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInfo& r,
+                  const std::string& replay_note) {
+  std::string out;
+  absl::StrAppendFormat(
+      &out, "run %s  (%s, %s)  up %.0fs%s\n", s.run_id(), s.config().env().scenario(),
+      absl::StrFormat("lambda %g", s.config().env().reward_uncertainty().lambda()),
+      s.uptime_ms() / 1000.0, s.finished() ? "  FINISHED" : "");
+  const double progress =
+      s.max_env_steps() > 0 ? 100.0 * s.env_steps() / static_cast<double>(s.max_env_steps()) : 0;
+  absl::StrAppendFormat(&out, "env steps  %d / %d (%.1f%%)   %.0f steps/s\n", s.env_steps(),
+                        s.max_env_steps(), progress, s.env_steps_per_s());
+  absl::StrAppendFormat(&out, "updates    %d   %.2f upd/s   weights version %d\n", s.updates(),
+                        s.updates_per_s(), s.weights_version());
+  if (s.weight_swaps() > 0) {
+    absl::StrAppendFormat(&out, "weight swap latency  p50 %.2f ms  p99 %.2f ms  (%d swaps)\n",
+                          s.weight_swap_latency_p50_us() / 1000.0,
+                          s.weight_swap_latency_p99_us() / 1000.0, s.weight_swaps());
+  }
+  absl::StrAppendFormat(&out, "last checkpoint  %s\n",
+                        s.last_checkpoint().empty() ? "none" : s.last_checkpoint());
+  absl::StrAppendFormat(&out, "\nreplay %s%s\n", s.replay_address(), replay_note);
+  if (r.capacity() > 0) {
+    const rmarl::v1::RateLimiterInfo& l = r.rate_limiter();
+    absl::StrAppendFormat(&out,
+                          "  size %d / %d   inserts %d   sampled %d   limiter %.2f samples/insert"
+                          "  diff %.0f in [%.0f, %.0f]  waiting: %d inserts, %d samples\n",
+                          r.size(), r.capacity(), r.total_inserts(), r.total_sampled(),
+                          l.samples_per_insert(), l.current_diff(), l.min_diff(), l.max_diff(),
+                          l.inserts_waiting(), l.samples_waiting());
+  } else if (!s.replay_error().empty()) {
+    absl::StrAppendFormat(&out, "  not answering: %s\n", s.replay_error());
+  }
+  absl::StrAppendFormat(&out, "\nteams (last %d episodes)\n",
+                        s.teams_size() > 0 ? s.teams(0).episodes() : 0);
+  for (const rmarl::v1::TeamStatus& t : s.teams()) {
+    absl::StrAppendFormat(&out, "  %-12s true %9.2f   noisy %9.2f", t.team(), t.mean_true_return(),
+                          t.mean_noisy_return());
+    std::vector<std::string> m;
+    for (const auto& [name, value] : t.metrics())
+      m.push_back(absl::StrFormat("%s %.3f", name, value));
+    std::sort(m.begin(), m.end());
+    if (!m.empty()) absl::StrAppend(&out, "   ", absl::StrJoin(m, "  "));
+    out += "\n";
+  }
+  absl::StrAppendFormat(&out, "\nactors  %d live of %d\n", s.live_actors(), s.actors_size());
+  absl::StrAppendFormat(&out, "  %-20s %-6s %-12s %8s %5s %12s %9s\n", "id", "state", "last seen",
+                        "version", "lag", "env steps", "episodes");
+  for (const rmarl::v1::ActorStatus& a : s.actors()) {
+    absl::StrAppendFormat(&out, "  %-20d %-6s %-12s %8d %5d %12d %9d\n", a.actor_id(),
+                          a.alive() ? "live" : "DEAD", Ago(a.last_seen_unix_ms()),
+                          a.policy_version(), a.policy_lag(), a.env_steps(), a.episodes());
+  }
+  return out;
+}
+
+}  // namespace
+
+int StatusCommand() {
+  if (!(absl::GetFlag(FLAGS_interval_s) > 0) || !(absl::GetFlag(FLAGS_timeout_s) > 0)) {
+    std::fprintf(stderr, "rmarlctl: --interval_s and --timeout_s must be > 0\n");
+    return 2;
+  }
+  auto stub =
+      rmarl::v1::LearnerService::NewStub(rmarl::replay::MakeChannel(absl::GetFlag(FLAGS_learner)));
+  const std::string replay_address = absl::GetFlag(FLAGS_replay);
+  std::unique_ptr<rmarl::replay::ReplayClient> replay;
+  if (!replay_address.empty())
+    replay = std::make_unique<rmarl::replay::ReplayClient>(replay_address);
+  const absl::Duration timeout = absl::Seconds(absl::GetFlag(FLAGS_timeout_s));
+  for (;;) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+    rmarl::v1::TrainingStatus status;
+    const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
+    if (!rpc.ok()) {
+      std::fprintf(stderr, "rmarlctl: the learner at %s did not answer: %s\n",
+                   absl::GetFlag(FLAGS_learner).c_str(), rpc.error_message().c_str());
+      return 1;
+    }
+    rmarl::v1::ReplayInfo info = status.replay();
+    std::string note = " (as the learner sees it)";
+    if (replay != nullptr) {
+      absl::StatusOr<rmarl::v1::ReplayInfo> direct = replay->Info(timeout);
+      if (!direct.ok()) {
+        std::fprintf(stderr, "rmarlctl: the replay server at %s did not answer: %s\n",
+                     replay_address.c_str(), std::string(direct.status().message()).c_str());
+        return 1;
+      }
+      info = *direct;
+      note = "";
+    }
+    if (absl::GetFlag(FLAGS_json)) {
+      google::protobuf::util::JsonPrintOptions options;
+      options.preserve_proto_field_names = true;
+      options.always_print_primitive_fields = true;
+      std::string status_json, replay_json;
+      (void)google::protobuf::util::MessageToJsonString(status, &status_json, options);
+      (void)google::protobuf::util::MessageToJsonString(info, &replay_json, options);
+      std::printf("{\"status\":%s,\"replay\":%s}\n", status_json.c_str(), replay_json.c_str());
+    } else {
+      if (absl::GetFlag(FLAGS_watch) && isatty(1)) std::printf("\033[H\033[2J");
+      std::printf("%s", Table(status, info, note).c_str());
+    }
+    std::fflush(stdout);
+    if (!absl::GetFlag(FLAGS_watch)) return 0;
+    absl::SleepFor(absl::Seconds(absl::GetFlag(FLAGS_interval_s)));
+  }
+}
+
+}  // namespace rmarl::tools
