@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
@@ -91,7 +92,8 @@ class Table {
   // DeadlineExceeded, Unavailable after Close, ResourceExhausted past max_actors. Nothing is
   // stored on error.
   absl::StatusOr<InsertResult> Insert(const ChunkKey& key, bool accept_gap,
-                                      const ColumnsView& chunk, absl::Time deadline);
+                                      const ColumnsView& chunk, absl::Time deadline)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   // Draws `n` rows into `dest` (one pointer per column, n * width float32 each). Errors:
   // InvalidArgument for n < 1 or n > capacity, DeadlineExceeded, Unavailable after Close,
@@ -102,43 +104,49 @@ class Table {
   absl::StatusOr<std::pair<uint64_t, int64_t>> Sample(int64_t n, absl::Time deadline,
                                                       const std::vector<char*>& dest,
                                                       const std::atomic<bool>* cancelled = nullptr,
-                                                      SampledKeys* keys = nullptr);
+                                                      SampledKeys* keys = nullptr)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   // Sets the priorities of rows by key (prioritized sampler). FailedPrecondition with the
   // uniform sampler; InvalidArgument naming the entry for a size mismatch or a priority
   // outside [0, kMaxPriority] (then nothing changes). Keys of rows no longer (or never) in
   // the table count as stale.
   absl::StatusOr<UpdatePrioritiesResult> UpdatePriorities(const std::vector<uint64_t>& keys,
-                                                          const std::vector<double>& priorities);
+                                                          const std::vector<double>& priorities)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   // Makes blocked calls re-check their conditions (after setting a cancellation flag).
-  void Wake() const;
+  void Wake() const ABSL_LOCKS_EXCLUDED(mu_);
 
   // Wakes every waiter with Unavailable and refuses new calls.
-  void Close();
+  void Close() ABSL_LOCKS_EXCLUDED(mu_);
 
   // Counts a chunk rejected before it reached Insert (bad schema or columns).
-  void CountRejected();
+  void CountRejected() ABSL_LOCKS_EXCLUDED(mu_);
 
   // The sequence the table expects next from (actor_id, incarnation); 0 if unknown.
-  uint64_t NextExpectedSequence(uint64_t actor_id, uint64_t incarnation) const;
+  uint64_t NextExpectedSequence(uint64_t actor_id, uint64_t incarnation) const
+      ABSL_LOCKS_EXCLUDED(mu_);
 
-  void FillInfo(v1::ReplayInfo* info) const;
-  int64_t size() const;
+  void FillInfo(v1::ReplayInfo* info) const ABSL_LOCKS_EXCLUDED(mu_);
+  int64_t size() const ABSL_LOCKS_EXCLUDED(mu_);
 
   // Checkpoint support. Snapshot() takes the counters; CopyRows copies up to max_rows rows
   // starting at global row `from` (skipping rows evicted since) into `dest` (column-major
   // block, max_rows * width per column), returning the first row copied and the count.
-  TableSnapshot Snapshot() const;
+  TableSnapshot Snapshot() const ABSL_LOCKS_EXCLUDED(mu_);
   std::pair<uint64_t, int64_t> CopyRows(uint64_t from, uint64_t end, int64_t max_rows,
-                                        const std::vector<char*>& dest) const;
+                                        const std::vector<char*>& dest) const
+      ABSL_LOCKS_EXCLUDED(mu_);
   // Restore into an empty table: BeginRestore(first global row), AppendRows for each block
   // (column-major, no limiter or sequence bookkeeping), then RestoreCounters, which sets
   // every counter from the checkpoint header (DataLoss if the rows do not end where the
   // header says).
-  void BeginRestore(uint64_t first_row);
-  void AppendRows(const std::vector<const char*>& src, int64_t rows);
-  absl::Status RestoreCounters(const v1::ReplayCheckpointHeader& header);
+  void BeginRestore(uint64_t first_row) ABSL_LOCKS_EXCLUDED(mu_);
+  void AppendRows(const std::vector<const char*>& src, int64_t rows)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  absl::Status RestoreCounters(const v1::ReplayCheckpointHeader& header)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   struct ActorState {
