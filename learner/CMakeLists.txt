@@ -1,7 +1,22 @@
-# rmarl_learner: the algorithms, the single-process trainer, and the distributed learner's
-# server (LearnerService, weight publication, status) (LibTorch).
-add_library(rmarl_learner batch.cc multi_agent_ddpg.cc trainer.cc service.cc learner_server.cc)
-target_link_libraries(rmarl_learner PUBLIC rmarl_models rmarl_replay_rpc rmarl_config PRIVATE rmarl_warnings)
+# rmarl_learner_service: the learner's serving and feeding side, without LibTorch (so the clang
+# thread-safety build checks it): weight and status boards, LearnerService, the round
+# prefetcher, the checkpointer and the progress meter.
+add_library(rmarl_learner_service weight_board.cc status_board.cc learner_service.cc
+            round_prefetcher.cc checkpointer.cc progress_meter.cc)
+target_link_libraries(rmarl_learner_service
+  PUBLIC rmarl_replay_rpc rmarl_rpc rmarl_base rmarl_grpc
+  PRIVATE rmarl_warnings)
+
+if(NOT RMARL_WITH_TORCH)
+  return()
+endif()
+
+# rmarl_learner: the algorithms (LibTorch), the single-process trainer and the distributed
+# learner's wiring (LearnerServer).
+add_library(rmarl_learner batch.cc multi_agent_ddpg.cc trainer.cc learner_server.cc)
+target_link_libraries(rmarl_learner
+  PUBLIC rmarl_models rmarl_learner_service rmarl_replay_rpc rmarl_config
+  PRIVATE rmarl_warnings)
 
 add_executable(rmarl-train train_main.cc)
 target_link_libraries(rmarl-train PRIVATE rmarl_learner absl::flags absl::flags_parse rmarl_warnings)

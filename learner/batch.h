@@ -7,7 +7,9 @@
 
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "codec/columnar.h"
+#include "rmarl/v1/replay.pb.h"
 
 namespace rmarl::learner {
 
@@ -28,6 +30,14 @@ struct Batch {
 // Batch, without copying: the tensors alias `columns`, which must outlive the Batch.
 Batch BatchFromColumns(const std::vector<ColumnSpec>& specs, int64_t rows,
                        const std::vector<float*>& columns);
+
+// Splits one update round (agents * batch_size sampled rows of `specs`' columns) into one
+// Batch per agent: agent k learns from rows [k * batch_size, (k + 1) * batch_size). The
+// batches alias `round`, which must outlive them. DataLoss when a column's byte size is not
+// agents * batch_size rows of its width.
+absl::StatusOr<std::vector<Batch>> SplitRound(const std::vector<ColumnSpec>& specs,
+                                              const v1::TransitionColumns& round, int agents,
+                                              int64_t batch_size);
 
 }  // namespace rmarl::learner
 

@@ -79,10 +79,19 @@ add_test(NAME deploy.check
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
 
+# The learner's serving and feeding side without LibTorch: boards and LearnerService (called
+# directly), the round prefetcher (against an in-process replay server), the checkpointer and
+# the progress meter.
+rmarl_gtest(learner_service_test
+  SOURCES learner/service_test.cc learner/round_prefetcher_test.cc learner/checkpointer_test.cc
+          learner/progress_meter_test.cc
+  LIBS rmarl_learner_service rmarl_config
+  TEST_PROPERTIES TIMEOUT 120)
+
 if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
-            learner/service_test.cc learner/trainer_test.cc models/models_test.cc
+            learner/batch_test.cc learner/trainer_test.cc models/models_test.cc
     LIBS rmarl_learner)
 
   # The distributed service as real processes (replay, learner, actors) on loopback. Serial:

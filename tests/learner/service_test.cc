@@ -1,6 +1,6 @@
 // The learner's serving side without a network: the weight board, the status board and the
 // LearnerService handlers called directly.
-#include "learner/service.h"
+#include "learner/learner_service.h"
 
 #include <thread>
 

@@ -1,38 +1,11 @@
-#include "learner/service.h"
+#include "learner/status_board.h"
 
 #include <algorithm>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "rpc/grpc_status.h"
 
 namespace rmarl::learner {
-
-void WeightBoard::Publish(std::shared_ptr<const v1::Weights> weights) {
-  absl::MutexLock lock(&mu_);
-  latest_ = std::move(weights);
-}
-
-std::shared_ptr<const v1::Weights> WeightBoard::WaitNewer(uint64_t after,
-                                                          absl::Time deadline) const {
-  absl::MutexLock lock(&mu_);
-  auto ready = [&]() ABSL_SHARED_LOCKS_REQUIRED(mu_) {
-    return closed_ || (latest_ != nullptr && latest_->version() > after);
-  };
-  mu_.AwaitWithDeadline(absl::Condition(&ready), deadline);
-  if (latest_ != nullptr && latest_->version() > after) return latest_;
-  return nullptr;
-}
-
-uint64_t WeightBoard::version() const {
-  absl::MutexLock lock(&mu_);
-  return latest_ == nullptr ? 0 : latest_->version();
-}
-
-void WeightBoard::Close() {
-  absl::MutexLock lock(&mu_);
-  closed_ = true;
-}
 
 StatusBoard::StatusBoard(const v1::ExperimentConfig& config, std::vector<bool> adversary,
                          std::vector<std::string> metric_names, size_t episode_window)
@@ -135,46 +108,6 @@ void StatusBoard::Fill(uint64_t version, v1::TrainingStatus* status) const {
     status->set_weight_swap_latency_p99_us(at(0.99));
     status->set_weight_swaps(static_cast<int64_t>(sorted.size()));
   }
-}
-
-LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
-                                       std::function<void(v1::TrainingStatus*)> status)
-    : weights_(weights), board_(board), status_(std::move(status)) {}
-
-grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
-                                              const v1::WatchRequest* request,
-                                              grpc::ServerWriter<v1::Weights>* writer) {
-  uint64_t sent = request->after_version();
-  // A subscriber that claims a version beyond ours (a learner restored from an older
-  // checkpoint cannot publish one, see learner_server.cc) gets our latest at once.
-  if (sent > weights_->version()) sent = 0;
-  while (!context->IsCancelled()) {
-    std::shared_ptr<const v1::Weights> w =
-        weights_->WaitNewer(sent, absl::Now() + absl::Milliseconds(500));
-    board_->SawActor(request->actor_id());
-    if (w == nullptr) {
-      if (context->IsCancelled()) break;
-      continue;
-    }
-    if (!writer->Write(*w)) break;
-    sent = w->version();
-  }
-  return grpc::Status::OK;
-}
-
-grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext*, const v1::StatusRequest*,
-                                           v1::TrainingStatus* response) {
-  status_(response);
-  board_->Fill(response->weights_version(), response);
-  return grpc::Status::OK;
-}
-
-grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext*,
-                                                const v1::EpisodeReport* request,
-                                                v1::EpisodeReportAck* response) {
-  if (absl::Status s = board_->Report(*request); !s.ok()) return ToGrpcStatus(s);
-  response->set_accepted(request->episodes_size());
-  return grpc::Status::OK;
 }
 
 }  // namespace rmarl::learner

@@ -1,0 +1,68 @@
+// Checkpointer: the learner's run directory. A checkpoint is the algorithm's own file
+// (algorithm.ckpt, written by the `save` callback) and then learner_state.pb, which names it
+// and holds the counters (run id, weights version, updates, env steps); both are replaced
+// atomically, the state file last, so a crash between the two leaves the previous state file
+// naming a complete algorithm file. Resume() reads the state file and loads the algorithm file
+// it names. Thread-safe (last_checkpoint() may be read while the training loop saves).
+#ifndef RMARL_LEARNER_CHECKPOINTER_H_
+#define RMARL_LEARNER_CHECKPOINTER_H_
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "rmarl/v1/checkpoint.pb.h"
+
+namespace rmarl::learner {
+
+inline constexpr char kLearnerStateFile[] = "learner_state.pb";
+inline constexpr char kAlgorithmFile[] = "algorithm.ckpt";
+
+// Writes the algorithm's full state to a path (Algorithm::Save).
+using SaveAlgorithmFn = std::function<absl::Status(const std::string& path)>;
+// Loads it (Algorithm::Load) and returns the loaded algorithm's update count.
+using LoadAlgorithmFn = std::function<absl::StatusOr<uint64_t>(const std::string& path)>;
+
+struct LearnerCounters {
+  std::string run_id;
+  uint64_t weights_version = 0;
+  uint64_t updates = 0;
+  uint64_t env_steps = 0;
+};
+
+class Checkpointer {
+ public:
+  Checkpointer(std::string run_dir, SaveAlgorithmFn save, LoadAlgorithmFn load);
+
+  absl::Status Save(const LearnerCounters& counters) ABSL_LOCKS_EXCLUDED(mu_);
+  // nullopt when the directory holds no state file (a fresh run). Else the state, with
+  // `updates` the loaded algorithm's own count (its file can be one checkpoint newer than the
+  // state file). DataLoss when the state file does not parse or names no file in the run
+  // directory; the load callback's error when the algorithm file does not load.
+  absl::StatusOr<std::optional<v1::LearnerState>> Resume() ABSL_LOCKS_EXCLUDED(mu_);
+  // "<path> at <n> updates (<UTC time>)", "<path> (resumed at <n> updates)" or empty.
+  std::string last_checkpoint() const ABSL_LOCKS_EXCLUDED(mu_);
+
+ private:
+  const std::string run_dir_;
+  const SaveAlgorithmFn save_;
+  const LoadAlgorithmFn load_;
+  mutable absl::Mutex mu_;
+  std::string last_ ABSL_GUARDED_BY(mu_);
+};
+
+// The first weights version a resumed learner may publish: past every version it can have
+// published after the checkpoint it resumed from. Between two checkpoints it publishes at most
+// ceil(checkpoint_every / publish_every) versions; twice that covers a crash between writing
+// the algorithm file and the state file (the state file is then one checkpoint behind).
+uint64_t FirstVersionAfterResume(uint64_t checkpointed_version, int64_t checkpoint_every_updates,
+                                 int64_t publish_every_updates);
+
+}  // namespace rmarl::learner
+
+#endif  // RMARL_LEARNER_CHECKPOINTER_H_

@@ -1,0 +1,49 @@
+#include "learner/learner_service.h"
+
+#include <utility>
+
+#include "rpc/grpc_status.h"
+
+namespace rmarl::learner {
+
+LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
+                                       std::function<void(v1::TrainingStatus*)> status)
+    : weights_(weights), board_(board), status_(std::move(status)) {}
+
+grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
+                                              const v1::WatchRequest* request,
+                                              grpc::ServerWriter<v1::Weights>* writer) {
+  uint64_t sent = request->after_version();
+  // A subscriber that claims a version beyond ours (a learner restored from an older
+  // checkpoint cannot publish one, see learner_server.cc) gets our latest at once.
+  if (sent > weights_->version()) sent = 0;
+  while (!context->IsCancelled()) {
+    std::shared_ptr<const v1::Weights> w =
+        weights_->WaitNewer(sent, absl::Now() + absl::Milliseconds(500));
+    board_->SawActor(request->actor_id());
+    if (w == nullptr) {
+      if (context->IsCancelled()) break;
+      continue;
+    }
+    if (!writer->Write(*w)) break;
+    sent = w->version();
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext*, const v1::StatusRequest*,
+                                           v1::TrainingStatus* response) {
+  status_(response);
+  board_->Fill(response->weights_version(), response);
+  return grpc::Status::OK;
+}
+
+grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext*,
+                                                const v1::EpisodeReport* request,
+                                                v1::EpisodeReportAck* response) {
+  if (absl::Status s = board_->Report(*request); !s.ok()) return ToGrpcStatus(s);
+  response->set_accepted(request->episodes_size());
+  return grpc::Status::OK;
+}
+
+}  // namespace rmarl::learner

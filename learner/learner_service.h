@@ -1,0 +1,36 @@
+// LearnerServiceImpl: the gRPC LearnerService over a WeightBoard and a StatusBoard (the
+// training loop writes both, gRPC threads read them). The handlers can be called directly,
+// without a network.
+#ifndef RMARL_LEARNER_LEARNER_SERVICE_H_
+#define RMARL_LEARNER_LEARNER_SERVICE_H_
+
+#include <functional>
+
+#include "learner/status_board.h"
+#include "learner/weight_board.h"
+#include "rmarl/v1/learner.grpc.pb.h"
+
+namespace rmarl::learner {
+
+class LearnerServiceImpl final : public v1::LearnerService::Service {
+ public:
+  // `status` fills the training counters (env steps, updates, rates, replay info...).
+  LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
+                     std::function<void(v1::TrainingStatus*)> status);
+
+  grpc::Status WatchWeights(grpc::ServerContext* context, const v1::WatchRequest* request,
+                            grpc::ServerWriter<v1::Weights>* writer) override;
+  grpc::Status GetStatus(grpc::ServerContext* context, const v1::StatusRequest* request,
+                         v1::TrainingStatus* response) override;
+  grpc::Status ReportEpisodes(grpc::ServerContext* context, const v1::EpisodeReport* request,
+                              v1::EpisodeReportAck* response) override;
+
+ private:
+  WeightBoard* weights_;
+  StatusBoard* board_;
+  std::function<void(v1::TrainingStatus*)> status_;
+};
+
+}  // namespace rmarl::learner
+
+#endif  // RMARL_LEARNER_LEARNER_SERVICE_H_

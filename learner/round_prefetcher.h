@@ -1,0 +1,67 @@
+// RoundPrefetcher: the learner's feed. A thread draws update rounds from ReplayService.Sample,
+// one call per round (rows_per_round rows: one batch of batch_size per agent) and keeps at most
+// queue_depth of them waiting, so the learner is at most queue_depth + 1 rounds ahead of its
+// updates (the queue and the call in flight). Every round the rate limiter grants counts as
+// sampled, so a deeper queue would let the sample/insert schedule drift by as many rounds.
+//
+// A stream the limiter ends on its timeout (actors slow or away) is asked again at once; any
+// other error (replay down, restarting) is logged and retried with capped exponential backoff.
+// Stop() cancels the call in flight and joins; Pop() then returns null. Thread-safe.
+#ifndef RMARL_LEARNER_ROUND_PREFETCHER_H_
+#define RMARL_LEARNER_ROUND_PREFETCHER_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "grpcpp/client_context.h"
+#include "rmarl/v1/replay.pb.h"
+
+namespace rmarl::learner {
+
+struct RoundPrefetcherOptions {
+  std::string replay_address;
+  int64_t rows_per_round = 0;
+  size_t queue_depth = 2;
+  absl::Duration min_backoff = absl::Milliseconds(50);
+  absl::Duration max_backoff = absl::Seconds(2);
+};
+
+class RoundPrefetcher {
+ public:
+  // `on_round(table_inserts)` runs on the prefetch thread for every round received (the
+  // learner keeps its env-step count from it).
+  RoundPrefetcher(RoundPrefetcherOptions options, std::function<void(uint64_t)> on_round);
+  ~RoundPrefetcher();  // Stop().
+
+  void Start() ABSL_LOCKS_EXCLUDED(mu_);
+  // The oldest waiting round, or null when none arrives within `timeout` (or after Stop()).
+  std::shared_ptr<v1::SampleBatch> Pop(absl::Duration timeout) ABSL_LOCKS_EXCLUDED(mu_);
+  // Idempotent. Rounds still queued are dropped.
+  void Stop() ABSL_LOCKS_EXCLUDED(mu_);
+  // Sample calls that ended in an error other than the limiter's timeout (for tests, logs).
+  uint64_t reconnects() const ABSL_LOCKS_EXCLUDED(mu_);
+
+ private:
+  void Run() ABSL_LOCKS_EXCLUDED(mu_);
+
+  const RoundPrefetcherOptions options_;
+  const std::function<void(uint64_t)> on_round_;
+  mutable absl::Mutex mu_;
+  std::deque<std::shared_ptr<v1::SampleBatch>> queue_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  grpc::ClientContext* context_ ABSL_GUARDED_BY(mu_) = nullptr;  // The call in flight.
+  uint64_t reconnects_ ABSL_GUARDED_BY(mu_) = 0;
+  std::thread thread_;
+};
+
+}  // namespace rmarl::learner
+
+#endif  // RMARL_LEARNER_ROUND_PREFETCHER_H_

@@ -1,0 +1,127 @@
+// The learner's run directory: checkpoint, resume, corrupt files, the resumed version offset.
+#include "learner/checkpointer.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace rmarl::learner {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string FreshDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "rmarl_checkpointer_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// A stand-in algorithm whose whole state is its update count, kept as text in its file.
+struct FakeAlgorithm {
+  uint64_t updates = 0;
+  SaveAlgorithmFn save() {
+    return [this](const std::string& path) {
+      std::ofstream(path) << updates;
+      return absl::OkStatus();
+    };
+  }
+  LoadAlgorithmFn load() {
+    return [this](const std::string& path) -> absl::StatusOr<uint64_t> {
+      std::ifstream in(path);
+      if (!(in >> updates)) return absl::InvalidArgumentError(path + ": unreadable");
+      return updates;
+    };
+  }
+};
+
+TEST(CheckpointerTest, AFreshDirectoryResumesNothing) {
+  FakeAlgorithm algo;
+  Checkpointer c(FreshDir("fresh"), algo.save(), algo.load());
+  absl::StatusOr<std::optional<v1::LearnerState>> state = c.Resume();
+  ASSERT_TRUE(state.ok()) << state.status();
+  EXPECT_FALSE(state->has_value());
+  EXPECT_EQ(c.last_checkpoint(), "");
+}
+
+TEST(CheckpointerTest, SaveThenResumeRestoresTheCountersAndTheAlgorithm) {
+  const std::string dir = FreshDir("roundtrip");
+  FakeAlgorithm trained{1234};
+  Checkpointer writer(dir, trained.save(), trained.load());
+  ASSERT_TRUE(writer.Save({"run-a", 17, 1234, 56789}).ok());
+  EXPECT_THAT(writer.last_checkpoint(), HasSubstr(dir + "/algorithm.ckpt at 1234 updates"));
+
+  FakeAlgorithm fresh;
+  Checkpointer reader(dir, fresh.save(), fresh.load());
+  absl::StatusOr<std::optional<v1::LearnerState>> state = reader.Resume();
+  ASSERT_TRUE(state.ok()) << state.status();
+  ASSERT_TRUE(state->has_value());
+  EXPECT_EQ((*state)->run_id(), "run-a");
+  EXPECT_EQ((*state)->weights_version(), 17u);
+  EXPECT_EQ((*state)->updates(), 1234u);
+  EXPECT_EQ((*state)->env_steps(), 56789u);
+  EXPECT_EQ(fresh.updates, 1234u);
+  EXPECT_EQ(reader.last_checkpoint(), dir + "/algorithm.ckpt (resumed at 1234 updates)");
+}
+
+TEST(CheckpointerTest, TheUpdateCountComesFromTheAlgorithmFile) {
+  // A crash after the algorithm file but before the state file: the state is one checkpoint
+  // behind, the algorithm (and so the count the learner continues from) is not.
+  const std::string dir = FreshDir("behind");
+  FakeAlgorithm algo{100};
+  Checkpointer c(dir, algo.save(), algo.load());
+  ASSERT_TRUE(c.Save({"run", 1, 100, 1000}).ok());
+  algo.updates = 200;
+  ASSERT_TRUE(algo.save()(dir + "/algorithm.ckpt").ok());
+  FakeAlgorithm fresh;
+  absl::StatusOr<std::optional<v1::LearnerState>> state =
+      Checkpointer(dir, fresh.save(), fresh.load()).Resume();
+  ASSERT_TRUE(state.ok() && state->has_value());
+  EXPECT_EQ((*state)->updates(), 200u);
+  EXPECT_EQ((*state)->env_steps(), 1000u);
+}
+
+TEST(CheckpointerTest, ACorruptStateFileIsDataLossNamingTheFile) {
+  const std::string dir = FreshDir("corrupt");
+  std::ofstream(dir + "/learner_state.pb") << "\xff\xff\xff not a proto";
+  FakeAlgorithm algo;
+  absl::StatusOr<std::optional<v1::LearnerState>> state =
+      Checkpointer(dir, algo.save(), algo.load()).Resume();
+  EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(state.status().message(), HasSubstr(dir + "/learner_state.pb"));
+}
+
+TEST(CheckpointerTest, AStateFileNamingAPathOutsideTheRunDirectoryIsRefused) {
+  const std::string dir = FreshDir("escape");
+  v1::LearnerState s;
+  s.set_algorithm_checkpoint("../elsewhere/algorithm.ckpt");
+  std::ofstream(dir + "/learner_state.pb", std::ios::binary) << s.SerializeAsString();
+  FakeAlgorithm algo;
+  absl::StatusOr<std::optional<v1::LearnerState>> state =
+      Checkpointer(dir, algo.save(), algo.load()).Resume();
+  EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(state.status().message(), HasSubstr("algorithm_checkpoint"));
+}
+
+TEST(CheckpointerTest, AnUnloadableAlgorithmFileFailsResume) {
+  const std::string dir = FreshDir("unloadable");
+  FakeAlgorithm algo{5};
+  Checkpointer c(dir, algo.save(), algo.load());
+  ASSERT_TRUE(c.Save({"run", 1, 5, 50}).ok());
+  std::ofstream(dir + "/algorithm.ckpt") << "garbage";
+  EXPECT_EQ(c.Resume().status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(FirstVersionAfterResumeTest, SkipsTwoCheckpointIntervalsOfPublications) {
+  // Every 1000 updates a checkpoint, every 100 a publication: 10 versions per interval.
+  EXPECT_EQ(FirstVersionAfterResume(40, 1000, 100), 60u);
+  // 250 / 100 rounds up to 3 publications per interval.
+  EXPECT_EQ(FirstVersionAfterResume(7, 250, 100), 13u);
+  // Publishing less often than checkpointing: at most one version per interval.
+  EXPECT_EQ(FirstVersionAfterResume(3, 10, 100), 5u);
+}
+
+}  // namespace
+}  // namespace rmarl::learner

@@ -1,0 +1,60 @@
+// The learner's rate window and progress line, with explicit times.
+#include "learner/progress_meter.h"
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace rmarl::learner {
+namespace {
+
+const absl::Time kT0 = absl::FromUnixSeconds(1'000'000);
+
+TEST(ProgressMeterTest, NoRatesUntilTwoSamples) {
+  ProgressMeter m;
+  EXPECT_FALSE(m.rates().has_value());
+  m.Sample(kT0, 0, 0);
+  EXPECT_FALSE(m.rates().has_value());
+  m.Sample(kT0 + absl::Seconds(2), 100, 5000);
+  ASSERT_TRUE(m.rates().has_value());
+  EXPECT_DOUBLE_EQ(m.rates()->updates_per_s, 50.0);
+  EXPECT_DOUBLE_EQ(m.rates()->env_steps_per_s, 2500.0);
+}
+
+TEST(ProgressMeterTest, SamplesCloserThanTheSpacingAreIgnored) {
+  ProgressMeter m(absl::Seconds(10), absl::Seconds(1));
+  m.Sample(kT0, 0, 0);
+  m.Sample(kT0 + absl::Milliseconds(500), 1000, 1000);  // Ignored.
+  EXPECT_FALSE(m.rates().has_value());
+  m.Sample(kT0 + absl::Seconds(1), 10, 20);
+  EXPECT_DOUBLE_EQ(m.rates()->updates_per_s, 10.0);
+}
+
+TEST(ProgressMeterTest, RatesCoverTheLastWindowOnly) {
+  ProgressMeter m(absl::Seconds(10), absl::Seconds(1));
+  // 100 updates/s for 20 s, then 10 updates/s for 20 s: one sample a second.
+  uint64_t u = 0;
+  for (int s = 0; s <= 40; ++s) {
+    m.Sample(kT0 + absl::Seconds(s), u, 2 * u);
+    u += s < 20 ? 100 : 10;
+  }
+  EXPECT_DOUBLE_EQ(m.rates()->updates_per_s, 10.0);
+  EXPECT_DOUBLE_EQ(m.rates()->env_steps_per_s, 20.0);
+}
+
+TEST(ProgressLineTest, NamesCountersRatesActorsAndTeams) {
+  v1::TrainingStatus board;
+  board.set_live_actors(2);
+  board.add_actors();
+  board.add_actors();
+  board.add_actors();
+  v1::TeamStatus* t = board.add_teams();
+  t->set_team("agents");
+  t->set_mean_true_return(-12.345);
+  t->set_mean_noisy_return(-13.0);
+  EXPECT_EQ(ProgressLine(120, 3000, 10000, 4, {12.5, 300.4}, board),
+            "120 updates | 3000/10000 env steps | 12.5 upd/s | 300 steps/s | version 4 | actors 2 "
+            "live of 3 | agents true -12.35 noisy -13.00");
+}
+
+}  // namespace
+}  // namespace rmarl::learner
