@@ -69,10 +69,11 @@ add_subdirectory(config)
 add_subdirectory(rpc)
 add_subdirectory(replay)
 add_subdirectory(tabular)
-add_subdirectory(learner)  # Its serving side builds without LibTorch; the rest needs it.
+# learner/ and actor/: their network sides build without LibTorch; the rest needs it.
+add_subdirectory(learner)
+add_subdirectory(actor)
 if(RMARL_WITH_TORCH)
   add_subdirectory(models)
-  add_subdirectory(actor)
   add_subdirectory(tools)
 endif()
 add_subdirectory(bench)

@@ -41,169 +41,251 @@ absl::StatusOr<v1::Schema> ServerSchema(const ActorOptions& o) {
   }
 }
 
-}  // namespace
+// The loop's four parts: Create (env, schema check against the server, policy, writer,
+// weight subscriber, reporter), Step (one batched step of every game into the chunk, finished
+// episodes to the reporter), WriteChunk (a full chunk to the writer, swapping weights while
+// the replay server applies back-pressure) and Finish (flush, counters).
+class ActorLoop {
+ public:
+  static absl::StatusOr<std::unique_ptr<ActorLoop>> Create(const ActorOptions& o);
+  absl::StatusOr<ActorResult> Run();
 
-absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
-  auto log = GetLogger("actor");
+ private:
+  ActorLoop(const ActorOptions& o, int k, uint64_t seed, std::unique_ptr<envs::VectorEnv> vec);
+
+  bool stopping() const { return o_.stop != nullptr && o_.stop->load(); }
+  absl::Status Init();
+  void TakeFirstWeights();
+  void Swap(const std::shared_ptr<const v1::Weights>& w, bool measure);
+  absl::Status Step();
+  void ReportEpisodes();
+  absl::Status WriteChunk();
+  absl::StatusOr<ActorResult> Finish(absl::Status status);
+
+  const ActorOptions& o_;
+  const int k_;  // Games per actor.
+  const uint64_t seed_;
+  const uint64_t incarnation_;
+  std::unique_ptr<envs::VectorEnv> vec_;
+  const envs::ScenarioInfo& info_;
+  const v1::Schema schema_;
+  const int n_;  // Agents.
+  std::shared_ptr<spdlog::logger> log_ = GetLogger("actor");
+  std::unique_ptr<Policy> policy_;
+  std::unique_ptr<Writer> writer_;
+  std::unique_ptr<WeightSubscriber> weights_;
+  std::unique_ptr<EpisodeReporter> reporter_;
+  ChunkBuilder chunk_;
+  int64_t steps_per_chunk_ = 1;
+  std::vector<std::vector<float>> obs_, actions_;
+  std::vector<float> done_, time_limit_;
+  absl::Time last_backpressure_log_ = absl::InfinitePast();
+  ActorResult r_;
+};
+
+ActorLoop::ActorLoop(const ActorOptions& o, int k, uint64_t seed,
+                     std::unique_ptr<envs::VectorEnv> vec)
+    : o_(o),
+      k_(k),
+      seed_(seed),
+      incarnation_(absl::Uniform<uint64_t>(absl::BitGen(), 1, ~uint64_t{0})),
+      vec_(std::move(vec)),
+      info_(vec_->info()),
+      schema_(SchemaOf(info_)),
+      n_(info_.num_agents()),
+      chunk_(schema_, k),
+      obs_(n_),
+      done_(k),
+      time_limit_(k) {}
+
+absl::StatusOr<std::unique_ptr<ActorLoop>> ActorLoop::Create(const ActorOptions& o) {
   const v1::ExperimentConfig& c = o.config;
   const int k = o.num_envs > 0 ? o.num_envs : c.actors().envs_per_actor();
   const uint64_t seed = o.seed != 0 ? o.seed : DeriveSeed(c.seed(), 1000 + o.actor_id);
-  const envs::EnvOptions env_options = EnvOptionsFor(c);
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
-                         envs::VectorEnv::Create(c.env().scenario(), k, seed, env_options));
-  const envs::ScenarioInfo& info = vec->info();
-  const v1::Schema schema = SchemaOf(info);
-  const int64_t steps_per_chunk = std::max<int64_t>(1, c.actors().chunk_transitions() / k);
-  if (steps_per_chunk * k > c.replay().max_chunk_transitions()) {
+                         envs::VectorEnv::Create(c.env().scenario(), k, seed, EnvOptionsFor(c)));
+  std::unique_ptr<ActorLoop> loop(new ActorLoop(o, k, seed, std::move(vec)));
+  RMARL_RETURN_IF_ERROR(loop->Init());
+  return loop;
+}
+
+absl::Status ActorLoop::Init() {
+  const v1::ExperimentConfig& c = o_.config;
+  steps_per_chunk_ = std::max<int64_t>(1, c.actors().chunk_transitions() / k_);
+  if (steps_per_chunk_ * k_ > c.replay().max_chunk_transitions()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--envs: ", k, " envs per step exceed replay.max_chunk_transitions ",
+        absl::StrCat("--envs: ", k_, " envs per step exceed replay.max_chunk_transitions ",
                      c.replay().max_chunk_transitions()));
   }
-
-  RMARL_ASSIGN_OR_RETURN(v1::Schema server_schema, ServerSchema(o));
-  if (absl::Status s = CheckSchema(server_schema, schema, "config.env (scenario schema)");
+  RMARL_ASSIGN_OR_RETURN(v1::Schema server_schema, ServerSchema(o_));
+  if (absl::Status s = CheckSchema(server_schema, schema_, "config.env (scenario schema)");
       !s.ok()) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("this actor's config does not match the replay server at ", o.replay_address,
-                     ": ", s.message(), " (the server holds ", server_schema.scenario(), ")"));
+    return absl::FailedPreconditionError(absl::StrCat(
+        "this actor's config does not match the replay server at ", o_.replay_address, ": ",
+        s.message(), " (the server holds ", server_schema.scenario(), ")"));
   }
-
   PolicyOptions policy_options;
-  for (const envs::AgentInfo& a : info.agents) policy_options.obs_dims.push_back(a.obs_dim);
+  for (const envs::AgentInfo& a : info_.agents) policy_options.obs_dims.push_back(a.obs_dim);
   policy_options.hidden = c.algorithm().hidden_units();
   policy_options.glorot_init = c.algorithm().preset() != "robust-marl-pytorch";
-  policy_options.seed = seed;
-  Policy policy(policy_options);
+  policy_options.seed = seed_;
+  policy_ = std::make_unique<Policy>(policy_options);
 
-  const uint64_t incarnation = absl::Uniform<uint64_t>(absl::BitGen(), 1, ~uint64_t{0});
   WriterOptions writer_options;
-  writer_options.address = o.replay_address;
-  writer_options.actor_id = o.actor_id;
-  writer_options.incarnation = incarnation;
+  writer_options.address = o_.replay_address;
+  writer_options.actor_id = o_.actor_id;
+  writer_options.incarnation = incarnation_;
   writer_options.max_unacked_chunks = c.actors().max_unacked_chunks();
   writer_options.ack_timeout =
       std::max(absl::Seconds(30), 3 * absl::Milliseconds(c.replay().rate_limiter().timeout_ms()));
-  Writer writer(writer_options);
-  WeightSubscriber weights(o.learner_address, o.actor_id);
-  EpisodeReporter reporter(o.learner_address, o.actor_id, incarnation);
+  writer_ = std::make_unique<Writer>(writer_options);
+  weights_ = std::make_unique<WeightSubscriber>(o_.learner_address, o_.actor_id);
+  reporter_ = std::make_unique<EpisodeReporter>(o_.learner_address, o_.actor_id, incarnation_);
+  TakeFirstWeights();
+  log_->info("actor {} (incarnation {:x}): {} x {} on replay {} / learner {}, policy version {}",
+             o_.actor_id, incarnation_, k_, info_.name, o_.replay_address, o_.learner_address,
+             policy_->version());
+  return absl::OkStatus();
+}
 
-  ActorResult r;
-  // Latency is measured for swaps while running, not for the weights found at start-up.
-  auto swap = [&](const std::shared_ptr<const v1::Weights>& w, bool measure = true) {
-    if (w->version() <= policy.version()) return;  // Versions never go backwards.
-    if (absl::Status s = policy.Load(*w); !s.ok()) {
-      log->error("actor {}: keeping version {}: {}", o.actor_id, policy.version(),
-                 std::string(s.message()));
-      return;
-    }
-    ++r.weight_swaps;
-    if (measure && w->published_unix_us() > 0) {
-      const int64_t latency = NowMicros() - w->published_unix_us();
-      reporter.AddSwapLatency(latency);
-      if (latency > 100'000) {
-        log->debug("actor {}: version {} swapped {} ms after its publication", o.actor_id,
-                   w->version(), latency / 1000);
-      }
-    }
-  };
-  if (weights.WaitForFirst(o.first_weights_wait)) {
-    swap(weights.Newer(0), /*measure=*/false);
-  } else {
-    log->warn(
-        "actor {}: no weights from the learner at {} within {}; acting with initial "
-        "weights (version 0) until they come",
-        o.actor_id, o.learner_address, absl::FormatDuration(o.first_weights_wait));
+void ActorLoop::TakeFirstWeights() {
+  if (weights_->WaitForFirst(o_.first_weights_wait)) {
+    // Latency is measured for swaps while running, not for the weights found at start-up.
+    Swap(weights_->Newer(0), /*measure=*/false);
+    return;
   }
-  log->info("actor {} (incarnation {:x}): {} x {} on replay {} / learner {}, policy version {}",
-            o.actor_id, incarnation, k, info.name, o.replay_address, o.learner_address,
-            policy.version());
+  log_->warn(
+      "actor {}: no weights from the learner at {} within {}; acting with initial weights "
+      "(version 0) until they come",
+      o_.actor_id, o_.learner_address, absl::FormatDuration(o_.first_weights_wait));
+}
 
-  ChunkBuilder chunk(schema, k);
-  const int n = info.num_agents();
-  std::vector<std::vector<float>> obs(n), actions;
-  std::vector<float> done(k), time_limit(k);
-  absl::Status status;
-  absl::Time last_backpressure_log = absl::InfinitePast();
-  auto write = [&](uint64_t version) -> absl::Status {
-    v1::TransitionChunk ch = chunk.Take(version);
-    for (;;) {
-      absl::Status s = writer.Write(&ch, absl::Now() + absl::Milliseconds(2));
-      if (s.ok() || !absl::IsDeadlineExceeded(s)) return s;
-      if (o.stop != nullptr && o.stop->load()) return absl::CancelledError("stopping");
-      // Waiting for the replay server is between steps too: take new weights now.
-      if (std::shared_ptr<const v1::Weights> w = weights.Newer(policy.version())) swap(w);
-      if (absl::Now() - last_backpressure_log > absl::Seconds(10)) {
-        log->info("actor {}: waiting for the replay server ({})", o.actor_id,
-                  std::string(s.message()));
-        last_backpressure_log = absl::Now();
-      }
+void ActorLoop::Swap(const std::shared_ptr<const v1::Weights>& w, bool measure) {
+  if (w->version() <= policy_->version()) return;  // Versions never go backwards.
+  if (absl::Status s = policy_->Load(*w); !s.ok()) {
+    log_->error("actor {}: keeping version {}: {}", o_.actor_id, policy_->version(),
+                std::string(s.message()));
+    return;
+  }
+  ++r_.weight_swaps;
+  if (measure && w->published_unix_us() > 0) {
+    const int64_t latency = NowMicros() - w->published_unix_us();
+    reporter_->AddSwapLatency(latency);
+    if (latency > 100'000) {
+      log_->debug("actor {}: version {} swapped {} ms after its publication", o_.actor_id,
+                  w->version(), latency / 1000);
     }
-  };
-  while (!(o.stop != nullptr && o.stop->load()) &&
-         (o.max_env_steps == 0 || static_cast<int64_t>(r.env_steps) < o.max_env_steps)) {
-    if (weights.Newer(policy.version()) != nullptr) {
+  }
+}
+
+absl::Status ActorLoop::Step() {
+  std::vector<absl::Span<const float>> obs_spans;
+  for (int i = 0; i < n_; ++i) {
+    obs_[i].assign(vec_->obs(i).begin(), vec_->obs(i).end());
+    obs_spans.emplace_back(obs_[i]);
+  }
+  policy_->Act(obs_spans, k_, &actions_);
+  std::vector<absl::Span<const float>> action_spans(actions_.begin(), actions_.end());
+  RMARL_RETURN_IF_ERROR(vec_->Step(action_spans));
+  // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
+  const bool oracle = o_.config.algorithm().oracle_true_reward();
+  StepColumns step(n_);
+  for (int i = 0; i < n_; ++i) {
+    step.obs[i] = obs_[i].data();
+    step.action[i] = actions_[i].data();
+    step.reward[i] = (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data();
+    step.next_obs[i] = vec_->next_obs(i).data();
+  }
+  for (int e = 0; e < k_; ++e) {
+    done_[e] = vec_->dones()[e];
+    time_limit_[e] = vec_->time_limits()[e];
+  }
+  step.done = done_.data();
+  step.time_limit = time_limit_.data();
+  chunk_.AppendStep(step);
+  r_.env_steps += k_;
+  ReportEpisodes();
+  return absl::OkStatus();
+}
+
+void ActorLoop::ReportEpisodes() {
+  for (const envs::EpisodeSummary& e : vec_->TakeFinishedEpisodes()) {
+    v1::EpisodeSummary s;
+    s.set_policy_version(policy_->version());
+    s.set_steps(e.steps);
+    for (double x : e.true_return) s.add_true_return(x);
+    for (double x : e.noisy_return) s.add_noisy_return(x);
+    for (size_t m = 0; m < e.metrics.size(); ++m) {
+      (*s.mutable_metrics())[info_.metric_names[m]] = e.metrics[m];
+    }
+    reporter_->Add(std::move(s));
+    ++r_.episodes;
+  }
+  reporter_->SetProgress(r_.env_steps, policy_->version());
+}
+
+absl::Status ActorLoop::WriteChunk() {
+  v1::TransitionChunk ch = chunk_.Take(policy_->version());
+  for (;;) {
+    absl::Status s = writer_->Write(&ch, absl::Now() + absl::Milliseconds(2));
+    if (s.ok() || !absl::IsDeadlineExceeded(s)) return s;
+    if (stopping()) return absl::CancelledError("stopping");
+    // Waiting for the replay server is between steps too: take new weights now.
+    if (std::shared_ptr<const v1::Weights> w = weights_->Newer(policy_->version())) {
+      Swap(w, /*measure=*/true);
+    }
+    if (absl::Now() - last_backpressure_log_ > absl::Seconds(10)) {
+      log_->info("actor {}: waiting for the replay server ({})", o_.actor_id,
+                 std::string(s.message()));
+      last_backpressure_log_ = absl::Now();
+    }
+  }
+}
+
+absl::StatusOr<ActorResult> ActorLoop::Run() {
+  absl::Status status;
+  while (!stopping() &&
+         (o_.max_env_steps == 0 || static_cast<int64_t>(r_.env_steps) < o_.max_env_steps)) {
+    if (weights_->Newer(policy_->version()) != nullptr) {
       // Every chunk holds transitions of one version: close the current one first. Writing it
       // may wait for the replay server, and swap meanwhile: ask again after.
-      if (chunk.rows() > 0) {
-        if (status = write(policy.version()); !status.ok()) break;
+      if (chunk_.rows() > 0) {
+        if (status = WriteChunk(); !status.ok()) break;
       }
-      if (std::shared_ptr<const v1::Weights> w = weights.Newer(policy.version())) swap(w);
-    }
-    std::vector<absl::Span<const float>> obs_spans;
-    for (int i = 0; i < n; ++i) {
-      obs[i].assign(vec->obs(i).begin(), vec->obs(i).end());
-      obs_spans.emplace_back(obs[i]);
-    }
-    policy.Act(obs_spans, k, &actions);
-    std::vector<absl::Span<const float>> action_spans(actions.begin(), actions.end());
-    if (status = vec->Step(action_spans); !status.ok()) break;
-    StepColumns step(n);
-    for (int i = 0; i < n; ++i) {
-      step.obs[i] = obs[i].data();
-      step.action[i] = actions[i].data();
-      // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
-      step.reward[i] = (c.algorithm().oracle_true_reward() ? vec->rewards(i)
-                                                           : vec->noisy_rewards(i))
-                           .data();
-      step.next_obs[i] = vec->next_obs(i).data();
-    }
-    for (int e = 0; e < k; ++e) {
-      done[e] = vec->dones()[e];
-      time_limit[e] = vec->time_limits()[e];
-    }
-    step.done = done.data();
-    step.time_limit = time_limit.data();
-    chunk.AppendStep(step);
-    r.env_steps += k;
-    for (const envs::EpisodeSummary& e : vec->TakeFinishedEpisodes()) {
-      v1::EpisodeSummary s;
-      s.set_policy_version(policy.version());
-      s.set_steps(e.steps);
-      for (double x : e.true_return) s.add_true_return(x);
-      for (double x : e.noisy_return) s.add_noisy_return(x);
-      for (size_t m = 0; m < e.metrics.size(); ++m) {
-        (*s.mutable_metrics())[info.metric_names[m]] = e.metrics[m];
+      if (std::shared_ptr<const v1::Weights> w = weights_->Newer(policy_->version())) {
+        Swap(w, /*measure=*/true);
       }
-      reporter.Add(std::move(s));
-      ++r.episodes;
     }
-    reporter.SetProgress(r.env_steps, policy.version());
-    if (chunk.rows() >= steps_per_chunk * k) {
-      if (status = write(policy.version()); !status.ok()) break;
+    if (status = Step(); !status.ok()) break;
+    if (chunk_.rows() >= steps_per_chunk_ * k_) {
+      if (status = WriteChunk(); !status.ok()) break;
     }
   }
+  return Finish(status);
+}
+
+absl::StatusOr<ActorResult> ActorLoop::Finish(absl::Status status) {
   if (!status.ok() && !absl::IsCancelled(status)) return status;
-  if (chunk.rows() > 0) {
-    v1::TransitionChunk last = chunk.Take(policy.version());
-    (void)writer.Write(&last, absl::Now() + o.flush_timeout);
+  if (chunk_.rows() > 0) {
+    v1::TransitionChunk last = chunk_.Take(policy_->version());
+    (void)writer_->Write(&last, absl::Now() + o_.flush_timeout);
   }
-  const absl::Status flushed = writer.Flush(absl::Now() + o.flush_timeout);
-  r.flushed = flushed.ok();
-  if (!flushed.ok()) log->warn("actor {}: on exit: {}", o.actor_id, std::string(flushed.message()));
-  r.writer = writer.stats();
-  r.policy_version = policy.version();
+  const absl::Status flushed = writer_->Flush(absl::Now() + o_.flush_timeout);
+  r_.flushed = flushed.ok();
+  if (!flushed.ok()) {
+    log_->warn("actor {}: on exit: {}", o_.actor_id, std::string(flushed.message()));
+  }
+  r_.writer = writer_->stats();
+  r_.policy_version = policy_->version();
   if (!flushed.ok() && !absl::IsDeadlineExceeded(flushed)) return flushed;
-  return r;
+  return r_;
+}
+
+}  // namespace
+
+absl::StatusOr<ActorResult> RunActor(const ActorOptions& o) {
+  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<ActorLoop> loop, ActorLoop::Create(o));
+  return loop->Run();
 }
 
 }  // namespace rmarl::actor

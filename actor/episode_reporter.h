@@ -25,15 +25,15 @@ class EpisodeReporter {
                   absl::Duration interval = absl::Seconds(1), size_t max_pending = 10'000);
   ~EpisodeReporter();  // Sends what is pending once more (bounded by one RPC deadline).
 
-  void Add(v1::EpisodeSummary episode);
-  void SetProgress(uint64_t env_steps, uint64_t policy_version);
-  void AddSwapLatency(int64_t microseconds);
-  uint64_t dropped() const;
-  uint64_t sent() const;
+  void Add(v1::EpisodeSummary episode) ABSL_LOCKS_EXCLUDED(mu_);
+  void SetProgress(uint64_t env_steps, uint64_t policy_version) ABSL_LOCKS_EXCLUDED(mu_);
+  void AddSwapLatency(int64_t microseconds) ABSL_LOCKS_EXCLUDED(mu_);
+  uint64_t dropped() const ABSL_LOCKS_EXCLUDED(mu_);
+  uint64_t sent() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Run();
-  bool SendOnce(v1::LearnerService::Stub& stub);
+  void Run() ABSL_LOCKS_EXCLUDED(mu_);
+  bool SendOnce(v1::LearnerService::Stub& stub) ABSL_LOCKS_EXCLUDED(mu_);
 
   const std::string address_;
   const uint64_t actor_id_, incarnation_;

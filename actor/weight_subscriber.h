@@ -26,14 +26,14 @@ class WeightSubscriber {
   ~WeightSubscriber();
 
   // The newest weights received, if their version is above `version`; else null.
-  std::shared_ptr<const v1::Weights> Newer(uint64_t version) const;
+  std::shared_ptr<const v1::Weights> Newer(uint64_t version) const ABSL_LOCKS_EXCLUDED(mu_);
   // Waits (bounded) for any weights; false on timeout.
-  bool WaitForFirst(absl::Duration timeout) const;
-  uint64_t latest_version() const;
-  bool connected() const;
+  bool WaitForFirst(absl::Duration timeout) const ABSL_LOCKS_EXCLUDED(mu_);
+  uint64_t latest_version() const ABSL_LOCKS_EXCLUDED(mu_);
+  bool connected() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Run();
+  void Run() ABSL_LOCKS_EXCLUDED(mu_);
 
   const std::string address_;
   const uint64_t actor_id_;

@@ -106,67 +106,82 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
     stream_broken_ = false;
     if (stop_) context.TryCancel();
   }
-  std::unique_ptr<grpc::ClientReaderWriter<v1::InsertRequest, v1::InsertAck>> stream =
-      stub.Insert(&context);
+  std::unique_ptr<InsertStream> stream = stub.Insert(&context);
   bool progressed = false;
-  auto log = GetLogger("actor");
+  std::thread reader([&] { ReadAcks(*stream, &context, &progressed); });
+  SendPending(*stream);
+  context.TryCancel();
+  reader.join();
+  const grpc::Status status = stream->Finish();
+  absl::MutexLock lock(&mu_);
+  context_ = nullptr;
+  in_flight_ = 0;
+  stats_.connected = false;
+  if (!stop_ && error_.ok() && !status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
+    GetLogger("actor")->info("writer: insert stream to {} ended: {}; reconnecting",
+                             options_.address, status.error_message());
+  }
+  return progressed;
+}
 
-  std::thread reader([&] {
-    v1::InsertAck ack;
-    while (stream->Read(&ack)) {
-      absl::MutexLock lock(&mu_);
-      if (in_flight_ == 0 || ack.sequence() != queue_.front().request->chunk().sequence()) {
-        log->error("writer: ack for sequence {} out of order; reconnecting", ack.sequence());
-        break;
-      }
-      const AckAction action = ClassifyAck(ack);
-      if (action == AckAction::kStored) {
-        progressed = true;
-        if (queue_.front().request->accept_gap()) ++stats_.gaps_accepted;
-        ++stats_.chunks_acked;
-        stats_.transitions_acked +=
-            static_cast<uint64_t>(queue_.front().request->chunk().columns().done().shape_size() > 0
-                                      ? queue_.front().request->chunk().columns().done().shape(0)
-                                      : 0);
-        if (ack.duplicate()) ++stats_.duplicates;
-        queue_.pop_front();
-        --in_flight_;
-        accept_gap_ = false;
-        continue;
-      }
-      switch (action) {
-        case AckAction::kResendWithGap:
-          // The server lost chunks it had acked: they are gone; continue after the gap.
-          log->warn(
-              "writer: replay server expects sequence {}, oldest unacked is {} ({}); "
-              "resending with accept_gap",
-              ack.next_expected_sequence(), ack.sequence(), ack.status().message());
-          accept_gap_ = true;
-          progressed = true;
-          break;
-        case AckAction::kResendNow:
-          log->debug("writer: chunk {} held by the rate limiter past its timeout; resending",
-                     ack.sequence());
-          break;
-        case AckAction::kResendAfterReconnect:
-          log->info("writer: chunk {} not stored ({}); resending after reconnecting",
-                    ack.sequence(), ack.status().message());
-          break;
-        case AckAction::kStored:
-        case AckAction::kFail:
-          error_ = absl::Status(static_cast<absl::StatusCode>(ack.status().code()),
-                                absl::StrCat("replay server refused chunk ", ack.sequence(), ": ",
-                                             ack.status().message()));
-          log->error("writer: {}", error_.ToString());
-          break;
-      }
-      break;
-    }
+void Writer::ReadAcks(InsertStream& stream, grpc::ClientContext* context, bool* progressed) {
+  v1::InsertAck ack;
+  while (stream.Read(&ack)) {
     absl::MutexLock lock(&mu_);
-    stream_broken_ = true;
-    context.TryCancel();
-  });
+    if (!HandleAck(ack, progressed)) break;
+  }
+  absl::MutexLock lock(&mu_);
+  stream_broken_ = true;
+  context->TryCancel();
+}
 
+bool Writer::HandleAck(const v1::InsertAck& ack, bool* progressed) {
+  auto log = GetLogger("actor");
+  if (in_flight_ == 0 || ack.sequence() != queue_.front().request->chunk().sequence()) {
+    log->error("writer: ack for sequence {} out of order; reconnecting", ack.sequence());
+    return false;
+  }
+  const v1::TransitionChunk& front = queue_.front().request->chunk();
+  switch (ClassifyAck(ack)) {
+    case AckAction::kStored:
+      *progressed = true;
+      if (queue_.front().request->accept_gap()) ++stats_.gaps_accepted;
+      ++stats_.chunks_acked;
+      stats_.transitions_acked += static_cast<uint64_t>(
+          front.columns().done().shape_size() > 0 ? front.columns().done().shape(0) : 0);
+      if (ack.duplicate()) ++stats_.duplicates;
+      queue_.pop_front();
+      --in_flight_;
+      accept_gap_ = false;
+      return true;
+    case AckAction::kResendWithGap:
+      // The server lost chunks it had acked: they are gone; continue after the gap.
+      log->warn(
+          "writer: replay server expects sequence {}, oldest unacked is {} ({}); resending "
+          "with accept_gap",
+          ack.next_expected_sequence(), ack.sequence(), ack.status().message());
+      accept_gap_ = true;
+      *progressed = true;
+      return false;
+    case AckAction::kResendNow:
+      log->debug("writer: chunk {} held by the rate limiter past its timeout; resending",
+                 ack.sequence());
+      return false;
+    case AckAction::kResendAfterReconnect:
+      log->info("writer: chunk {} not stored ({}); resending after reconnecting", ack.sequence(),
+                ack.status().message());
+      return false;
+    case AckAction::kFail:
+      break;
+  }
+  error_ = absl::Status(static_cast<absl::StatusCode>(ack.status().code()),
+                        absl::StrCat("replay server refused chunk ", ack.sequence(), ": ",
+                                     ack.status().message()));
+  log->error("writer: {}", error_.ToString());
+  return false;
+}
+
+void Writer::SendPending(InsertStream& stream) {
   for (;;) {
     std::shared_ptr<v1::InsertRequest> request;
     {
@@ -175,12 +190,12 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
         return stop_ || stream_broken_ || !error_.ok() || in_flight_ < queue_.size();
       };
       mu_.AwaitWithTimeout(absl::Condition(&ready), absl::Seconds(1));
-      if (stop_ || stream_broken_ || !error_.ok()) break;
+      if (stop_ || stream_broken_ || !error_.ok()) return;
       if (in_flight_ > 0 && absl::Now() - queue_.front().sent_at > options_.ack_timeout) {
-        log->warn("writer: no ack for chunk {} in {}; reconnecting",
-                  queue_.front().request->chunk().sequence(),
-                  absl::FormatDuration(options_.ack_timeout));
-        break;
+        GetLogger("actor")->warn("writer: no ack for chunk {} in {}; reconnecting",
+                                 queue_.front().request->chunk().sequence(),
+                                 absl::FormatDuration(options_.ack_timeout));
+        return;
       }
       if (in_flight_ >= queue_.size()) continue;
       Pending& p = queue_[in_flight_];
@@ -192,20 +207,8 @@ bool Writer::Session(v1::ReplayService::Stub& stub) {
       request = p.request;
       stats_.connected = true;
     }
-    if (!stream->Write(*request)) break;
+    if (!stream.Write(*request)) return;
   }
-  context.TryCancel();
-  reader.join();
-  const grpc::Status status = stream->Finish();
-  absl::MutexLock lock(&mu_);
-  context_ = nullptr;
-  in_flight_ = 0;
-  stats_.connected = false;
-  if (!stop_ && error_.ok() && !status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
-    log->info("writer: insert stream to {} ended: {}; reconnecting", options_.address,
-              status.error_message());
-  }
-  return progressed;
 }
 
 }  // namespace rmarl::actor

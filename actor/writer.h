@@ -62,12 +62,12 @@ class Writer {
   // Queues `*chunk`, moving it out only on OK (its actor_id, incarnation and sequence are set
   // here). Blocks while max_unacked_chunks are unacked; DeadlineExceeded if that lasts past
   // `deadline`. Returns the writer's permanent error once there is one.
-  absl::Status Write(v1::TransitionChunk* chunk, absl::Time deadline);
+  absl::Status Write(v1::TransitionChunk* chunk, absl::Time deadline) ABSL_LOCKS_EXCLUDED(mu_);
   // Waits until every queued chunk is acked (OK) or `deadline` (DeadlineExceeded).
-  absl::Status Flush(absl::Time deadline);
+  absl::Status Flush(absl::Time deadline) ABSL_LOCKS_EXCLUDED(mu_);
 
-  WriterStats stats() const;
-  uint64_t next_sequence() const;
+  WriterStats stats() const ABSL_LOCKS_EXCLUDED(mu_);
+  uint64_t next_sequence() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   struct Pending {
@@ -75,9 +75,17 @@ class Writer {
     bool sent_before = false;
     absl::Time sent_at;
   };
-  void Run();
-  // One stream: returns true if it made progress (an ack arrived).
-  bool Session(v1::ReplayService::Stub& stub);
+  using InsertStream = grpc::ClientReaderWriter<v1::InsertRequest, v1::InsertAck>;
+  void Run() ABSL_LOCKS_EXCLUDED(mu_);
+  // One stream: returns true if it made progress (an ack arrived). A reader thread runs
+  // ReadAcks while this thread runs SendPending; either ends the stream.
+  bool Session(v1::ReplayService::Stub& stub) ABSL_LOCKS_EXCLUDED(mu_);
+  void ReadAcks(InsertStream& stream, grpc::ClientContext* context, bool* progressed)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Applies one ack to the queue (see the table above); false ends the stream.
+  bool HandleAck(const v1::InsertAck& ack, bool* progressed) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Sends queued chunks in order until the stream breaks, an ack times out, or stop.
+  void SendPending(InsertStream& stream) ABSL_LOCKS_EXCLUDED(mu_);
 
   const WriterOptions options_;
   mutable absl::Mutex mu_;

@@ -66,8 +66,15 @@ add_dependencies(replay_test rmarl-replay)
 
 # The retry classification and the writer's ack policy (no server, no LibTorch).
 rmarl_gtest(rpc_test
-  SOURCES rpc/retry_test.cc actor/ack_policy_test.cc ${PROJECT_SOURCE_DIR}/actor/ack_policy.cc
-  LIBS rmarl_rpc rmarl_grpc)
+  SOURCES rpc/retry_test.cc actor/ack_policy_test.cc
+  LIBS rmarl_actor_rpc)
+
+# The actor's network side against in-process servers on loopback: the replay writer (acks,
+# resend, accept_gap, refusal, backpressure) and the weight subscriber.
+rmarl_gtest(actor_rpc_test
+  SOURCES actor/writer_test.cc actor/weight_subscriber_test.cc
+  LIBS rmarl_actor_rpc rmarl_learner_service rmarl_config
+  TEST_PROPERTIES TIMEOUT 120)
 
 # The layering of the layout table (README.md): no include runs against its arrows.
 rmarl_script_test(layering.check layering_test.sh 60)
