@@ -124,6 +124,16 @@ class MultiAgentDdpg final : public Algorithm {
   static std::vector<Agent> BuildAgents(const DdpgOptions& options);
   torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, torch::Tensor* logits = nullptr);
   void UpdateAgent(int i, const Batch& batch, UpdateStats* stats);
+  // The rules' hooks into UpdateAgent; each returns its input for agents of other rules.
+  // M3DDPG (rules/m3ddpg.cc): the next actions of agent i's critic target, and the actions
+  // of its actor loss, perturbed.
+  std::vector<torch::Tensor> CriticTargetActions(int i, const std::vector<torch::Tensor>& next_obs,
+                                                 std::vector<torch::Tensor> next_actions);
+  std::vector<torch::Tensor> ActorLossActions(int i, const std::vector<torch::Tensor>& obs,
+                                              std::vector<torch::Tensor> actions);
+  // R-MADDPG (rules/rmaddpg.cc): the reward of agent i's critic target (the target nature's),
+  // and the nature's own step after the actor's.
+  torch::Tensor CriticTargetReward(int i, const Batch& batch);
   void UpdateNature(int i, const Batch& batch, UpdateStats* stats);
   torch::Tensor RewardModelInput(const Batch& batch) const;
   // prod_j <a_j, p_j> / |p_j|_2 over the batch rows (kModelBall's worst-case direction).

@@ -118,15 +118,50 @@ absl::StatusOr<RewardSet> RewardSetFromSpec(const v1::RewardUncertaintySet& spec
   return set;
 }
 
-}  // namespace
+// Row a of P at a state: `next: STATE` or a probability per state (normalized to sum 1).
+absl::Status TransitionRowFromSpec(const v1::TransitionRow& row, int num_states,
+                                   const std::string& rw, Eigen::RowVectorXd* out) {
+  Eigen::RowVectorXd& p = *out;
+  p = Eigen::RowVectorXd::Zero(num_states);
+  if (row.has_next() == !row.p().empty()) {
+    return Error(rw, "give either `next: STATE` or `p: [...]` (one probability per state)");
+  }
+  if (row.has_next()) {
+    if (row.next() < 0 || row.next() >= num_states) {
+      return Error(absl::StrCat(rw, ".next"),
+                   absl::StrCat("must be in [0, ", num_states, "), got ", row.next()));
+    }
+    p[row.next()] = 1;
+    return absl::OkStatus();
+  }
+  if (row.p_size() != num_states) {
+    return Error(absl::StrCat(rw, ".p"), absl::StrCat("has ", row.p_size(), " entries, want ",
+                                                      num_states, " (one per state)"));
+  }
+  double sum = 0;
+  for (int t = 0; t < num_states; ++t) {
+    const double v = row.p(t);
+    if (!(v >= 0 && v <= 1)) {
+      return Error(absl::StrCat(rw, ".p[", t, "]"),
+                   absl::StrCat("must be a probability in [0, 1], got ", v));
+    }
+    p[t] = v;
+    sum += v;
+  }
+  if (std::abs(sum - 1) > kProbabilityTolerance) {
+    return Error(absl::StrCat(rw, ".p"), absl::StrCat("sums to ", sum, ", want 1"));
+  }
+  p /= sum;  // Exactly stochastic.
+  return absl::OkStatus();
+}
 
-absl::StatusOr<RobustGame> RobustGameFromSpec(const v1::RobustGameSpec& spec) {
-  RobustGame game;
-  game.name = spec.name();
+// gamma, the action counts, the state count and the initial state.
+absl::Status SetShape(const v1::RobustGameSpec& spec, RobustGame* game) {
+  game->name = spec.name();
   if (!(spec.gamma() >= 0 && spec.gamma() < 1)) {
     return Error("gamma", absl::StrCat("must be in [0, 1), got ", spec.gamma()));
   }
-  game.gamma = spec.gamma();
+  game->gamma = spec.gamma();
   if (spec.num_actions().empty()) {
     return Error("num_actions", "is empty; give one entry per agent");
   }
@@ -134,90 +169,76 @@ absl::StatusOr<RobustGame> RobustGameFromSpec(const v1::RobustGameSpec& spec) {
     return Error("num_actions", absl::StrCat("has ", spec.num_actions_size(),
                                              " agents; the solvers handle 1 or ", kMaxAgents));
   }
-  game.num_joint_actions = 1;
+  game->num_joint_actions = 1;
   for (int i = 0; i < spec.num_actions_size(); ++i) {
     const int m = spec.num_actions(i);
     if (m < 1 || m > kMaxActions) {
       return Error(absl::StrCat("num_actions[", i, "]"),
                    absl::StrCat("must be in [1, ", kMaxActions, "], got ", m));
     }
-    game.num_actions.push_back(m);
-    game.num_joint_actions *= m;
+    game->num_actions.push_back(m);
+    game->num_joint_actions *= m;
   }
   const int num_states = spec.states_size();
   if (num_states == 0) return Error("states", "is empty; give at least one state");
-  const double entries = static_cast<double>(num_states) * num_states * game.num_joint_actions;
+  const double entries = static_cast<double>(num_states) * num_states * game->num_joint_actions;
   if (entries > kMaxTransitionEntries) {
     return Error("states", absl::StrCat("has ", num_states, " states: P would hold ", entries,
                                         " entries (states x joint actions x states), at most ",
                                         kMaxTransitionEntries, " are supported"));
   }
-  game.num_states = num_states;
+  game->num_states = num_states;
   if (spec.initial_state() < 0 || spec.initial_state() >= num_states) {
     return Error("initial_state",
                  absl::StrCat("must be in [0, ", num_states, "), got ", spec.initial_state()));
   }
-  game.initial_state = spec.initial_state();
-  const int joint = game.num_joint_actions;
-  for (int s = 0; s < num_states; ++s) {
-    const v1::RobustGameState& state = spec.states(s);
-    const std::string where = state.name().empty()
-                                  ? absl::StrCat("states[", s, "]")
-                                  : absl::StrCat("states[", s, "] (\"", state.name(), "\")");
-    game.state_names.push_back(state.name().empty() ? absl::StrCat("s", s) : state.name());
-    if (state.transition_size() != joint) {
-      return Error(absl::StrCat(where, ".transition"),
-                   absl::StrCat("has ", state.transition_size(), " rows, want ", joint,
-                                " (one per joint action)"));
-    }
-    Eigen::MatrixXd p = Eigen::MatrixXd::Zero(joint, num_states);
-    for (int a = 0; a < joint; ++a) {
-      const v1::TransitionRow& row = state.transition(a);
-      const std::string rw = absl::StrCat(where, ".transition[", a, "]");
-      if (row.has_next() == !row.p().empty()) {
-        return Error(rw, "give either `next: STATE` or `p: [...]` (one probability per state)");
-      }
-      if (row.has_next()) {
-        if (row.next() < 0 || row.next() >= num_states) {
-          return Error(absl::StrCat(rw, ".next"),
-                       absl::StrCat("must be in [0, ", num_states, "), got ", row.next()));
-        }
-        p(a, row.next()) = 1;
-        continue;
-      }
-      if (row.p_size() != num_states) {
-        return Error(absl::StrCat(rw, ".p"), absl::StrCat("has ", row.p_size(), " entries, want ",
-                                                          num_states, " (one per state)"));
-      }
-      double sum = 0;
-      for (int t = 0; t < num_states; ++t) {
-        const double v = row.p(t);
-        if (!(v >= 0 && v <= 1)) {
-          return Error(absl::StrCat(rw, ".p[", t, "]"),
-                       absl::StrCat("must be a probability in [0, 1], got ", v));
-        }
-        p(a, t) = v;
-        sum += v;
-      }
-      if (std::abs(sum - 1) > kProbabilityTolerance) {
-        return Error(absl::StrCat(rw, ".p"), absl::StrCat("sums to ", sum, ", want 1"));
-      }
-      p.row(a) /= sum;  // Exactly stochastic.
-    }
-    game.transition.push_back(std::move(p));
-    if (state.reward_size() != game.num_agents()) {
-      return Error(absl::StrCat(where, ".reward"),
-                   absl::StrCat("has ", state.reward_size(), " sets, want ", game.num_agents(),
-                                " (one per agent)"));
-    }
-    std::vector<RewardSet> sets;
-    for (int i = 0; i < game.num_agents(); ++i) {
-      RMARL_ASSIGN_OR_RETURN(
-          RewardSet set,
-          RewardSetFromSpec(state.reward(i), joint, absl::StrCat(where, ".reward[", i, "]")));
-      sets.push_back(std::move(set));
-    }
-    game.reward.push_back(std::move(sets));
+  game->initial_state = spec.initial_state();
+  return absl::OkStatus();
+}
+
+// State s: its name, its rows of P and every agent's reward set.
+absl::Status AddState(const v1::RobustGameState& state, int s, RobustGame* game) {
+  const int joint = game->num_joint_actions;
+  const std::string where = state.name().empty()
+                                ? absl::StrCat("states[", s, "]")
+                                : absl::StrCat("states[", s, "] (\"", state.name(), "\")");
+  game->state_names.push_back(state.name().empty() ? absl::StrCat("s", s) : state.name());
+  if (state.transition_size() != joint) {
+    return Error(absl::StrCat(where, ".transition"),
+                 absl::StrCat("has ", state.transition_size(), " rows, want ", joint,
+                              " (one per joint action)"));
+  }
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(joint, game->num_states);
+  Eigen::RowVectorXd row;
+  for (int a = 0; a < joint; ++a) {
+    RMARL_RETURN_IF_ERROR(TransitionRowFromSpec(state.transition(a), game->num_states,
+                                                absl::StrCat(where, ".transition[", a, "]"), &row));
+    p.row(a) = row;
+  }
+  game->transition.push_back(std::move(p));
+  if (state.reward_size() != game->num_agents()) {
+    return Error(absl::StrCat(where, ".reward"),
+                 absl::StrCat("has ", state.reward_size(), " sets, want ", game->num_agents(),
+                              " (one per agent)"));
+  }
+  std::vector<RewardSet> sets;
+  for (int i = 0; i < game->num_agents(); ++i) {
+    RMARL_ASSIGN_OR_RETURN(
+        RewardSet set,
+        RewardSetFromSpec(state.reward(i), joint, absl::StrCat(where, ".reward[", i, "]")));
+    sets.push_back(std::move(set));
+  }
+  game->reward.push_back(std::move(sets));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<RobustGame> RobustGameFromSpec(const v1::RobustGameSpec& spec) {
+  RobustGame game;
+  RMARL_RETURN_IF_ERROR(SetShape(spec, &game));
+  for (int s = 0; s < game.num_states; ++s) {
+    RMARL_RETURN_IF_ERROR(AddState(spec.states(s), s, &game));
   }
   return game;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 
@@ -57,131 +58,168 @@ std::vector<JointPolicy> NashQResult::Policy() const {
   return out;
 }
 
-absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptions& options,
-                                        const RobustSolution* reference,
-                                        const std::function<void(const NashQReport&)>& on_report) {
-  if (absl::Status s = ValidateNashQOptions(options); !s.ok()) return s;
-  const int agents = game.num_agents(), states = game.num_states;
-  const int joint = game.num_joint_actions;
-  const int m = game.actions(0), n = game.actions(1);
+namespace {
 
-  NashQResult out;
-  out.q.resize(states);
-  for (int s = 0; s < states; ++s) {
-    out.q[s].resize(agents);
-    for (int i = 0; i < agents; ++i) {
-      out.q[s][i].assign(game.reward[s][i].choices.size(), Eigen::VectorXd::Zero(joint));
-    }
-  }
-  out.stage.resize(states);
-  out.visits.assign(states, 0);
-  std::vector<bool> dirty(states, true);
-  std::vector<Supports> hints(states);
-  // Updates of each entry Q_i(s, a, k), for the visit-count step size.
-  std::vector<std::vector<std::vector<std::vector<int64_t>>>> counts(states);
-  for (int s = 0; s < states; ++s) {
-    counts[s].resize(agents);
-    for (int i = 0; i < agents; ++i) {
-      counts[s][i].assign(game.reward[s][i].choices.size(), std::vector<int64_t>(joint, 0));
-    }
-  }
-  auto stage_at = [&](int s) -> const StageSolution& {
-    if (dirty[s]) {
-      out.stage[s] = SolveStageGame(StageGameFromQ(game, out.q[s]), options.stage, &hints[s]);
-      hints[s] = out.stage[s].supports;
-      dirty[s] = false;
-    }
-    return out.stage[s];
-  };
-
-  // Q* = R + gamma P V* of the reference, for the trace.
-  std::vector<std::vector<std::vector<Eigen::VectorXd>>> q_star;
-  if (reference != nullptr) {
-    q_star.resize(states);
+// One run of robust Nash-Q: the tables, the step (behaviour, transition, update), the trace.
+class NashQRun {
+ public:
+  NashQRun(const RobustGame& game, const NashQOptions& options, const RobustSolution* reference,
+           const std::function<void(const NashQReport&)>& on_report)
+      : game_(game),
+        o_(options),
+        reference_(reference),
+        on_report_(on_report),
+        rng_(options.seed),
+        dirty_(game.num_states, true),
+        hints_(game.num_states) {
+    const int states = game.num_states, agents = game.num_agents();
+    out_.q.resize(states);
+    counts_.resize(states);
     for (int s = 0; s < states; ++s) {
-      q_star[s].resize(agents);
+      out_.q[s].resize(agents);
+      counts_[s].resize(agents);
       for (int i = 0; i < agents; ++i) {
-        const Eigen::VectorXd cont =
-            game.gamma * (game.transition[s] * reference->value.row(i).transpose());
-        for (const Eigen::VectorXd& r : game.reward[s][i].choices) q_star[s][i].push_back(r + cont);
+        const size_t choices = game.reward[s][i].choices.size();
+        out_.q[s][i].assign(choices, Eigen::VectorXd::Zero(game.num_joint_actions));
+        counts_[s][i].assign(choices, std::vector<int64_t>(game.num_joint_actions, 0));
       }
     }
+    out_.stage.resize(states);
+    out_.visits.assign(states, 0);
+    if (reference != nullptr) InitReferenceQ();
   }
-  auto report = [&](int64_t step) {
-    NashQReport r;
-    r.step = step;
-    r.value_error = r.q_error = std::numeric_limits<double>::quiet_NaN();
-    for (int s = 0; s < states; ++s) r.states_visited += out.visits[s] > 0;
-    if (reference != nullptr) {
-      r.value_error = r.q_error = 0;
-      for (int s = 0; s < states; ++s) {
-        const StageSolution& sol = stage_at(s);
-        for (int i = 0; i < agents; ++i) {
-          r.value_error = std::max(r.value_error, std::abs(sol.value[i] - reference->value(i, s)));
-          for (size_t k = 0; k < out.q[s][i].size(); ++k) {
-            r.q_error =
-                std::max(r.q_error, (out.q[s][i][k] - q_star[s][i][k]).cwiseAbs().maxCoeff());
-          }
+
+  NashQResult Run() {
+    const int64_t every =
+        o_.report_every > 0 ? o_.report_every : std::max<int64_t>(1, o_.steps / 20);
+    int state = game_.initial_state;
+    for (int64_t t = 1; t <= o_.steps; ++t) {
+      state = Step(t, state);
+      if (t % every == 0 || t == o_.steps) Report(t);
+    }
+    out_.value = Eigen::MatrixXd::Zero(game_.num_agents(), game_.num_states);
+    for (int s = 0; s < game_.num_states; ++s) {
+      const StageSolution& sol = StageAt(s);
+      for (int i = 0; i < game_.num_agents(); ++i) out_.value(i, s) = sol.value[i];
+    }
+    return std::move(out_);
+  }
+
+ private:
+  // The stage-game equilibrium of the current Q at s, re-solved only after Q(s) changed
+  // (warm-started from the previous supports).
+  const StageSolution& StageAt(int s) {
+    if (dirty_[s]) {
+      out_.stage[s] = SolveStageGame(StageGameFromQ(game_, out_.q[s]), o_.stage, &hints_[s]);
+      hints_[s] = out_.stage[s].supports;
+      dirty_[s] = false;
+    }
+    return out_.stage[s];
+  }
+
+  // Q* = R + gamma P V* of the reference, for the trace.
+  void InitReferenceQ() {
+    q_star_.resize(game_.num_states);
+    for (int s = 0; s < game_.num_states; ++s) {
+      q_star_[s].resize(game_.num_agents());
+      for (int i = 0; i < game_.num_agents(); ++i) {
+        const Eigen::VectorXd cont =
+            game_.gamma * (game_.transition[s] * reference_->value.row(i).transpose());
+        for (const Eigen::VectorXd& r : game_.reward[s][i].choices) {
+          q_star_[s][i].push_back(r + cont);
         }
       }
     }
-    out.trace.push_back(r);
-    if (on_report) on_report(r);
-  };
+  }
 
-  const int64_t every =
-      options.report_every > 0 ? options.report_every : std::max<int64_t>(1, options.steps / 20);
-  std::mt19937_64 rng(options.seed);
-  int state = game.initial_state;
-  for (int64_t t = 1; t <= options.steps; ++t) {
-    const StageSolution& here = stage_at(state);
-    const bool explore = Uniform01(rng) < options.epsilon;
-    const int a0 = explore ? UniformIndex(m, rng) : SampleIndex(here.x, rng);
-    const int a1 = explore ? UniformIndex(n, rng) : SampleIndex(here.y, rng);
-    const int a = game.JointIndex(a0, a1);
+  // One transition from `state` and the updates it drives; returns the next state.
+  int Step(int64_t t, int state) {
+    const StageSolution& here = StageAt(state);
+    const bool explore = Uniform01(rng_) < o_.epsilon;
+    const int a0 = explore ? UniformIndex(game_.actions(0), rng_) : SampleIndex(here.x, rng_);
+    const int a1 = explore ? UniformIndex(game_.actions(1), rng_) : SampleIndex(here.y, rng_);
+    const int a = game_.JointIndex(a0, a1);
     // Nature i's choice at s_t: from its strategy of Q_t, or uniform when exploring (Q of a
     // choice never tried would otherwise keep its initial value; with rewards below it that
     // choice looks best for the agent, and nature would never try it).
     std::array<int, 2> chosen = {0, 0};
-    for (int i = 0; i < agents; ++i) {
-      const int choices = static_cast<int>(game.reward[state][i].choices.size());
-      chosen[i] = explore ? UniformIndex(choices, rng) : SampleIndex(here.nature[i], rng);
+    for (int i = 0; i < game_.num_agents(); ++i) {
+      const int choices = static_cast<int>(game_.reward[state][i].choices.size());
+      chosen[i] = explore ? UniformIndex(choices, rng_) : SampleIndex(here.nature[i], rng_);
     }
-    const int next = SampleIndex(game.transition[state].row(a).transpose(), rng);
-    std::array<double, 2> next_value = {0, 0};
-    {
-      const StageSolution& there = stage_at(next);
-      next_value = there.value;
-    }
-    for (int i = 0; i < agents; ++i) {
-      const auto& choices = game.reward[state][i].choices;
-      const int first = options.update_all_choices ? 0 : chosen[i];
-      const int last =
-          options.update_all_choices ? static_cast<int>(choices.size()) - 1 : chosen[i];
+    const int next = SampleIndex(game_.transition[state].row(a).transpose(), rng_);
+    const std::array<double, 2> next_value = StageAt(next).value;
+    for (int i = 0; i < game_.num_agents(); ++i) {
+      const auto& choices = game_.reward[state][i].choices;
+      const int first = o_.update_all_choices ? 0 : chosen[i];
+      const int last = o_.update_all_choices ? static_cast<int>(choices.size()) - 1 : chosen[i];
       for (int k = first; k <= last; ++k) {
-        const int64_t visit = ++counts[state][i][k][a];
-        double alpha = options.alpha;
-        if (options.schedule == StepSchedule::kVisitPower) {
-          alpha = options.alpha / std::pow(static_cast<double>(visit), options.omega);
-        } else if (options.schedule == StepSchedule::kHarmonic) {
-          alpha = options.alpha * options.tau / (options.tau + static_cast<double>(t - 1));
-        }
-        const double target = choices[k][a] + game.gamma * next_value[i];
-        double& q = out.q[state][i][k][a];
+        const double alpha = StepSize(t, ++counts_[state][i][k][a]);
+        const double target = choices[k][a] + game_.gamma * next_value[i];
+        double& q = out_.q[state][i][k][a];
         q += alpha * (target - q);
       }
     }
-    ++out.visits[state];
-    dirty[state] = true;
-    state = next;
-    if (t % every == 0 || t == options.steps) report(t);
+    ++out_.visits[state];
+    dirty_[state] = true;
+    return next;
   }
-  out.value = Eigen::MatrixXd::Zero(agents, states);
-  for (int s = 0; s < states; ++s) {
-    const StageSolution& sol = stage_at(s);
-    for (int i = 0; i < agents; ++i) out.value(i, s) = sol.value[i];
+
+  double StepSize(int64_t t, int64_t visit) const {
+    switch (o_.schedule) {
+      case StepSchedule::kVisitPower:
+        return o_.alpha / std::pow(static_cast<double>(visit), o_.omega);
+      case StepSchedule::kHarmonic:
+        return o_.alpha * o_.tau / (o_.tau + static_cast<double>(t - 1));
+      case StepSchedule::kConstant:
+        break;
+    }
+    return o_.alpha;
   }
-  return out;
+
+  void Report(int64_t step) {
+    NashQReport r;
+    r.step = step;
+    r.value_error = r.q_error = std::numeric_limits<double>::quiet_NaN();
+    for (int s = 0; s < game_.num_states; ++s) r.states_visited += out_.visits[s] > 0;
+    if (reference_ != nullptr) {
+      r.value_error = r.q_error = 0;
+      for (int s = 0; s < game_.num_states; ++s) {
+        const StageSolution& sol = StageAt(s);
+        for (int i = 0; i < game_.num_agents(); ++i) {
+          r.value_error =
+              std::max(r.value_error, std::abs(sol.value[i] - reference_->value(i, s)));
+          for (size_t k = 0; k < out_.q[s][i].size(); ++k) {
+            r.q_error =
+                std::max(r.q_error, (out_.q[s][i][k] - q_star_[s][i][k]).cwiseAbs().maxCoeff());
+          }
+        }
+      }
+    }
+    out_.trace.push_back(r);
+    if (on_report_) on_report_(r);
+  }
+
+  const RobustGame& game_;
+  const NashQOptions& o_;
+  const RobustSolution* const reference_;
+  const std::function<void(const NashQReport&)>& on_report_;
+  std::mt19937_64 rng_;
+  NashQResult out_;
+  std::vector<bool> dirty_;
+  std::vector<Supports> hints_;
+  // Updates of each entry Q_i(s, a, k), for the visit-count step size.
+  std::vector<std::vector<std::vector<std::vector<int64_t>>>> counts_;
+  std::vector<std::vector<std::vector<Eigen::VectorXd>>> q_star_;
+};
+
+}  // namespace
+
+absl::StatusOr<NashQResult> RobustNashQ(const RobustGame& game, const NashQOptions& options,
+                                        const RobustSolution* reference,
+                                        const std::function<void(const NashQReport&)>& on_report) {
+  if (absl::Status s = ValidateNashQOptions(options); !s.ok()) return s;
+  return NashQRun(game, options, reference, on_report).Run();
 }
 
 }  // namespace rmarl::tabular

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "Eigen/QR"
@@ -38,110 +39,165 @@ struct Profile {
 // still converge). Linear when both natures are pure, where it converges in two steps from
 // the uniform point (start 0); bilinear otherwise, where a solution may lie elsewhere, so
 // starts 1, 2, ... are fixed pseudo-random points. False when it does not converge.
-bool SolveOnSupports(const StageGame& g, const Supports& sup, int start, Profile* out) {
-  const std::vector<int> s0 = Members(sup.mask[0]), s1 = Members(sup.mask[1]),
-                         k0 = Members(sup.mask[2]), k1 = Members(sup.mask[3]);
-  const int p0 = static_cast<int>(s0.size()), p1 = static_cast<int>(s1.size()),
-            p2 = static_cast<int>(k0.size()), p3 = static_cast<int>(k1.size());
-  const int o_y = p0, o_q = p0 + p1, o_r = o_q + p2, o_v = o_r + p3;
-  const int d = o_v + 4;
-  const int m = g.rows(), n = g.cols();
-  const auto& A = g.payoffs[0];
-  const auto& B = g.payoffs[1];
+// The equations of SolveOnSupports over z = (x on S0, y on S1, q on K0, r on K1, the four
+// values), with their residual f and Jacobian.
+class SupportSystem {
+ public:
+  SupportSystem(const StageGame& g, const Supports& sup)
+      : g_(g),
+        A_(g.payoffs[0]),
+        B_(g.payoffs[1]),
+        s0_(Members(sup.mask[0])),
+        s1_(Members(sup.mask[1])),
+        k0_(Members(sup.mask[2])),
+        k1_(Members(sup.mask[3])),
+        p0_(static_cast<int>(s0_.size())),
+        p1_(static_cast<int>(s1_.size())),
+        p2_(static_cast<int>(k0_.size())),
+        p3_(static_cast<int>(k1_.size())),
+        o_y_(p0_),
+        o_q_(p0_ + p1_),
+        o_r_(o_q_ + p2_),
+        o_v_(o_r_ + p3_),
+        d_(o_v_ + 4),
+        z_(Eigen::VectorXd::Zero(d_)),
+        x_(g.rows()),
+        y_(g.cols()),
+        f_(d_),
+        jac_(d_, d_) {}
 
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(d);
-  {
+  // The uniform point (start 0) or a fixed pseudo-random one, with the values at their
+  // consistent levels for it.
+  void Start(int start) {
     std::mt19937_64 rng(0x9e3779b97f4a7c15ull * static_cast<uint64_t>(start + 1));
-    const int offsets[4] = {0, o_y, o_q, o_r};
-    const int sizes[4] = {p0, p1, p2, p3};
+    const int offsets[4] = {0, o_y_, o_q_, o_r_};
+    const int sizes[4] = {p0_, p1_, p2_, p3_};
     for (int b = 0; b < 4; ++b) {
       for (int j = 0; j < sizes[b]; ++j) {
-        z[offsets[b] + j] = start == 0 ? 1.0 : 0.05 + static_cast<double>(rng() >> 11) * 0x1.0p-53;
+        z_[offsets[b] + j] =
+            start == 0 ? 1.0 : 0.05 + static_cast<double>(rng() >> 11) * 0x1.0p-53;
       }
-      z.segment(offsets[b], sizes[b]) /= z.segment(offsets[b], sizes[b]).sum();
+      z_.segment(offsets[b], sizes[b]) /= z_.segment(offsets[b], sizes[b]).sum();
     }
+    Evaluate();
+    z_[o_v_] += f_[0];
+    z_[o_v_ + 1] += f_[p0_];
+    z_[o_v_ + 2] += f_[p0_ + p2_];
+    z_[o_v_ + 3] += f_[p0_ + p2_ + p1_];
   }
-  Eigen::VectorXd x(m), y(n), f(d);
-  Eigen::MatrixXd jac(d, d);
-  auto unpack = [&] {
-    x.setZero();
-    y.setZero();
-    for (int j = 0; j < p0; ++j) x[s0[j]] = z[j];
-    for (int j = 0; j < p1; ++j) y[s1[j]] = z[o_y + j];
-  };
-  auto evaluate = [&] {
-    unpack();
-    f.setZero();
-    jac.setZero();
-    Eigen::MatrixXd aq = Eigen::MatrixXd::Zero(m, n), br = Eigen::MatrixXd::Zero(m, n);
-    for (int j = 0; j < p2; ++j) aq += z[o_q + j] * A[k0[j]];
-    for (int j = 0; j < p3; ++j) br += z[o_r + j] * B[k1[j]];
+
+  // Newton's method with minimum-norm steps; false when it diverges or does not converge.
+  bool Solve() {
+    constexpr double done = 1e-13;  // Payoffs are scaled to max |entry| <= 1.
+    for (int it = 0; it < kNewtonIterations; ++it) {
+      Evaluate();
+      if (f_.cwiseAbs().maxCoeff() <= done) return true;
+      z_ -= jac_.completeOrthogonalDecomposition().solve(f_);
+      if (!z_.allFinite() || z_.cwiseAbs().maxCoeff() > 1e6) return false;  // Diverging.
+    }
+    Evaluate();
+    return f_.cwiseAbs().maxCoeff() <= 1e-9;
+  }
+
+  void Read(Profile* out) {
+    Unpack();
+    out->x = x_;
+    out->y = y_;
+    out->q = Eigen::VectorXd::Zero(static_cast<int>(A_.size()));
+    out->r = Eigen::VectorXd::Zero(static_cast<int>(B_.size()));
+    for (int j = 0; j < p2_; ++j) out->q[k0_[j]] = z_[o_q_ + j];
+    for (int j = 0; j < p3_; ++j) out->r[k1_[j]] = z_[o_r_ + j];
+  }
+
+ private:
+  void Unpack() {
+    x_.setZero();
+    y_.setZero();
+    for (int j = 0; j < p0_; ++j) x_[s0_[j]] = z_[j];
+    for (int j = 0; j < p1_; ++j) y_[s1_[j]] = z_[o_y_ + j];
+  }
+
+  void Evaluate() {
+    Unpack();
+    f_.setZero();
+    jac_.setZero();
+    Eigen::MatrixXd aq = Eigen::MatrixXd::Zero(g_.rows(), g_.cols());
+    Eigen::MatrixXd br = Eigen::MatrixXd::Zero(g_.rows(), g_.cols());
+    for (int j = 0; j < p2_; ++j) aq += z_[o_q_ + j] * A_[k0_[j]];
+    for (int j = 0; j < p3_; ++j) br += z_[o_r_ + j] * B_[k1_[j]];
     int row = 0;
-    const Eigen::VectorXd aqy = aq * y;
-    for (int i = 0; i < p0; ++i, ++row) {  // Agent 0 indifferent on S0.
-      f[row] = aqy[s0[i]] - z[o_v];
-      for (int j = 0; j < p1; ++j) jac(row, o_y + j) = aq(s0[i], s1[j]);
-      for (int j = 0; j < p2; ++j) jac(row, o_q + j) = (A[k0[j]].row(s0[i]) * y)(0);
-      jac(row, o_v) = -1;
-    }
-    for (int j = 0; j < p2; ++j, ++row) {  // Nature 0 indifferent on K0.
-      const Eigen::VectorXd ay = A[k0[j]] * y;
-      const Eigen::VectorXd xa = A[k0[j]].transpose() * x;
-      f[row] = x.dot(ay) - z[o_v + 1];
-      for (int i = 0; i < p0; ++i) jac(row, i) = ay[s0[i]];
-      for (int i = 0; i < p1; ++i) jac(row, o_y + i) = xa[s1[i]];
-      jac(row, o_v + 1) = -1;
-    }
-    const Eigen::VectorXd brx = br.transpose() * x;
-    for (int i = 0; i < p1; ++i, ++row) {  // Agent 1 indifferent on S1.
-      f[row] = brx[s1[i]] - z[o_v + 2];
-      for (int j = 0; j < p0; ++j) jac(row, j) = br(s0[j], s1[i]);
-      for (int j = 0; j < p3; ++j) jac(row, o_r + j) = (x.transpose() * B[k1[j]].col(s1[i]))(0);
-      jac(row, o_v + 2) = -1;
-    }
-    for (int j = 0; j < p3; ++j, ++row) {  // Nature 1 indifferent on K1.
-      const Eigen::VectorXd by = B[k1[j]] * y;
-      const Eigen::VectorXd xb = B[k1[j]].transpose() * x;
-      f[row] = x.dot(by) - z[o_v + 3];
-      for (int i = 0; i < p0; ++i) jac(row, i) = by[s0[i]];
-      for (int i = 0; i < p1; ++i) jac(row, o_y + i) = xb[s1[i]];
-      jac(row, o_v + 3) = -1;
-    }
-    const int offsets[4] = {0, o_y, o_q, o_r};
-    const int sizes[4] = {p0, p1, p2, p3};
+    EvaluateAgent0(aq, &row);
+    EvaluateNature(A_, k0_, o_v_ + 1, &row);
+    EvaluateAgent1(br, &row);
+    EvaluateNature(B_, k1_, o_v_ + 3, &row);
+    const int offsets[4] = {0, o_y_, o_q_, o_r_};
+    const int sizes[4] = {p0_, p1_, p2_, p3_};
     for (int b = 0; b < 4; ++b, ++row) {  // Distributions sum to 1.
-      f[row] = z.segment(offsets[b], sizes[b]).sum() - 1;
-      jac.block(row, offsets[b], 1, sizes[b]).setOnes();
+      f_[row] = z_.segment(offsets[b], sizes[b]).sum() - 1;
+      jac_.block(row, offsets[b], 1, sizes[b]).setOnes();
     }
-  };
-  // Start the values at their consistent levels for the uniform point.
-  evaluate();
-  z[o_v] += f[0];
-  z[o_v + 1] += f[p0];
-  z[o_v + 2] += f[p0 + p2];
-  z[o_v + 3] += f[p0 + p2 + p1];
-  constexpr double done = 1e-13;  // Payoffs are scaled to max |entry| <= 1.
-  bool converged = false;
-  for (int it = 0; it < kNewtonIterations; ++it) {
-    evaluate();
-    if (f.cwiseAbs().maxCoeff() <= done) {
-      converged = true;
-      break;
+  }
+
+  // Agent 0 indifferent on S0 against sum_k q_k A_k y.
+  void EvaluateAgent0(const Eigen::MatrixXd& aq, int* row) {
+    const Eigen::VectorXd aqy = aq * y_;
+    for (int i = 0; i < p0_; ++i, ++*row) {
+      f_[*row] = aqy[s0_[i]] - z_[o_v_];
+      for (int j = 0; j < p1_; ++j) jac_(*row, o_y_ + j) = aq(s0_[i], s1_[j]);
+      for (int j = 0; j < p2_; ++j) jac_(*row, o_q_ + j) = (A_[k0_[j]].row(s0_[i]) * y_)(0);
+      jac_(*row, o_v_) = -1;
     }
-    z -= jac.completeOrthogonalDecomposition().solve(f);
-    if (!z.allFinite() || z.cwiseAbs().maxCoeff() > 1e6) return false;  // Diverging.
   }
-  if (!converged) {
-    evaluate();
-    if (!(f.cwiseAbs().maxCoeff() <= 1e-9)) return false;
+
+  // Agent 1 indifferent on S1 against sum_l r_l B_l' x.
+  void EvaluateAgent1(const Eigen::MatrixXd& br, int* row) {
+    const Eigen::VectorXd brx = br.transpose() * x_;
+    for (int i = 0; i < p1_; ++i, ++*row) {
+      f_[*row] = brx[s1_[i]] - z_[o_v_ + 2];
+      for (int j = 0; j < p0_; ++j) jac_(*row, j) = br(s0_[j], s1_[i]);
+      for (int j = 0; j < p3_; ++j) {
+        jac_(*row, o_r_ + j) = (x_.transpose() * B_[k1_[j]].col(s1_[i]))(0);
+      }
+      jac_(*row, o_v_ + 2) = -1;
+    }
   }
-  unpack();
-  out->x = x;
-  out->y = y;
-  out->q = Eigen::VectorXd::Zero(static_cast<int>(A.size()));
-  out->r = Eigen::VectorXd::Zero(static_cast<int>(B.size()));
-  for (int j = 0; j < p2; ++j) out->q[k0[j]] = z[o_q + j];
-  for (int j = 0; j < p3; ++j) out->r[k1[j]] = z[o_r + j];
+
+  // A nature indifferent on its support K over x' M_k y; its value is z[value].
+  void EvaluateNature(const std::vector<Eigen::MatrixXd>& M, const std::vector<int>& K, int value,
+                      int* row) {
+    for (size_t j = 0; j < K.size(); ++j, ++*row) {
+      const Eigen::VectorXd my = M[K[j]] * y_;
+      const Eigen::VectorXd xm = M[K[j]].transpose() * x_;
+      f_[*row] = x_.dot(my) - z_[value];
+      for (int i = 0; i < p0_; ++i) jac_(*row, i) = my[s0_[i]];
+      for (int i = 0; i < p1_; ++i) jac_(*row, o_y_ + i) = xm[s1_[i]];
+      jac_(*row, value) = -1;
+    }
+  }
+
+  const StageGame& g_;
+  const std::vector<Eigen::MatrixXd>& A_;
+  const std::vector<Eigen::MatrixXd>& B_;
+  const std::vector<int> s0_, s1_, k0_, k1_;
+  const int p0_, p1_, p2_, p3_;
+  const int o_y_, o_q_, o_r_, o_v_, d_;
+  Eigen::VectorXd z_, x_, y_, f_;
+  Eigen::MatrixXd jac_;
+};
+
+// Solves the equilibrium equations with the supports fixed:
+//   agent 0 indifferent on S0 against sum_k q_k A_k y, nature 0 indifferent on K0 (x'A_k y),
+//   agent 1 indifferent on S1 against sum_l r_l B_l' x, nature 1 indifferent on K1 (x'B_l y),
+//   each distribution summing to 1,
+// by Newton's method (minimum-norm steps, so degenerate games with a continuum of solutions
+// still converge). Linear when both natures are pure, where it converges in two steps from
+// the uniform point (start 0); bilinear otherwise, where a solution may lie elsewhere, so
+// starts 1, 2, ... are fixed pseudo-random points. False when it does not converge.
+bool SolveOnSupports(const StageGame& g, const Supports& sup, int start, Profile* out) {
+  SupportSystem system(g, sup);
+  system.Start(start);
+  if (!system.Solve()) return false;
+  system.Read(out);
   return true;
 }
 
@@ -263,13 +319,11 @@ namespace {
 // SolveStageGame on a game whose payoffs are scaled to max |entry| = 1, so that every
 // tolerance below is absolute (a 1e7-scale game otherwise lost certifiable equilibria to
 // Newton's stopping rule).
-StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
-                          const Supports* hint) {
+// The games with a closed form: one agent with a single action (the other's robust best
+// response), or zero-sum with pure natures (the matrix game's LP).
+std::optional<StageSolution> SolveClosedForm(const StageGame& game, double tol) {
   const int m = game.rows(), n = game.cols();
-  const int c0 = static_cast<int>(game.payoffs[0].size());
-  const int c1 = static_cast<int>(game.payoffs[1].size());
-  const double tol = options.tolerance;
-
+  std::optional<StageSolution> s;
   if (n == 1 || m == 1) {  // The single-action agent's only strategy is a best response.
     Eigen::VectorXd x = Eigen::VectorXd::Ones(m), y = Eigen::VectorXd::Ones(n);
     if (n == 1) {
@@ -277,85 +331,127 @@ StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
     } else {
       y = RobustBestResponse(game, 1, x).strategy;
     }
-    StageSolution s = Finish(game, x, y, StageMethod::kSingleAgentLp, {});
-    s.supports = SupportsOf(s.x, s.y, s.nature[0], s.nature[1]);
-    return s;
-  }
-  if (c0 == 1 && c1 == 1 &&
-      (game.payoffs[0][0] + game.payoffs[1][0]).cwiseAbs().maxCoeff() <= tol) {
+    s = Finish(game, x, y, StageMethod::kSingleAgentLp, {});
+  } else if (game.payoffs[0].size() == 1 && game.payoffs[1].size() == 1 &&
+             (game.payoffs[0][0] + game.payoffs[1][0]).cwiseAbs().maxCoeff() <= tol) {
     const MatrixGameSolution z = SolveMatrixGame(game.payoffs[0][0]);
-    StageSolution s = Finish(game, z.row, z.col, StageMethod::kZeroSumLp, {});
-    s.supports = SupportsOf(s.x, s.y, s.nature[0], s.nature[1]);
-    return s;
+    s = Finish(game, z.row, z.col, StageMethod::kZeroSumLp, {});
+  }
+  if (s.has_value()) s->supports = SupportsOf(s->x, s->y, s->nature[0], s->nature[1]);
+  return s;
+}
+
+// Support enumeration: candidate supports (the hint first), each solved on its supports and
+// certified, within options.max_newton_solves Newton solves.
+class SupportSearch {
+ public:
+  SupportSearch(const StageGame& game, const StageOptions& options)
+      : game_(game),
+        options_(options),
+        m_(game.rows()),
+        n_(game.cols()),
+        c0_(static_cast<int>(game.payoffs[0].size())),
+        c1_(static_cast<int>(game.payoffs[1].size())) {
+    best_.gain = std::numeric_limits<double>::infinity();
   }
 
-  StageSolution best;
-  best.gain = std::numeric_limits<double>::infinity();
-  int64_t solves = 0;  // Newton solves so far, against options.max_newton_solves.
-  // Returns true when `sup` yields a certified robust equilibrium (stored in `best`).
-  auto attempt = [&](const Supports& sup) {
+  StageSolution Run(const Supports* hint) {
+    if (hint != nullptr && Fits(*hint) && Attempt(*hint)) return best_;
+    if (Enumerate()) return best_;
+    // Nothing certified (a degenerate game, or more candidates than the budget): the least
+    // exploitable candidate seen, or uniform play, flagged as approximate.
+    StageSolution uniform =
+        Finish(game_, Uniform(m_), Uniform(n_), StageMethod::kApproximate, {});
+    if (uniform.gain < best_.gain) best_ = std::move(uniform);
+    best_.method = StageMethod::kApproximate;
+    best_.newton_solves = solves_;
+    return best_;
+  }
+
+ private:
+  bool Fits(const Supports& s) const {
+    return s.mask[0] < (1u << m_) && s.mask[1] < (1u << n_) && s.mask[2] < (1u << c0_) &&
+           s.mask[3] < (1u << c1_) &&
+           std::all_of(s.mask.begin(), s.mask.end(), [](uint32_t v) { return v != 0; });
+  }
+
+  bool budget_left() const { return solves_ < options_.max_newton_solves; }
+
+  // True when `sup` yields a certified robust equilibrium (then in best_).
+  bool Attempt(const Supports& sup) {
+    const double tol = options_.tolerance;
     const bool bilinear =
         __builtin_popcount(sup.mask[2]) > 1 || __builtin_popcount(sup.mask[3]) > 1;
     for (int start = 0; start < (bilinear ? kBilinearStarts : 1); ++start) {
-      if (solves >= options.max_newton_solves) return false;
-      ++solves;
+      if (!budget_left()) return false;
+      ++solves_;
       Profile p;
-      if (!SolveOnSupports(game, sup, start, &p)) continue;
+      if (!SolveOnSupports(game_, sup, start, &p)) continue;
       if (!Normalize(&p.x, 1e-9) || !Normalize(&p.y, 1e-9) || !Normalize(&p.q, 1e-9) ||
           !Normalize(&p.r, 1e-9)) {
         continue;
       }
-      if (!OffSupportOk(game, p, tol)) continue;
-      StageSolution s = Finish(game, p.x, p.y, StageMethod::kSupportEnumeration, sup);
+      if (!OffSupportOk(game_, p, tol)) continue;
+      StageSolution s = Finish(game_, p.x, p.y, StageMethod::kSupportEnumeration, sup);
       if (s.gain <= tol) {
-        best = std::move(s);
-        best.newton_solves = solves;
+        best_ = std::move(s);
+        best_.newton_solves = solves_;
         return true;
       }
-      if (s.gain < best.gain) best = std::move(s);
+      if (s.gain < best_.gain) best_ = std::move(s);
     }
     return false;
-  };
-  if (hint != nullptr && hint->mask[0] < (1u << m) && hint->mask[1] < (1u << n) &&
-      hint->mask[2] < (1u << c0) && hint->mask[3] < (1u << c1) &&
-      std::all_of(hint->mask.begin(), hint->mask.end(), [](uint32_t v) { return v != 0; }) &&
-      attempt(*hint)) {
-    return best;
   }
-  const auto rows = MasksByCount(m), cols = MasksByCount(n), nat0 = MasksByCount(c0),
-             nat1 = MasksByCount(c1);
+
   // Balanced agent supports first: a nondegenerate bimatrix game (both natures pure) has
-  // equilibria only on supports of equal size, so most games end in the first phase.
-  for (int phase = 0; phase < 2; ++phase) {
-    for (int total = 4; total <= m + n + c0 + c1 && solves < options.max_newton_solves; ++total) {
-      for (int a = 1; a <= m; ++a) {
-        for (int b = 1; b <= n; ++b) {
-          if ((a == b) != (phase == 0)) continue;
-          for (int c = 1; c <= c0; ++c) {
-            const int d = total - a - b - c;
-            if (d < 1 || d > c1) continue;
-            for (uint32_t ma : rows[a]) {
-              for (uint32_t mb : cols[b]) {
-                for (uint32_t mc : nat0[c]) {
-                  for (uint32_t md : nat1[d]) {
-                    if (solves >= options.max_newton_solves) break;
-                    if (attempt(Supports{{ma, mb, mc, md}})) return best;
-                  }
-                }
-              }
+  // equilibria only on supports of equal size, so most games end in the first phase. Within
+  // a phase, by total support size.
+  bool Enumerate() {
+    const auto rows = MasksByCount(m_), cols = MasksByCount(n_), nat0 = MasksByCount(c0_),
+               nat1 = MasksByCount(c1_);
+    for (int phase = 0; phase < 2; ++phase) {
+      for (int total = 4; total <= m_ + n_ + c0_ + c1_ && budget_left(); ++total) {
+        for (int a = 1; a <= m_; ++a) {
+          for (int b = 1; b <= n_; ++b) {
+            if ((a == b) != (phase == 0)) continue;
+            for (int c = 1; c <= c0_; ++c) {
+              const int d = total - a - b - c;
+              if (d < 1 || d > c1_) continue;
+              if (TryAll(rows[a], cols[b], nat0[c], nat1[d])) return true;
             }
           }
         }
       }
     }
+    return false;
   }
-  // Nothing certified (a degenerate game, or more candidates than the budget): the least
-  // exploitable candidate seen, or uniform play, flagged as approximate.
-  StageSolution uniform = Finish(game, Uniform(m), Uniform(n), StageMethod::kApproximate, {});
-  if (uniform.gain < best.gain) best = std::move(uniform);
-  best.method = StageMethod::kApproximate;
-  best.newton_solves = solves;
-  return best;
+
+  template <typename Masks>
+  bool TryAll(const Masks& ra, const Masks& cb, const Masks& nc, const Masks& nd) {
+    for (uint32_t ma : ra) {
+      for (uint32_t mb : cb) {
+        for (uint32_t mc : nc) {
+          for (uint32_t md : nd) {
+            if (!budget_left()) return false;
+            if (Attempt(Supports{{ma, mb, mc, md}})) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+  const StageGame& game_;
+  const StageOptions& options_;
+  const int m_, n_, c0_, c1_;
+  StageSolution best_;
+  int64_t solves_ = 0;  // Newton solves so far, against options.max_newton_solves.
+};
+
+StageSolution SolveScaled(const StageGame& game, const StageOptions& options,
+                          const Supports* hint) {
+  if (std::optional<StageSolution> s = SolveClosedForm(game, options.tolerance)) return *s;
+  return SupportSearch(game, options).Run(hint);
 }
 
 }  // namespace
