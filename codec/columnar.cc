@@ -89,8 +89,8 @@ std::vector<const v1::Tensor*> TensorsOf(const v1::TransitionColumns& columns) {
 
 absl::StatusOr<ColumnLayout> ColumnLayout::OfColumns(size_t num_columns) {
   if (num_columns < 2 + kPerAgent || (num_columns - 2) % kPerAgent != 0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "columns: ", num_columns, " columns is not ", kPerAgent, " per agent plus done, time_limit"));
+    return absl::InvalidArgumentError(absl::StrCat("columns: ", num_columns, " columns is not ",
+                                                   kPerAgent, " per agent plus done, time_limit"));
   }
   return ColumnLayout(static_cast<int>((num_columns - 2) / kPerAgent));
 }

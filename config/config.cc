@@ -51,7 +51,8 @@ absl::Status ValidateEnv(const v1::EnvConfig& env) {
   RMARL_RETURN_IF_ERROR(Require(v1::NoisePlacement_IsValid(placement),
                                 "env.reward_uncertainty.placement", static_cast<int>(placement),
                                 "AFTER_SHARED_SUM or BEFORE_SHARED_SUM"));
-  if (placement == v1::BEFORE_SHARED_SUM && !(*envs::CreateScenario(env.scenario()))->info().shared_reward) {
+  if (placement == v1::BEFORE_SHARED_SUM &&
+      !(*envs::CreateScenario(env.scenario()))->info().shared_reward) {
     return absl::InvalidArgumentError(absl::StrCat(
         "env.reward_uncertainty.placement: BEFORE_SHARED_SUM needs a shared-reward scenario; ",
         env.scenario(), " gives each agent its own reward"));

@@ -6,37 +6,11 @@
 #include <torch/torch.h>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 #include "base/file_util.h"
 #include "learner/multi_agent_ddpg.h"
+#include "models/checkpoint.h"
 
 namespace rmarl::learner {
-
-namespace {
-
-// The archive replaces tensors whatever their shape: load into a scratch network, check every
-// shape, then copy into the flat buffers of `net`.
-absl::Status LoadNetwork(torch::serialize::InputArchive& archive, const std::string& key,
-                         const std::string& path, models::MlpImpl& net) {
-  models::Mlp scratch(net.options());
-  torch::serialize::InputArchive sub;
-  archive.read(key, sub);
-  scratch->load(sub);
-  const auto loaded = scratch->named_parameters();
-  const auto mine = net.named_parameters();
-  for (size_t k = 0; k < loaded.size(); ++k) {
-    if (!loaded[k].value().sizes().equals(mine[k].value().sizes())) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "checkpoint ", path, ": tensor ", key, ".", loaded[k].key(), " has shape [",
-          absl::StrJoin(loaded[k].value().sizes().vec(), ", "), "], this run needs [",
-          absl::StrJoin(mine[k].value().sizes().vec(), ", "), "]"));
-    }
-  }
-  models::CopyParameters(*scratch, net);
-  return absl::OkStatus();
-}
-
-}  // namespace
 
 std::vector<std::pair<std::string, models::FlatAdam*>> MultiAgentDdpg::Optimizers(const Agent& a) {
   std::vector<std::pair<std::string, models::FlatAdam*>> out = {{"actor_opt", a.actor_opt.get()},
@@ -52,19 +26,21 @@ absl::Status MultiAgentDdpg::Save(const std::string& path) const {
     torch::serialize::OutputArchive archive;
     for (int i = 0; i < num_agents(); ++i) {
       const Agent& a = agents_[i];
-      const std::string p = absl::StrCat("agent", i, ".");
       for (const auto& [name, net] : a.Networks()) {
         torch::serialize::OutputArchive sub;
         net->save(sub);
-        archive.write(p + name, sub);
+        archive.write(models::AgentKey(i, name), sub);
       }
       for (const auto& [name, opt] : Optimizers(a)) {
-        for (const auto& [key, tensor] : opt->State()) archive.write(p + name + "." + key, tensor);
+        for (const auto& [key, tensor] : opt->State()) {
+          archive.write(models::AgentKey(i, name + "." + key), tensor);
+        }
       }
     }
-    archive.write("generator", generator_.get_state());
-    archive.write("updates", torch::tensor({updates_}, torch::kInt64));
-    archive.write("num_agents", torch::tensor({static_cast<int64_t>(num_agents())}, torch::kInt64));
+    archive.write(models::kGeneratorKey, generator_.get_state());
+    archive.write(models::kUpdatesKey, torch::tensor({updates_}, torch::kInt64));
+    archive.write(models::kNumAgentsKey,
+                  torch::tensor({static_cast<int64_t>(num_agents())}, torch::kInt64));
     archive.save_to(tmp);
   } catch (const c10::Error& e) {
     return absl::InternalError(absl::StrCat("checkpoint ", tmp, ": ", e.what_without_backtrace()));
@@ -80,37 +56,38 @@ absl::Status MultiAgentDdpg::Load(const std::string& path) {
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(path);
-    torch::Tensor count;
-    archive.read("num_agents", count);
-    if (count.item<int64_t>() != num_agents()) {
-      return absl::InvalidArgumentError(absl::StrCat("checkpoint ", path, ": has ",
-                                                     count.item<int64_t>(),
+    const int64_t count = models::ReadInt64(archive, models::kNumAgentsKey);
+    if (count != num_agents()) {
+      return absl::InvalidArgumentError(absl::StrCat("checkpoint ", path, ": has ", count,
                                                      " agents, this run has ", num_agents()));
     }
+    const std::string where = absl::StrCat("checkpoint ", path);
     for (int i = 0; i < num_agents(); ++i) {
       Agent& a = fresh[i];
-      const std::string p = absl::StrCat("agent", i, ".");
       for (auto [name, net] : a.Networks()) {
-        if (absl::Status s = LoadNetwork(archive, p + name, path, *net); !s.ok()) return s;
+        if (absl::Status s = models::ReadNetwork(archive, models::AgentKey(i, name), where, *net);
+            !s.ok()) {
+          return s;
+        }
       }
       for (auto [name, opt] : Optimizers(a)) {
         std::vector<std::pair<std::string, torch::Tensor>> state;
         for (const auto& [key, unused] : opt->State()) {
           torch::Tensor t;
-          archive.read(p + name + "." + key, t);
+          archive.read(models::AgentKey(i, name + "." + key), t);
           state.emplace_back(key, t);
         }
         if (!opt->SetState(state)) {
-          return absl::InvalidArgumentError(absl::StrCat("checkpoint ", path, ": optimizer ", p,
-                                                         name, " has state of another size"));
+          return absl::InvalidArgumentError(absl::StrCat(where, ": optimizer ",
+                                                         models::AgentKey(i, name),
+                                                         " has state of another size"));
         }
       }
     }
-    torch::Tensor state, updates_tensor;
-    archive.read("generator", state);
+    torch::Tensor state;
+    archive.read(models::kGeneratorKey, state);
     generator.set_state(state);
-    archive.read("updates", updates_tensor);
-    updates = updates_tensor.item<int64_t>();
+    updates = models::ReadInt64(archive, models::kUpdatesKey);
   } catch (const c10::Error& e) {
     return absl::InvalidArgumentError(
         absl::StrCat("checkpoint ", path, ": ", e.what_without_backtrace()));

@@ -68,7 +68,8 @@ absl::Status DdpgOptions::Validate() const {
   for (const auto& [name, lr] :
        {std::pair{"algorithm.lr_actor", lr_actor}, std::pair{"algorithm.lr_critic", lr_critic},
         std::pair{"algorithm.lr_nature", lr_nature},
-        std::pair{"algorithm.lr_reward_model", lr_reward_model == 0 ? lr_nature : lr_reward_model}}) {
+        std::pair{"algorithm.lr_reward_model",
+                  lr_reward_model == 0 ? lr_nature : lr_reward_model}}) {
     if (!(lr > 0) || !std::isfinite(lr)) {
       return absl::InvalidArgumentError(absl::StrCat(name, ": must be finite and > 0, got ", lr));
     }

@@ -88,7 +88,8 @@ absl::Status Trainer::Init() {
   std::filesystem::create_directories(options_.run_dir, ec);
   if (ec)
     return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
-  RMARL_RETURN_IF_ERROR(WriteFileAtomically(options_.run_dir + "/config.textproto", ConfigToText(c)));
+  RMARL_RETURN_IF_ERROR(
+      WriteFileAtomically(options_.run_dir + "/config.textproto", ConfigToText(c)));
   csv_ = std::fopen((options_.run_dir + "/metrics.csv").c_str(), "w");
   jsonl_ = std::fopen((options_.run_dir + "/metrics.jsonl").c_str(), "w");
   if (csv_ == nullptr || jsonl_ == nullptr) {
@@ -142,7 +143,9 @@ absl::Status Trainer::StoreStep() {
   step.time_limit = time_limit_.data();
   ColumnsView view;
   view.rows = k;
-  for (const float* c : step.InWireOrder()) view.columns.push_back(reinterpret_cast<const char*>(c));
+  for (const float* c : step.InWireOrder()) {
+    view.columns.push_back(reinterpret_cast<const char*>(c));
+  }
   return table_->Insert({0, 1, sequence_++}, false, view, absl::Now() + absl::Seconds(10)).status();
 }
 

@@ -1,6 +1,7 @@
-# rmarl_models: networks, Gumbel-softmax, weight (de)serialization. LibTorch lives here and in
+# rmarl_models: networks, Gumbel-softmax, weight (de)serialization, the algorithm checkpoint's
+# layout and reader. LibTorch lives here and in
 # the targets above it (learner, actor, tools), never in base, codec, config, rpc or replay.
-add_library(rmarl_models networks.cc gumbel.cc weights.cc)
+add_library(rmarl_models networks.cc gumbel.cc weights.cc checkpoint.cc)
 target_link_libraries(rmarl_models PUBLIC rmarl_base rmarl_proto ${TORCH_LIBRARIES}
                       PRIVATE rmarl_warnings)
 target_include_directories(rmarl_models SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

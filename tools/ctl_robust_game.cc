@@ -104,12 +104,76 @@ absl::StatusOr<rmarl::tabular::NashQOptions> LearnOptions() {
   return o;
 }
 
-// Exit codes: 0 done (solve: a certified robust equilibrium), 1 solve found none it could
-// certify, 2 bad input (file, flags).
+// `solve`: value iteration's solution, certified as a robust equilibrium (exit 0) or not (1).
+int Solve(const tabular::RobustGame& game, const tabular::RobustSolution& vi, const char* cmd) {
+  const bool json = absl::GetFlag(FLAGS_json);
+  if (vi.approximate_states > 0) {
+    std::printf("%s%s", GameSummary(game).c_str(), ViLine(vi).c_str());
+    std::fprintf(stderr, "%s: %s\n", cmd, vi.message.c_str());
+    return 1;
+  }
+  const tabular::EquilibriumCheck check = tabular::CheckRobustEquilibrium(game, vi.Policy());
+  if (json) {
+    std::printf("%s\n", SolveJson(game, vi, check).c_str());
+  } else {
+    std::printf("%s%s%s", GameSummary(game).c_str(), ViLine(vi).c_str(),
+                SolutionTable(game, vi.value, vi.stage, check).c_str());
+  }
+  const double allowed =
+      absl::GetFlag(FLAGS_residual_tolerance) * std::max(1.0, vi.value.cwiseAbs().maxCoeff());
+  if (!vi.converged || check.epsilon > allowed) {
+    std::fprintf(stderr,
+                 "%s: not a certified robust equilibrium (%s; deviation gain epsilon %.3g, "
+                 "allowed %.3g by --residual_tolerance)\n",
+                 cmd, vi.converged ? "converged" : vi.message.c_str(), check.epsilon, allowed);
+    return 1;
+  }
+  return 0;
+}
+
+// `learn`: robust Nash-Q with its trace (distances to value iteration's solution when that
+// is complete), then the learned policy's equilibrium check.
+int Learn(const tabular::RobustGame& game, const tabular::RobustSolution& vi,
+          const tabular::NashQOptions& o, const char* cmd) {
+  const bool json = absl::GetFlag(FLAGS_json);
+  const bool complete = vi.approximate_states == 0;
+  // The trace goes to stdout with the table; with --json, to stderr as progress.
+  FILE* trace = json ? (absl::GetFlag(FLAGS_progress) ? stderr : nullptr) : stdout;
+  if (!json) {
+    std::printf("%s%s", GameSummary(game).c_str(), ViLine(vi).c_str());
+    if (!complete) std::printf("no reference solution: distances are not measured\n");
+    std::printf("robust Nash-Q: %lld steps, seed %llu, %s step sizes, epsilon %g%s\n",
+                static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed),
+                absl::GetFlag(FLAGS_schedule).c_str(), o.epsilon,
+                o.update_all_choices ? ", every nature choice updated" : "");
+  }
+  if (trace != nullptr) std::fprintf(trace, "%s", TraceHeader().c_str());
+  absl::StatusOr<tabular::NashQResult> learned =
+      tabular::RobustNashQ(game, o, complete ? &vi : nullptr, [&](const tabular::NashQReport& r) {
+        if (trace == nullptr) return;
+        std::fprintf(trace, "%s", TraceLine(r).c_str());
+        std::fflush(trace);
+      });
+  if (!learned.ok()) {
+    std::fprintf(stderr, "%s: %s\n", cmd, std::string(learned.status().message()).c_str());
+    return 2;
+  }
+  const tabular::EquilibriumCheck check =
+      tabular::CheckRobustEquilibrium(game, learned->Policy());
+  if (json) {
+    std::printf("%s\n", LearnJson(game, *learned, check, vi).c_str());
+  } else {
+    std::printf("learned (stage equilibria of the final Q):\n%s",
+                SolutionTable(game, learned->value, learned->stage, check).c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
+// Exit codes: 0 done (solve: a certified robust equilibrium), 1 solve found none it could
+// certify, 2 bad input (file, flags).
 int RobustGameCommand(const std::string& verb, const std::string& path) {
-  namespace tab = rmarl::tabular;
   const char* cmd = verb == "solve" ? "rmarlctl robust-game solve" : "rmarlctl robust-game learn";
   if (!(absl::GetFlag(FLAGS_tolerance) > 0) || absl::GetFlag(FLAGS_max_iterations) < 1 ||
       absl::GetFlag(FLAGS_max_newton_solves) < 1) {
@@ -118,76 +182,20 @@ int RobustGameCommand(const std::string& verb, const std::string& path) {
                  cmd);
     return 2;
   }
-  absl::StatusOr<tab::NashQOptions> learn = tab::NashQOptions();
+  absl::StatusOr<tabular::NashQOptions> learn = tabular::NashQOptions();
   if (verb == "learn") learn = LearnOptions();
   if (!learn.ok()) {
     std::fprintf(stderr, "%s: %s\n", cmd, std::string(learn.status().message()).c_str());
     return 2;
   }
   learn->stage.max_newton_solves = absl::GetFlag(FLAGS_max_newton_solves);
-  absl::StatusOr<tab::RobustGame> game = tab::LoadRobustGame(path);
+  absl::StatusOr<tabular::RobustGame> game = tabular::LoadRobustGame(path);
   if (!game.ok()) {
     std::fprintf(stderr, "%s: %s\n", cmd, std::string(game.status().message()).c_str());
     return 2;
   }
-  const bool json = absl::GetFlag(FLAGS_json);
-  const tab::RobustSolution vi = SolveWithProgress(*game);
-  // Value iteration stops at a state it cannot certify, leaving later states unsolved.
-  const bool complete = vi.approximate_states == 0;
-  if (verb == "solve") {
-    if (!complete) {
-      std::printf("%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str());
-      std::fprintf(stderr, "%s: %s\n", cmd, vi.message.c_str());
-      return 1;
-    }
-    const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, vi.Policy());
-    if (json) {
-      std::printf("%s\n", rmarl::tools::SolveJson(*game, vi, check).c_str());
-    } else {
-      std::printf("%s%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str(),
-                  rmarl::tools::SolutionTable(*game, vi.value, vi.stage, check).c_str());
-    }
-    const double allowed =
-        absl::GetFlag(FLAGS_residual_tolerance) * std::max(1.0, vi.value.cwiseAbs().maxCoeff());
-    if (!vi.converged || check.epsilon > allowed) {
-      std::fprintf(stderr,
-                   "%s: not a certified robust equilibrium (%s; deviation gain epsilon %.3g, "
-                   "allowed %.3g by --residual_tolerance)\n",
-                   cmd, vi.converged ? "converged" : vi.message.c_str(), check.epsilon, allowed);
-      return 1;
-    }
-    return 0;
-  }
-  const tab::NashQOptions& o = *learn;
-  // The trace goes to stdout with the table; with --json, to stderr as progress.
-  FILE* trace = json ? (absl::GetFlag(FLAGS_progress) ? stderr : nullptr) : stdout;
-  if (!json) {
-    std::printf("%s%s", rmarl::tools::GameSummary(*game).c_str(), ViLine(vi).c_str());
-    if (!complete) std::printf("no reference solution: distances are not measured\n");
-    std::printf("robust Nash-Q: %lld steps, seed %llu, %s step sizes, epsilon %g%s\n",
-                static_cast<long long>(o.steps), static_cast<unsigned long long>(o.seed),
-                absl::GetFlag(FLAGS_schedule).c_str(), o.epsilon,
-                o.update_all_choices ? ", every nature choice updated" : "");
-  }
-  if (trace != nullptr) std::fprintf(trace, "%s", rmarl::tools::TraceHeader().c_str());
-  absl::StatusOr<tab::NashQResult> learned =
-      tab::RobustNashQ(*game, o, complete ? &vi : nullptr, [&](const tab::NashQReport& r) {
-        if (trace == nullptr) return;
-        std::fprintf(trace, "%s", rmarl::tools::TraceLine(r).c_str());
-        std::fflush(trace);
-      });
-  if (!learned.ok()) {
-    std::fprintf(stderr, "%s: %s\n", cmd, std::string(learned.status().message()).c_str());
-    return 2;
-  }
-  const tab::EquilibriumCheck check = tab::CheckRobustEquilibrium(*game, learned->Policy());
-  if (json) {
-    std::printf("%s\n", rmarl::tools::LearnJson(*game, *learned, check, vi).c_str());
-  } else {
-    std::printf("learned (stage equilibria of the final Q):\n%s",
-                rmarl::tools::SolutionTable(*game, learned->value, learned->stage, check).c_str());
-  }
-  return 0;
+  const tabular::RobustSolution vi = SolveWithProgress(*game);
+  return verb == "solve" ? Solve(*game, vi, cmd) : Learn(*game, vi, *learn, cmd);
 }
 
 }  // namespace rmarl::tools

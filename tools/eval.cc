@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "config/config.h"
+#include "models/checkpoint.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
 #include "base/status_macros.h"
@@ -44,40 +45,88 @@ absl::StatusOr<Run> LoadRun(const std::string& dir, const envs::ScenarioInfo* ex
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(ckpt_path);
-    torch::Tensor count;
-    archive.read("num_agents", count);
-    if (count.item<int64_t>() != info.num_agents()) {
-      return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", count.item<int64_t>(),
-                                                     " agents, ", info.name, " has ",
-                                                     info.num_agents()));
+    const int64_t count = models::ReadInt64(archive, models::kNumAgentsKey);
+    if (count != info.num_agents()) {
+      return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", count, " agents, ",
+                                                     info.name, " has ", info.num_agents()));
     }
     for (int i = 0; i < info.num_agents(); ++i) {
       models::Mlp net =
           models::MakeActor(info.agents[i].obs_dim, run.config.algorithm().hidden_units(),
                             models::Init::kGlorotUniform);
-      models::Mlp scratch =
-          models::MakeActor(info.agents[i].obs_dim, run.config.algorithm().hidden_units(),
-                            models::Init::kGlorotUniform);
-      torch::serialize::InputArchive sub;
-      archive.read(absl::StrCat("agent", i, ".actor"), sub);
-      scratch->load(sub);
-      const auto loaded = scratch->named_parameters();
-      const auto mine = net->named_parameters();
-      for (size_t k = 0; k < loaded.size(); ++k) {
-        if (!loaded[k].value().sizes().equals(mine[k].value().sizes())) {
-          return absl::InvalidArgumentError(
-              absl::StrCat(ckpt_path, ": tensor agent", i, ".actor.", loaded[k].key(),
-                           " does not match the config's network (hidden_units ",
-                           run.config.algorithm().hidden_units(), ")"));
-        }
+      if (absl::Status s = models::ReadNetwork(archive, models::AgentKey(i, "actor"), ckpt_path,
+                                               *net);
+          !s.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(s.message(), " (the config's hidden_units is ",
+                         run.config.algorithm().hidden_units(), ")"));
       }
-      models::CopyParameters(*scratch, *net);
       run.actors.push_back(net);
     }
   } catch (const c10::Error& e) {
     return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", e.what_without_backtrace()));
   }
   return run;
+}
+
+// Plays o.episodes episodes with `policy` (one network per agent) and returns, per episode,
+// the scenario's metrics then the agents' and (if any) the adversaries' team true returns.
+absl::StatusOr<std::vector<std::vector<double>>> Rollout(const EvalOptions& o,
+                                                         const envs::ScenarioInfo& info,
+                                                         envs::VectorEnv& vec,
+                                                         const std::vector<models::Mlp*>& policy) {
+  const int n = info.num_agents(), k = vec.num_envs();
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(o.seed * 7919 + 3);
+  const models::NoiseSource noise = models::UniformNoise(gen);
+  torch::InferenceMode guard;
+  std::vector<std::vector<double>> values;
+  std::vector<std::vector<float>> obs(n), actions(n);
+  int64_t last_shown = -1;
+  while (static_cast<int64_t>(values.size()) < o.episodes) {
+    std::vector<absl::Span<const float>> spans;
+    for (int i = 0; i < n; ++i) {
+      obs[i].assign(vec.obs(i).begin(), vec.obs(i).end());
+      const torch::Tensor x = torch::from_blob(obs[i].data(), {k, info.agents[i].obs_dim});
+      const torch::Tensor logits = (*policy[i])->forward(x);
+      const torch::Tensor a =
+          (o.sample ? models::GumbelSoftmax(logits, noise) : torch::softmax(logits, -1))
+              .contiguous();
+      actions[i].assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+      spans.emplace_back(actions[i]);
+    }
+    RMARL_RETURN_IF_ERROR(vec.Step(spans));
+    for (const envs::EpisodeSummary& e : vec.TakeFinishedEpisodes()) {
+      if (static_cast<int64_t>(values.size()) >= o.episodes) break;
+      std::vector<double> v(e.metrics.begin(), e.metrics.end());
+      double team[2] = {0, 0};
+      for (int i = 0; i < n; ++i) team[info.agents[i].adversary ? 1 : 0] += e.true_return[i];
+      v.push_back(team[0]);
+      if (info.num_adversaries() > 0) v.push_back(team[1]);
+      values.push_back(std::move(v));
+    }
+    if (o.progress && static_cast<int64_t>(values.size()) != last_shown) {
+      last_shown = static_cast<int64_t>(values.size());
+      std::fprintf(stderr, "\reval %s: %lld/%lld episodes", info.name.c_str(),
+                   static_cast<long long>(last_shown), static_cast<long long>(o.episodes));
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+  return values;
+}
+
+// Mean, 95% half-width and standard deviation of every column of `values`.
+std::vector<MetricStat> Summarize(const std::vector<std::string>& names,
+                                  const std::vector<std::vector<double>>& values) {
+  std::vector<MetricStat> out;
+  for (size_t m = 0; m < names.size(); ++m) {
+    double sum = 0, sq = 0;
+    for (const auto& v : values) sum += v[m];
+    const double mean = sum / values.size();
+    for (const auto& v : values) sq += (v[m] - mean) * (v[m] - mean);
+    const double sd = values.size() > 1 ? std::sqrt(sq / (values.size() - 1)) : 0.0;
+    out.push_back({names[m], mean, 1.96 * sd / std::sqrt(static_cast<double>(values.size())), sd});
+  }
+  return out;
 }
 
 }  // namespace
@@ -99,63 +148,20 @@ absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   const int k = static_cast<int>(std::min<int64_t>(o.envs, o.episodes));
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
                          envs::VectorEnv::Create(info.name, k, o.seed, env_options));
-  const int n = info.num_agents();
-  std::vector<models::Mlp*> policy(n);
-  for (int i = 0; i < n; ++i) {
+  std::vector<models::Mlp*> policy(info.num_agents());
+  for (int i = 0; i < info.num_agents(); ++i) {
     policy[i] = info.agents[i].adversary && !same ? &adversaries.actors[i] : &agents.actors[i];
   }
-  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(o.seed * 7919 + 3);
-  const models::NoiseSource noise = models::UniformNoise(gen);
-  torch::InferenceMode guard;
-  std::vector<std::vector<double>> values;  // Per episode: metrics, then team returns.
-  std::vector<std::vector<float>> obs(n), actions(n);
-  const bool has_adversaries = info.num_adversaries() > 0;
-  int64_t last_shown = -1;
-  while (static_cast<int64_t>(values.size()) < o.episodes) {
-    std::vector<absl::Span<const float>> spans;
-    for (int i = 0; i < n; ++i) {
-      obs[i].assign(vec->obs(i).begin(), vec->obs(i).end());
-      const torch::Tensor x = torch::from_blob(obs[i].data(), {k, info.agents[i].obs_dim});
-      const torch::Tensor logits = (*policy[i])->forward(x);
-      const torch::Tensor a =
-          (o.sample ? models::GumbelSoftmax(logits, noise) : torch::softmax(logits, -1))
-              .contiguous();
-      actions[i].assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
-      spans.emplace_back(actions[i]);
-    }
-    RMARL_RETURN_IF_ERROR(vec->Step(spans));
-    for (const envs::EpisodeSummary& e : vec->TakeFinishedEpisodes()) {
-      if (static_cast<int64_t>(values.size()) >= o.episodes) break;
-      std::vector<double> v(e.metrics.begin(), e.metrics.end());
-      double team[2] = {0, 0};
-      for (int i = 0; i < n; ++i) team[info.agents[i].adversary ? 1 : 0] += e.true_return[i];
-      v.push_back(team[0]);
-      if (has_adversaries) v.push_back(team[1]);
-      values.push_back(std::move(v));
-    }
-    if (o.progress && static_cast<int64_t>(values.size()) != last_shown) {
-      last_shown = static_cast<int64_t>(values.size());
-      std::fprintf(stderr, "\reval %s: %lld/%lld episodes", info.name.c_str(),
-                   static_cast<long long>(last_shown), static_cast<long long>(o.episodes));
-    }
-  }
-  if (o.progress) std::fprintf(stderr, "\n");
+  RMARL_ASSIGN_OR_RETURN(const std::vector<std::vector<double>> values,
+                         Rollout(o, info, *vec, policy));
   EvalResult r;
   r.scenario = info.name;
   r.episodes = o.episodes;
   r.lambda = env_options.reward_uncertainty.lambda;
   std::vector<std::string> names = info.metric_names;
   names.push_back("agents_true_return");
-  if (has_adversaries) names.push_back("adversaries_true_return");
-  for (size_t m = 0; m < names.size(); ++m) {
-    double sum = 0, sq = 0;
-    for (const auto& v : values) sum += v[m];
-    const double mean = sum / values.size();
-    for (const auto& v : values) sq += (v[m] - mean) * (v[m] - mean);
-    const double sd = values.size() > 1 ? std::sqrt(sq / (values.size() - 1)) : 0.0;
-    r.metrics.push_back(
-        {names[m], mean, 1.96 * sd / std::sqrt(static_cast<double>(values.size())), sd});
-  }
+  if (info.num_adversaries() > 0) names.push_back("adversaries_true_return");
+  r.metrics = Summarize(names, values);
   return r;
 }
 

@@ -144,7 +144,8 @@ inline std::vector<double> JointInput(const Batch& b, int64_t s) {
 }
 
 // The critic loss of agent 0 for the given per-row rewards in place of r, by hand.
-inline double HandCriticLoss(MultiAgentDdpg& algo, const Batch& b, const std::vector<double>& reward) {
+inline double HandCriticLoss(MultiAgentDdpg& algo, const Batch& b,
+                             const std::vector<double>& reward) {
   const Net critic0(algo.critic(0)), t_actor0(algo.target_actor(0)),
       t_actor1(algo.target_actor(1)), t_critic0(algo.target_critic(0));
   const auto d = ToDoubles(b.done);

@@ -89,7 +89,8 @@ TEST(NatureVariantsTest, FixedTrainingCopiesTargetsAndUsesItsOwnRates) {
       for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(torch::equal(a[k], t[k])) << i << k;
     }
     // The preset's own targets stay independent.
-    EXPECT_FALSE(torch::equal(algo->actor(i)->parameters()[0], algo->target_actor(i)->parameters()[0]));
+    EXPECT_FALSE(
+        torch::equal(algo->actor(i)->parameters()[0], algo->target_actor(i)->parameters()[0]));
   }
   FillWeights(algo->reward_model(0), 6.1);
   const Batch b = TinyBatch();

@@ -112,7 +112,8 @@ TEST(ModelsTest, InitializationStaysWithinEachSchemesBounds) {
       const torch::Tensor& p = item.value();
       const std::string layer = item.key().substr(0, item.key().find('.'));
       const torch::Tensor& w = net->named_parameters()[layer + ".weight"];
-      const double fan_in = static_cast<double>(w.size(1)), fan_out = static_cast<double>(w.size(0));
+      const double fan_in = static_cast<double>(w.size(1)),
+                   fan_out = static_cast<double>(w.size(0));
       const bool bias = item.key() == layer + ".bias";
       const double bound = init == Init::kTorchDefault ? 1.0 / std::sqrt(fan_in)
                            : bias                      ? 0.0
