@@ -9,7 +9,8 @@
 #                      [--json_out FILE]
 #
 # Default config: the embedded default (simple_spread, R-MADDPG both teams, lambda 1,
-# batch 1024, 64 envs per actor). Table on stderr, JSON on stdout.
+# batch 1024, 64 envs per actor). BUILD_DIR (default build) picks the binaries, e.g. a
+# pre-change build for side-by-side runs. Table on stderr, JSON on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT=""
@@ -23,7 +24,7 @@ while (($#)); do
     *) echo "e2e_bench: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-B=build
+B=${BUILD_DIR:-build}
 for b in replay/rmarl-replay learner/rmarl-learner actor/rmarl-actor tools/rmarlctl learner/rmarl-train; do
   [[ -x $B/$b ]] || { echo "e2e_bench: $B/$b missing; run scripts/setup.sh" >&2; exit 2; }
 done
