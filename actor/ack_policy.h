@@ -12,7 +12,8 @@ enum class AckAction {
   kResendWithGap,         // OUT_OF_RANGE: the server restarted from an older checkpoint and
                           // lost acked chunks; resend with accept_gap (the loss is explicit).
   kResendNow,             // DEADLINE_EXCEEDED: held by the rate limiter past its timeout.
-  kResendAfterReconnect,  // Transient server or transport trouble.
+  kResendAfterReconnect,  // Transient server or transport trouble, or RESOURCE_EXHAUSTED (the
+                          // server's actor table or byte budget is full for now).
   kFail,                  // Anything else (INVALID_ARGUMENT: the schema): permanent.
 };
 

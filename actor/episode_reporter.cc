@@ -1,20 +1,23 @@
 #include "actor/episode_reporter.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "base/logging.h"
 #include "grpcpp/client_context.h"
-#include "replay/client.h"
 
 namespace rmarl::actor {
 
 EpisodeReporter::EpisodeReporter(std::string learner_address, uint64_t actor_id,
-                                 uint64_t incarnation, absl::Duration interval, size_t max_pending)
+                                 uint64_t incarnation, absl::Duration interval, size_t max_pending,
+                                 size_t max_per_report, RpcOptions rpc)
     : address_(std::move(learner_address)),
       actor_id_(actor_id),
       incarnation_(incarnation),
       interval_(interval),
-      max_pending_(max_pending) {
+      max_pending_(max_pending),
+      max_per_report_(std::max<size_t>(1, max_per_report)),
+      rpc_(rpc) {
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -65,7 +68,7 @@ bool EpisodeReporter::SendOnce(v1::LearnerService::Stub& stub) {
     absl::MutexLock lock(&mu_);
     report.set_env_steps(env_steps_);
     report.set_policy_version(policy_version_);
-    for (; taken < pending_.size() && taken < 2000; ++taken) {
+    for (; taken < pending_.size() && taken < max_per_report_; ++taken) {
       *report.add_episodes() = pending_[taken];
     }
     for (int64_t l : latencies_) report.add_weight_swap_latency_us(l);
@@ -89,7 +92,7 @@ bool EpisodeReporter::SendOnce(v1::LearnerService::Stub& stub) {
 }
 
 void EpisodeReporter::Run() {
-  auto stub = v1::LearnerService::NewStub(replay::MakeChannel(address_));
+  auto stub = v1::LearnerService::NewStub(MakeChannel(address_, rpc_));
   for (;;) {
     {
       absl::MutexLock lock(&mu_);

@@ -16,13 +16,17 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "rmarl/v1/learner.grpc.pb.h"
+#include "rpc/channel.h"
 
 namespace rmarl::actor {
 
 class EpisodeReporter {
  public:
+  // At most `max_per_report` episodes go in one call (the learner's
+  // limits.max_episodes_per_report); `rpc` sets the channel's limits and keepalive.
   EpisodeReporter(std::string learner_address, uint64_t actor_id, uint64_t incarnation,
-                  absl::Duration interval = absl::Seconds(1), size_t max_pending = 10'000);
+                  absl::Duration interval = absl::Seconds(1), size_t max_pending = 10'000,
+                  size_t max_per_report = 1'000, RpcOptions rpc = {});
   ~EpisodeReporter();  // Sends what is pending once more (bounded by one RPC deadline).
 
   void Add(v1::EpisodeSummary episode) ABSL_LOCKS_EXCLUDED(mu_);
@@ -39,6 +43,8 @@ class EpisodeReporter {
   const uint64_t actor_id_, incarnation_;
   const absl::Duration interval_;
   const size_t max_pending_;
+  const size_t max_per_report_;
+  const RpcOptions rpc_;
   mutable absl::Mutex mu_;
   std::deque<v1::EpisodeSummary> pending_ ABSL_GUARDED_BY(mu_);
   std::vector<int64_t> latencies_ ABSL_GUARDED_BY(mu_);

@@ -16,11 +16,11 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
-#include "absl/hash/hash.h"
 #include "actor/actor.h"
 #include "config/config.h"
 #include "base/logging.h"
 #include "base/malloc_tuning.h"
+#include "base/stable_hash.h"
 #include "base/stop_signal.h"
 
 ABSL_FLAG(std::string, config, "", "Experiment config (text proto); empty: built-in defaults");
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   if (o.actor_id == 0) {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    o.actor_id = (absl::Hash<std::string>()(std::string(host)) & 0x7fffffffffffULL) | 1;
+    o.actor_id = rmarl::StableActorId(host);
   }
   o.num_envs = absl::GetFlag(FLAGS_envs);
   o.seed = absl::GetFlag(FLAGS_seed);

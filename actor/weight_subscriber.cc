@@ -6,13 +6,16 @@
 #include "base/logging.h"
 #include "rpc/grpc_status.h"
 #include "rpc/retry.h"
-#include "replay/client.h"
+#include "rpc/channel.h"
 
 namespace rmarl::actor {
 
 WeightSubscriber::WeightSubscriber(std::string learner_address, uint64_t actor_id,
-                                   absl::Duration stream_lifetime)
-    : address_(std::move(learner_address)), actor_id_(actor_id), stream_lifetime_(stream_lifetime) {
+                                   absl::Duration stream_lifetime, RpcOptions rpc)
+    : address_(std::move(learner_address)),
+      actor_id_(actor_id),
+      stream_lifetime_(stream_lifetime),
+      rpc_(rpc) {
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -48,7 +51,7 @@ bool WeightSubscriber::connected() const {
 }
 
 void WeightSubscriber::Run() {
-  auto stub = v1::LearnerService::NewStub(replay::MakeChannel(address_));
+  auto stub = v1::LearnerService::NewStub(MakeChannel(address_, rpc_));
   Backoff backoff(absl::Milliseconds(50), absl::Seconds(5));
   auto log = GetLogger("actor");
   for (;;) {

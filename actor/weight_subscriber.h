@@ -16,13 +16,14 @@
 #include "absl/time/time.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/learner.grpc.pb.h"
+#include "rpc/channel.h"
 
 namespace rmarl::actor {
 
 class WeightSubscriber {
  public:
   WeightSubscriber(std::string learner_address, uint64_t actor_id,
-                   absl::Duration stream_lifetime = absl::Minutes(30));
+                   absl::Duration stream_lifetime = absl::Minutes(30), RpcOptions rpc = {});
   ~WeightSubscriber();
 
   // The newest weights received, if their version is above `version`; else null.
@@ -38,6 +39,7 @@ class WeightSubscriber {
   const std::string address_;
   const uint64_t actor_id_;
   const absl::Duration stream_lifetime_;
+  const RpcOptions rpc_;
   mutable absl::Mutex mu_;
   std::shared_ptr<const v1::Weights> latest_ ABSL_GUARDED_BY(mu_);
   bool connected_ ABSL_GUARDED_BY(mu_) = false;

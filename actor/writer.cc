@@ -6,7 +6,7 @@
 #include "actor/ack_policy.h"
 #include "base/backoff.h"
 #include "base/logging.h"
-#include "replay/client.h"
+#include "rpc/channel.h"
 
 namespace rmarl::actor {
 
@@ -69,7 +69,7 @@ uint64_t Writer::next_sequence() const {
 }
 
 void Writer::Run() {
-  auto channel = replay::MakeChannel(options_.address);
+  auto channel = MakeChannel(options_.address, options_.rpc);
   auto stub = v1::ReplayService::NewStub(channel);
   Backoff backoff(options_.backoff_initial, options_.backoff_max);
   bool first = true;

@@ -8,8 +8,9 @@
 //   OUT_OF_RANGE (gap)  -> the server lost acked chunks (it restarted from an older
 //                          checkpoint): resend from the oldest unacked with accept_gap.
 //   DEADLINE_EXCEEDED   -> the rate limiter held it too long: resend after a backoff.
-//   UNAVAILABLE, ABORTED, CANCELLED, INTERNAL, UNKNOWN
-//                       -> transient (e.g. the server is shutting down): the same.
+//   UNAVAILABLE, ABORTED, CANCELLED, INTERNAL, UNKNOWN, RESOURCE_EXHAUSTED
+//                       -> transient (e.g. the server is shutting down, or its actor table
+//                          is full until dead actors expire): the same.
 //   anything else       -> permanent (e.g. INVALID_ARGUMENT: the schema differs from the
 //                          server's); the writer stops and every call returns that error.
 // Each stream has a deadline; a chunk unacked for ack_timeout ends the stream (a hung server).
@@ -29,6 +30,7 @@
 #include "absl/time/time.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/replay.grpc.pb.h"
+#include "rpc/channel.h"
 
 namespace rmarl::actor {
 
@@ -41,6 +43,7 @@ struct WriterOptions {
   absl::Duration stream_lifetime = absl::Minutes(30);
   absl::Duration backoff_initial = absl::Milliseconds(50);
   absl::Duration backoff_max = absl::Seconds(5);
+  RpcOptions rpc;  // Message sizes and keepalive of the channel.
 };
 
 struct WriterStats {

@@ -230,12 +230,11 @@ int Main(int argc, char** argv) {
   int echo_port = 0;
   grpc::ServerBuilder builder;
   builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &echo_port);
-  builder.SetMaxReceiveMessageSize(-1);
-  builder.SetMaxSendMessageSize(-1);
+  ConfigureServer(RpcOptions(), &builder);  // The replay server's transport settings.
   builder.RegisterService(&echo);
   std::unique_ptr<grpc::Server> echo_server = builder.BuildAndStart();
   replay::ReplayClient client(absl::StrCat("127.0.0.1:", (*server)->port()));
-  auto echo_stub = Echo::NewStub(replay::MakeChannel(absl::StrCat("127.0.0.1:", echo_port)));
+  auto echo_stub = Echo::NewStub(MakeChannel(absl::StrCat("127.0.0.1:", echo_port)));
 
   const v1::Schema schema = (*server)->table().options().schema;
   const int64_t row_bytes = BytesPerTransition(schema);

@@ -242,6 +242,27 @@ absl::StatusOr<v1::AlgorithmConfig> AlgorithmPreset(const std::string& name) {
                                                  "' (openai-tf, robust-marl-pytorch)"));
 }
 
+v1::LimitsConfig DefaultLimits() {
+  v1::LimitsConfig l;
+  l.set_max_sample_rows(16'384);
+  l.set_max_sample_bytes(int64_t{32} << 20);
+  l.set_max_timeout_ms(60'000);
+  l.set_max_streams_per_method(64);
+  l.set_max_inflight_bytes(int64_t{1} << 30);
+  l.set_max_message_bytes(int64_t{64} << 20);
+  l.set_max_episodes_per_report(1'000);
+  l.set_max_tracked_actors(1'024);
+  l.set_max_sequence_gap(1'000'000);
+  l.set_stream_idle_timeout_s(300);
+  l.set_max_abs_value(1e6);
+  l.set_max_bad_updates(10);
+  l.set_rpc_deadline_ms(30'000);
+  l.set_keepalive_time_ms(10'000);
+  l.set_keepalive_timeout_ms(10'000);
+  l.set_stall_timeout_s(120);
+  return l;
+}
+
 v1::ExperimentConfig DefaultExperimentConfig() {
   v1::ExperimentConfig c;
   c.set_run_name("default");
@@ -277,6 +298,7 @@ v1::ExperimentConfig DefaultExperimentConfig() {
   c.mutable_addresses()->set_replay("127.0.0.1:50051");
   c.mutable_addresses()->set_learner("127.0.0.1:50052");
   c.mutable_checkpoint()->set_dir("runs/default/checkpoints");
+  *c.mutable_limits() = DefaultLimits();
   return c;
 }
 
@@ -344,8 +366,44 @@ v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& c) {
   return l;
 }
 
+absl::Status ValidateLimits(const v1::LimitsConfig& l, const v1::RateLimiterConfig& limiter) {
+  for (const auto& [name, v] : {std::pair{"limits.max_sample_rows", l.max_sample_rows()},
+                                std::pair{"limits.max_sample_bytes", l.max_sample_bytes()},
+                                std::pair{"limits.max_timeout_ms", l.max_timeout_ms()},
+                                std::pair{"limits.max_inflight_bytes", l.max_inflight_bytes()},
+                                std::pair{"limits.max_message_bytes", l.max_message_bytes()},
+                                std::pair{"limits.stream_idle_timeout_s",
+                                          l.stream_idle_timeout_s()},
+                                std::pair{"limits.rpc_deadline_ms", l.rpc_deadline_ms()},
+                                std::pair{"limits.keepalive_time_ms", l.keepalive_time_ms()},
+                                std::pair{"limits.keepalive_timeout_ms", l.keepalive_timeout_ms()},
+                                std::pair{"limits.stall_timeout_s", l.stall_timeout_s()}}) {
+    RMARL_RETURN_IF_ERROR(Require(v >= 1, name, v, ">= 1"));
+  }
+  for (const auto& [name, v] :
+       {std::pair{"limits.max_streams_per_method", l.max_streams_per_method()},
+        std::pair{"limits.max_episodes_per_report", l.max_episodes_per_report()},
+        std::pair{"limits.max_tracked_actors", l.max_tracked_actors()},
+        std::pair{"limits.max_bad_updates", l.max_bad_updates()}}) {
+    RMARL_RETURN_IF_ERROR(Require(v >= 1, name, v, ">= 1"));
+  }
+  RMARL_RETURN_IF_ERROR(Require(l.max_message_bytes() <= (int64_t{1} << 31) - 1,
+                                "limits.max_message_bytes", l.max_message_bytes(),
+                                "< 2 GiB (gRPC's int limit)"));
+  RMARL_RETURN_IF_ERROR(Require(l.max_sample_bytes() < l.max_message_bytes(),
+                                "limits.max_sample_bytes", l.max_sample_bytes(),
+                                "below limits.max_message_bytes (a batch is one message)"));
+  RMARL_RETURN_IF_ERROR(Require(l.max_sequence_gap() >= 1, "limits.max_sequence_gap",
+                                l.max_sequence_gap(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(l.max_abs_value()) && l.max_abs_value() > 0,
+                                "limits.max_abs_value", l.max_abs_value(), "finite and > 0"));
+  return Require(limiter.timeout_ms() <= l.max_timeout_ms(), "replay.rate_limiter.timeout_ms",
+                 limiter.timeout_ms(), "<= limits.max_timeout_ms");
+}
+
 absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
   RMARL_RETURN_IF_ERROR(ValidateEnv(c.env()));
+  RMARL_RETURN_IF_ERROR(ValidateLimits(c.limits(), c.replay().rate_limiter()));
   // The replay's derived rate limiter needs a sane batch size and update cadence.
   if (c.algorithm().batch_size() < 1 || c.algorithm().update_every_env_steps() < 1) {
     RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
@@ -405,6 +463,9 @@ absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::st
                                                                    const std::string& source) {
   v1::ExperimentConfig config;  // No defaults: the file holds every non-zero value.
   RMARL_RETURN_IF_ERROR(MergeText(text, source, &config));
+  // Limits are the service's, not the experiment's: a run directory written before they
+  // existed gets the defaults.
+  if (!config.has_limits()) *config.mutable_limits() = DefaultLimits();
   RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(config));
   return config;
 }

@@ -50,6 +50,13 @@ services:
       - learner-data:/data
     ports:
       - "127.0.0.1:50052:50052"
+    # Unhealthy when training stalls while data is ready, or after divergence.
+    healthcheck:
+      test: ["CMD", "rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5"]
+      interval: 30s
+      timeout: 10s
+      retries: 4
+      start_period: 120s
     depends_on:
       - replay
 

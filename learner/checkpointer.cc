@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -10,13 +11,93 @@
 #include "absl/time/time.h"
 #include "base/file_util.h"
 #include "base/status_macros.h"
+#include "zlib.h"
 
 namespace rmarl::learner {
 
 Checkpointer::Checkpointer(std::string run_dir, SaveAlgorithmFn save, LoadAlgorithmFn load)
     : run_dir_(std::move(run_dir)), save_(std::move(save)), load_(std::move(load)) {}
 
+namespace {
+
+constexpr char kMagic[] = "RMLSTAT1";  // 8 bytes, the version in the last.
+constexpr size_t kHeader = 8 + 4 + 8;
+
+void PutLittleEndian(uint64_t v, int bytes, std::string* out) {
+  for (int i = 0; i < bytes; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+
+uint64_t GetLittleEndian(std::string_view in, int bytes) {
+  uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(in[i]);
+  return v;
+}
+
+uint32_t Crc32(std::string_view bytes) {
+  return static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0),
+                                     reinterpret_cast<const Bytef*>(bytes.data()),
+                                     static_cast<uInt>(bytes.size())));
+}
+
+}  // namespace
+
+std::string FrameLearnerState(const v1::LearnerState& state) {
+  const std::string payload = state.SerializeAsString();
+  std::string out(kMagic, 8);
+  PutLittleEndian(Crc32(payload), 4, &out);
+  PutLittleEndian(payload.size(), 8, &out);
+  return out + payload;
+}
+
+absl::StatusOr<v1::LearnerState> ParseLearnerState(std::string_view bytes,
+                                                   const std::string& path) {
+  auto loss = [&](const std::string& what) {
+    return absl::DataLossError(absl::StrCat(path, ": ", what, "; move it and ", kAlgorithmFile,
+                                            " aside to start fresh"));
+  };
+  if (bytes.empty()) return loss("empty (an interrupted write?)");
+  if (bytes.size() < kHeader || bytes.substr(0, 8) != std::string_view(kMagic, 8)) {
+    return loss("not a learner state file (no RMLSTAT1 header)");
+  }
+  const uint64_t length = GetLittleEndian(bytes.substr(12, 8), 8);
+  if (length != bytes.size() - kHeader) {
+    return loss(absl::StrCat("truncated or padded: the header says ", length,
+                             " payload bytes, the file has ", bytes.size() - kHeader));
+  }
+  const std::string_view payload = bytes.substr(kHeader);
+  if (GetLittleEndian(bytes.substr(8, 4), 4) != Crc32(payload)) {
+    return loss("CRC mismatch (corrupt)");
+  }
+  v1::LearnerState state;
+  if (!state.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
+    return loss("does not parse (corrupt)");
+  }
+  return state;
+}
+
 absl::Status Checkpointer::Save(const LearnerCounters& c) {
+  absl::Status s = Write(c);
+  absl::MutexLock lock(&mu_);
+  if (s.ok()) {
+    last_error_.clear();
+  } else {
+    ++failures_;
+    last_error_ = std::string(s.message());
+  }
+  return s;
+}
+
+uint64_t Checkpointer::failures() const {
+  absl::MutexLock lock(&mu_);
+  return failures_;
+}
+
+std::string Checkpointer::last_error() const {
+  absl::MutexLock lock(&mu_);
+  return last_error_;
+}
+
+absl::Status Checkpointer::Write(const LearnerCounters& c) {
   const std::string algo_path = absl::StrCat(run_dir_, "/", kAlgorithmFile);
   RMARL_RETURN_IF_ERROR(save_(algo_path));
   v1::LearnerState state;
@@ -27,7 +108,7 @@ absl::Status Checkpointer::Save(const LearnerCounters& c) {
   state.set_unix_time_ms(absl::ToUnixMillis(absl::Now()));
   state.set_algorithm_checkpoint(kAlgorithmFile);
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(run_dir_, "/", kLearnerStateFile),
-                                            state.SerializeAsString()));
+                                            FrameLearnerState(state)));
   absl::MutexLock lock(&mu_);
   last_ = absl::StrCat(algo_path, " at ", c.updates, " updates (",
                        absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::Now(), absl::UTCTimeZone()),
@@ -37,13 +118,16 @@ absl::Status Checkpointer::Save(const LearnerCounters& c) {
 
 absl::StatusOr<std::optional<v1::LearnerState>> Checkpointer::Resume() {
   const std::string path = absl::StrCat(run_dir_, "/", kLearnerStateFile);
-  if (!std::filesystem::exists(path)) return std::optional<v1::LearnerState>();
-  std::ifstream in(path, std::ios::binary);
-  v1::LearnerState state;
-  if (!in || !state.ParseFromIstream(&in)) {
-    return absl::DataLossError(absl::StrCat(path, ": does not parse (corrupt); move it and ",
-                                            kAlgorithmFile, " aside to start fresh"));
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) {  // EIO, EACCES: starting fresh would later overwrite a good checkpoint.
+    return absl::InternalError(absl::StrCat(path, ": cannot stat (", ec.message(), ")"));
   }
+  if (!exists) return std::optional<v1::LearnerState>();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::DataLossError(absl::StrCat(path, ": cannot be read"));
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  RMARL_ASSIGN_OR_RETURN(v1::LearnerState state, ParseLearnerState(bytes, path));
   if (state.algorithm_checkpoint().empty() ||
       state.algorithm_checkpoint().find('/') != std::string::npos) {
     return absl::DataLossError(absl::StrCat(path, ": algorithm_checkpoint '",

@@ -1,9 +1,13 @@
 // Checkpointer: the learner's run directory. A checkpoint is the algorithm's own file
 // (algorithm.ckpt, written by the `save` callback) and then learner_state.pb, which names it
 // and holds the counters (run id, weights version, updates, env steps); both are replaced
-// atomically, the state file last, so a crash between the two leaves the previous state file
-// naming a complete algorithm file. Resume() reads the state file and loads the algorithm file
-// it names. Thread-safe (last_checkpoint() may be read while the training loop saves).
+// atomically (write, fsync, rename, fsync the directory), the state file last, so a crash
+// between the two leaves the previous state file naming a complete algorithm file.
+// The state file is framed: the magic "RMLSTAT1", the CRC-32 of the payload and its length
+// (little-endian u32, u64), then the LearnerState message, so an empty, truncated or
+// bit-flipped file is refused rather than read as an empty state. Resume() reads it and loads
+// the algorithm file it names. Failed saves are counted and their error kept for the status.
+// Thread-safe (last_checkpoint() may be read while the training loop saves).
 #ifndef RMARL_LEARNER_CHECKPOINTER_H_
 #define RMARL_LEARNER_CHECKPOINTER_H_
 
@@ -11,6 +15,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
@@ -40,6 +45,9 @@ class Checkpointer {
   Checkpointer(std::string run_dir, SaveAlgorithmFn save, LoadAlgorithmFn load);
 
   absl::Status Save(const LearnerCounters& counters) ABSL_LOCKS_EXCLUDED(mu_);
+  uint64_t failures() const ABSL_LOCKS_EXCLUDED(mu_);
+  // The last failed save's error; empty once a save succeeds again.
+  std::string last_error() const ABSL_LOCKS_EXCLUDED(mu_);
   // nullopt when the directory holds no state file (a fresh run). Else the state, with
   // `updates` the loaded algorithm's own count (its file can be one checkpoint newer than the
   // state file). DataLoss when the state file does not parse or names no file in the run
@@ -50,11 +58,20 @@ class Checkpointer {
 
  private:
   const std::string run_dir_;
+  absl::Status Write(const LearnerCounters& counters);
+
   const SaveAlgorithmFn save_;
   const LoadAlgorithmFn load_;
   mutable absl::Mutex mu_;
   std::string last_ ABSL_GUARDED_BY(mu_);
+  std::string last_error_ ABSL_GUARDED_BY(mu_);
+  uint64_t failures_ ABSL_GUARDED_BY(mu_) = 0;
 };
+
+// The state file's bytes, and back (DataLoss naming `path` and what is wrong).
+std::string FrameLearnerState(const v1::LearnerState& state);
+absl::StatusOr<v1::LearnerState> ParseLearnerState(std::string_view bytes,
+                                                   const std::string& path);
 
 // The first weights version a resumed learner may publish: past every version it can have
 // published after the checkpoint it resumed from. Between two checkpoints it publishes at most

@@ -5,6 +5,8 @@
 #include <torch/serialize.h>
 #include <torch/torch.h>
 
+#include <filesystem>
+
 #include "absl/strings/str_cat.h"
 #include "base/file_util.h"
 #include "learner/multi_agent_ddpg.h"
@@ -43,6 +45,8 @@ absl::Status MultiAgentDdpg::Save(const std::string& path) const {
                   torch::tensor({static_cast<int64_t>(num_agents())}, torch::kInt64));
     archive.save_to(tmp);
   } catch (const c10::Error& e) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);  // No partial archive is left behind.
     return absl::InternalError(absl::StrCat("checkpoint ", tmp, ": ", e.what_without_backtrace()));
   }
   return CommitFileAtomically(tmp, path);

@@ -1,5 +1,6 @@
 #include "learner/learner_server.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
@@ -20,9 +21,26 @@
 #include "learner/multi_agent_ddpg.h"
 #include "learner/progress_meter.h"
 #include "learner/round_prefetcher.h"
+#include "models/weights.h"
 #include "replay/client.h"
+#include "rpc/channel.h"
 
 namespace rmarl::learner {
+namespace {
+
+// Which statistic of an update is not finite ("critic_loss of agent 1"), or empty.
+std::string NonFinite(const UpdateStats& s) {
+  for (const auto& [name, values] :
+       {std::pair{"critic_loss", &s.critic_loss}, std::pair{"actor_loss", &s.actor_loss},
+        std::pair{"q_mean", &s.q_mean}, std::pair{"nature_loss", &s.nature_loss}}) {
+    for (size_t i = 0; i < values->size(); ++i) {
+      if (!std::isfinite((*values)[i])) return absl::StrCat(name, " of agent ", i);
+    }
+  }
+  return "";
+}
+
+}  // namespace
 
 // The wiring: each concern lives in its own class (RoundPrefetcher, Checkpointer,
 // ProgressMeter, WeightBoard, StatusBoard, LearnerServiceImpl); State holds them and the
@@ -48,17 +66,26 @@ struct LearnerServer::State {
   absl::Time started = absl::Now();
   std::atomic<uint64_t> updates{0}, env_steps{0}, version{0};
   std::atomic<bool> finished{false};
+  // Divergence guard: updates whose losses were not all finite. While the last one was bad,
+  // nothing is published or checkpointed; max_bad_updates in a row stop the learner.
+  std::atomic<uint64_t> bad_updates{0};
+  int consecutive_bad = 0;  // Training thread only.
+  std::atomic<bool> diverged{false};
+  std::atomic<int64_t> last_update_us{absl::ToUnixMicros(absl::Now())};
 
   bool stop_requested() const { return options.stop != nullptr && options.stop->load(); }
 
-  void Publish() {
+  // False (and nothing published) when a policy weight is not finite.
+  bool Publish() {
     auto w = std::make_shared<v1::Weights>();
     w->set_version(version.load() + 1);
     algo->ExportPolicies(w->mutable_tensors());
+    if (!models::AllFinite(w->tensors())) return false;
     w->set_created_unix_ms(absl::ToUnixMillis(absl::Now()));
     w->set_published_unix_us(absl::ToUnixMicros(absl::Now()));
     version = w->version();
     weights.Publish(std::move(w));
+    return true;
   }
 
   absl::Status Checkpoint() {
@@ -102,11 +129,11 @@ struct LearnerServer::State {
 
   absl::Status Serve() {
     service = std::make_unique<LearnerServiceImpl>(
-        &weights, board.get(), [this](v1::TrainingStatus* st) { FillStatus(st); });
+        &weights, board.get(), [this](v1::TrainingStatus* st) { FillStatus(st); },
+        options.config.limits().max_streams_per_method());
     grpc::ServerBuilder builder;
-    builder.SetMaxReceiveMessageSize(64 << 20);
-    builder.SetMaxSendMessageSize(-1);
     builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+    ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
     builder.RegisterService(service.get());
     server = builder.BuildAndStart();
     if (server == nullptr || port == 0) {
@@ -128,16 +155,55 @@ struct LearnerServer::State {
                                               " x ", batch_size, " rows of this schema: ",
                                               batches.status().message()));
     }
-    algo->Update(*batches);
+    const UpdateStats stats = algo->Update(*batches);
     const uint64_t u = ++updates;
+    last_update_us = absl::ToUnixMicros(absl::Now());
+    if (std::string bad = NonFinite(stats); !bad.empty()) return OnBadUpdate(u, bad);
+    consecutive_bad = 0;
     const v1::LearnerConfig& l = options.config.learner();
-    if (u % static_cast<uint64_t>(l.publish_every_updates()) == 0) Publish();
+    if (u % static_cast<uint64_t>(l.publish_every_updates()) == 0 && !Publish()) {
+      return OnBadUpdate(u, "a policy weight");
+    }
     if (u % static_cast<uint64_t>(l.checkpoint_every_updates()) == 0) {
       if (absl::Status cs = Checkpoint(); !cs.ok()) {
         GetLogger("learner")->error("checkpoint failed (training goes on): {}", cs.ToString());
       }
     }
     return absl::OkStatus();
+  }
+
+  // Nothing of update `u` is published or checkpointed; after limits.max_bad_updates in a
+  // row the learner stops, leaving the last good checkpoint on disk.
+  absl::Status OnBadUpdate(uint64_t u, const std::string& what) {
+    ++bad_updates;
+    const int limit = options.config.limits().max_bad_updates();
+    GetLogger("learner")->warn("update {}: {} is not finite ({} bad in a row, limit {})", u,
+                               what, consecutive_bad + 1, limit);
+    if (++consecutive_bad < limit) return absl::OkStatus();
+    diverged = true;
+    return absl::FailedPreconditionError(absl::StrCat(
+        "training diverged: ", consecutive_bad, " updates in a row (limits.max_bad_updates) "
+        "with a non-finite ", what, " at update ", u, "; nothing of them was published or "
+        "checkpointed; the last good checkpoint is ", checkpointer->last_checkpoint()));
+  }
+
+  // Unhealthy when diverged, or when no update came for limits.stall_timeout_s although the
+  // replay server holds enough to sample (a stalled learner, not a slow start).
+  void SetHealth(const v1::ReplayInfo* info, v1::TrainingStatus* s) {
+    const absl::Duration since =
+        absl::Now() - absl::FromUnixMicros(last_update_us.load());
+    const absl::Duration stall = absl::Seconds(options.config.limits().stall_timeout_s());
+    const int64_t min_size = EffectiveRateLimiter(options.config).min_size_to_sample();
+    std::string reason;
+    if (diverged.load()) {
+      reason = "training diverged (non-finite updates)";
+    } else if (!finished.load() && since > stall && info != nullptr && info->size() >= min_size) {
+      reason = absl::StrCat("no update for ", absl::FormatDuration(since), " while the replay ",
+                            "server holds ", info->size(), " transitions (limits.stall_timeout_s ",
+                            options.config.limits().stall_timeout_s(), ")");
+    }
+    s->set_healthy(reason.empty());
+    s->set_health_reason(reason);
   }
 
   void FillStatus(v1::TrainingStatus* s) {
@@ -158,6 +224,10 @@ struct LearnerServer::State {
     }
     s->set_env_steps(env_steps.load());
     s->set_last_checkpoint(checkpointer->last_checkpoint());
+    s->set_last_checkpoint_error(checkpointer->last_error());
+    s->set_checkpoint_failures(checkpointer->failures());
+    s->set_bad_updates(bad_updates.load());
+    SetHealth(info.ok() ? &*info : nullptr, s);
     if (std::optional<Rates> r = meter.rates(); r.has_value()) {
       s->set_updates_per_s(r->updates_per_s);
       s->set_env_steps_per_s(r->env_steps_per_s);
@@ -217,7 +287,10 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   RMARL_RETURN_IF_ERROR(s->WaitForReplay());
   RMARL_RETURN_IF_ERROR(s->Resume());
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(s->run_dir + "/config.textproto", ConfigToText(c)));
-  s->Publish();
+  if (!s->Publish()) {
+    return absl::DataLossError(absl::StrCat("the policies resumed from ", s->run_dir,
+                                            " hold a non-finite weight"));
+  }
   RMARL_RETURN_IF_ERROR(s->Serve());
   GetLogger("learner")->info(
       "learner {} serving on port {} (replay {}, run dir {}, {}weights version {})", s->run_id,
@@ -231,9 +304,13 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   State& s = *s_;
   auto log = GetLogger("learner");
   const uint64_t max_steps = static_cast<uint64_t>(s.options.config.learner().max_env_steps());
+  RoundPrefetcherOptions feed{s.replay_address, s.num_agents * s.batch_size};
+  const v1::ExperimentConfig& c = s.options.config;
+  feed.call_timeout = absl::Milliseconds(EffectiveRateLimiter(c).timeout_ms() +
+                                         c.limits().rpc_deadline_ms());
+  feed.rpc = RpcOptionsFor(c.limits());
   s.prefetcher = std::make_unique<RoundPrefetcher>(
-      RoundPrefetcherOptions{s.replay_address, s.num_agents * s.batch_size},
-      [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
+      feed, [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
   s.prefetcher->Start();
   absl::Time last_log = absl::Now();
   uint64_t last_log_updates = s.updates.load(), last_log_steps = s.env_steps.load();

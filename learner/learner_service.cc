@@ -7,12 +7,18 @@
 namespace rmarl::learner {
 
 LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
-                                       std::function<void(v1::TrainingStatus*)> status)
-    : weights_(weights), board_(board), status_(std::move(status)) {}
+                                       std::function<void(v1::TrainingStatus*)> status,
+                                       int max_watch_streams)
+    : weights_(weights),
+      board_(board),
+      status_(std::move(status)),
+      watch_streams_("WatchWeights", max_watch_streams, "limits.max_streams_per_method") {}
 
 grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
                                               const v1::WatchRequest* request,
                                               grpc::ServerWriter<v1::Weights>* writer) {
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = watch_streams_.Acquire();
+  if (!slot.ok()) return ToGrpcStatus(slot.status());
   uint64_t sent = request->after_version();
   // A subscriber that claims a version beyond ours (a learner restored from an older
   // checkpoint cannot publish one, see learner_server.cc) gets our latest at once.

@@ -8,15 +8,17 @@
 
 #include "learner/status_board.h"
 #include "learner/weight_board.h"
+#include "rpc/stream_guard.h"
 #include "rmarl/v1/learner.grpc.pb.h"
 
 namespace rmarl::learner {
 
 class LearnerServiceImpl final : public v1::LearnerService::Service {
  public:
-  // `status` fills the training counters (env steps, updates, rates, replay info...).
+  // `status` fills the training counters (env steps, updates, rates, replay info...). At most
+  // `max_watch_streams` WatchWeights streams at once (limits.max_streams_per_method).
   LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
-                     std::function<void(v1::TrainingStatus*)> status);
+                     std::function<void(v1::TrainingStatus*)> status, int max_watch_streams = 64);
 
   grpc::Status WatchWeights(grpc::ServerContext* context, const v1::WatchRequest* request,
                             grpc::ServerWriter<v1::Weights>* writer) override;
@@ -29,6 +31,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   WeightBoard* weights_;
   StatusBoard* board_;
   std::function<void(v1::TrainingStatus*)> status_;
+  StreamLimiter watch_streams_;
 };
 
 }  // namespace rmarl::learner

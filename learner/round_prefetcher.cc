@@ -4,7 +4,6 @@
 
 #include "base/backoff.h"
 #include "base/logging.h"
-#include "replay/client.h"
 #include "rmarl/v1/replay.grpc.pb.h"
 #include "rpc/grpc_status.h"
 #include "rpc/retry.h"
@@ -24,7 +23,7 @@ void RoundPrefetcher::Start() {
 }
 
 void RoundPrefetcher::Run() {
-  auto stub = v1::ReplayService::NewStub(replay::MakeChannel(options_.replay_address));
+  auto stub = v1::ReplayService::NewStub(MakeChannel(options_.replay_address, options_.rpc));
   Backoff backoff(options_.min_backoff, options_.max_backoff);
   auto log = GetLogger("learner");
   auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
@@ -33,6 +32,7 @@ void RoundPrefetcher::Run() {
   };
   for (;;) {
     grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + options_.call_timeout));
     {
       absl::MutexLock lock(&mu_);
       if (stopping_) return;

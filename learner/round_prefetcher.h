@@ -23,6 +23,7 @@
 #include "absl/time/time.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/replay.pb.h"
+#include "rpc/channel.h"
 
 namespace rmarl::learner {
 
@@ -32,6 +33,10 @@ struct RoundPrefetcherOptions {
   size_t queue_depth = 2;
   absl::Duration min_backoff = absl::Milliseconds(50);
   absl::Duration max_backoff = absl::Seconds(2);
+  // Deadline of each Sample call: the limiter's wait plus limits.rpc_deadline_ms. With the
+  // channel's keepalive, a half-open connection ends the call instead of hanging it.
+  absl::Duration call_timeout = absl::Seconds(40);
+  RpcOptions rpc;
 };
 
 class RoundPrefetcher {

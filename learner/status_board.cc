@@ -3,19 +3,37 @@
 #include <algorithm>
 #include <utility>
 
+#include <cmath>
+
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "base/status_macros.h"
 
 namespace rmarl::learner {
 
 StatusBoard::StatusBoard(const v1::ExperimentConfig& config, std::vector<bool> adversary,
                          std::vector<std::string> metric_names, size_t episode_window)
     : timeout_(absl::Seconds(config.learner().actor_timeout_s())),
+      max_episodes_(config.limits().max_episodes_per_report()),
+      max_actors_(static_cast<size_t>(config.limits().max_tracked_actors())),
       adversary_(std::move(adversary)),
       metric_names_(std::move(metric_names)),
       window_(episode_window) {}
 
-absl::Status StatusBoard::Report(const v1::EpisodeReport& r) {
+absl::Status StatusBoard::Validate(const v1::EpisodeReport& r) const {
   if (r.actor_id() == 0) return absl::InvalidArgumentError("actor_id: must be > 0");
+  if (r.episodes_size() > max_episodes_) {
+    return absl::InvalidArgumentError(absl::StrCat("episodes: ", r.episodes_size(),
+                                                   " in one report exceed "
+                                                   "limits.max_episodes_per_report (",
+                                                   max_episodes_, ")"));
+  }
+  if (r.weight_swap_latency_us_size() > kMaxLatenciesPerReport) {
+    return absl::InvalidArgumentError(absl::StrCat("weight_swap_latency_us: ",
+                                                   r.weight_swap_latency_us_size(),
+                                                   " entries, at most ", kMaxLatenciesPerReport));
+  }
   for (int e = 0; e < r.episodes_size(); ++e) {
     const v1::EpisodeSummary& s = r.episodes(e);
     if (s.true_return_size() != static_cast<int>(adversary_.size()) ||
@@ -24,8 +42,49 @@ absl::Status StatusBoard::Report(const v1::EpisodeReport& r) {
           "episodes[", e, "].true_return: ", s.true_return_size(), " agents (noisy_return ",
           s.noisy_return_size(), "), this run has ", adversary_.size()));
     }
+    for (int i = 0; i < s.true_return_size(); ++i) {
+      if (!std::isfinite(s.true_return(i)) || !std::isfinite(s.noisy_return(i))) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("episodes[", e, "].true_return[", i, "]: not finite"));
+      }
+    }
+    for (const auto& [name, value] : s.metrics()) {
+      if (std::find(metric_names_.begin(), metric_names_.end(), name) == metric_names_.end()) {
+        // Only the scenario's names: they reach terminals and dashboards, and a map of
+        // arbitrary keys would grow without bound.
+        return absl::InvalidArgumentError(absl::StrCat(
+            "episodes[", e, "].metrics: '", absl::CHexEscape(name.substr(0, 64)),
+            "' is not a metric of this scenario (", absl::StrJoin(metric_names_, ", "), ")"));
+      }
+      if (!std::isfinite(value)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("episodes[", e, "].metrics[", name, "]: not finite"));
+      }
+    }
   }
+  return absl::OkStatus();
+}
+
+bool StatusBoard::MakeRoom(absl::Time now) {
+  if (actors_.size() < max_actors_) return true;
+  // Expire the actor seen least recently among the dead ones.
+  auto oldest = actors_.end();
+  for (auto it = actors_.begin(); it != actors_.end(); ++it) {
+    if (now - it->second.last_seen < timeout_) continue;  // Alive.
+    if (oldest == actors_.end() || it->second.last_seen < oldest->second.last_seen) oldest = it;
+  }
+  if (oldest == actors_.end()) return false;
+  actors_.erase(oldest);
+  return true;
+}
+
+absl::Status StatusBoard::Report(const v1::EpisodeReport& r) {
+  RMARL_RETURN_IF_ERROR(Validate(r));
   absl::MutexLock lock(&mu_);
+  if (actors_.find(r.actor_id()) == actors_.end() && !MakeRoom(absl::Now())) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "actor_id: ", max_actors_, " live actors are tracked (limits.max_tracked_actors)"));
+  }
   Actor& a = actors_[r.actor_id()];
   if (a.incarnation != r.incarnation()) {
     a = Actor{};

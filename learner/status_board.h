@@ -24,7 +24,10 @@ class StatusBoard {
   StatusBoard(const v1::ExperimentConfig& config, std::vector<bool> adversary,
               std::vector<std::string> metric_names, size_t episode_window = 200);
 
-  // Validates and records a report; InvalidArgument naming the field on a bad one.
+  // Validates and records a report; InvalidArgument naming the field or the limit on a bad
+  // one (more than limits.max_episodes_per_report episodes, a metric the scenario does not
+  // have, a non-finite return), RESOURCE_EXHAUSTED when limits.max_tracked_actors live
+  // actors are tracked (a dead one's place is reused first).
   absl::Status Report(const v1::EpisodeReport& report) ABSL_LOCKS_EXCLUDED(mu_);
   // A weights stream is held by `actor_id` (also a sign of life).
   void SawActor(uint64_t actor_id) ABSL_LOCKS_EXCLUDED(mu_);
@@ -33,6 +36,11 @@ class StatusBoard {
   uint64_t episodes() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
+  static constexpr int kMaxLatenciesPerReport = 10'000;
+  absl::Status Validate(const v1::EpisodeReport& report) const;
+  // True when a new actor fits, expiring the longest-dead one if need be.
+  bool MakeRoom(absl::Time now) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
   struct Actor {
     uint64_t incarnation = 0;
     absl::Time last_seen;
@@ -41,6 +49,8 @@ class StatusBoard {
     uint64_t policy_version = 0;
   };
   const absl::Duration timeout_;
+  const int max_episodes_;
+  const size_t max_actors_;
   const std::vector<bool> adversary_;
   const std::vector<std::string> metric_names_;
   const size_t window_;

@@ -63,4 +63,16 @@ absl::Status ImportWeights(const NamedTensors& tensors, const std::string& prefi
   return absl::OkStatus();
 }
 
+bool AllFinite(const NamedTensors& tensors) {
+  for (const v1::NamedTensor& t : tensors) {
+    const size_t n = t.data().size() / sizeof(float);
+    for (size_t k = 0; k < n; ++k) {
+      float v;
+      std::memcpy(&v, t.data().data() + k * sizeof(float), sizeof(float));
+      if (!std::isfinite(v)) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace rmarl::models

@@ -26,6 +26,9 @@ void ExportWeights(const torch::nn::Module& module, const std::string& prefix, N
 absl::Status ImportWeights(const NamedTensors& tensors, const std::string& prefix,
                            torch::nn::Module& module);
 
+// True when every value of every tensor is finite (what may be published).
+bool AllFinite(const NamedTensors& tensors);
+
 }  // namespace rmarl::models
 
 #endif  // RMARL_MODELS_WEIGHTS_H_

@@ -1,5 +1,9 @@
 #include "replay/batch_prefetcher.h"
 
+#include <exception>
+
+#include "absl/strings/str_cat.h"
+#include "base/status_macros.h"
 #include "codec/columnar.h"
 
 namespace rmarl::replay {
@@ -30,11 +34,22 @@ void BatchPrefetcher::Run() {
       if (cancelled_) return;
     }
     v1::SampleBatch& batch = slots_[i % 2];
-    *batch.mutable_schema() = table_->options().schema;
-    const std::vector<char*> dest =
-        AllocateColumns(table_->options().schema, batch_size_, batch.mutable_columns());
+    // Memory for a batch only once the limiter admits it: a stream blocked in the limiter
+    // holds none (a slot is allocated once and then reused).
+    const absl::Time deadline = deadline_();
     absl::StatusOr<std::pair<uint64_t, int64_t>> drawn =
-        table_->Sample(batch_size_, deadline_(), dest, &cancelled_, &keys_);
+        [&]() -> absl::StatusOr<std::pair<uint64_t, int64_t>> {
+      RMARL_RETURN_IF_ERROR(table_->AwaitSampleable(batch_size_, deadline, &cancelled_));
+      try {  // An exception here must end this stream, not the process.
+        *batch.mutable_schema() = table_->options().schema;
+        const std::vector<char*> dest =
+            AllocateColumns(table_->options().schema, batch_size_, batch.mutable_columns());
+        return table_->Sample(batch_size_, deadline, dest, &cancelled_, &keys_);
+      } catch (const std::exception& e) {
+        return absl::ResourceExhaustedError(
+            absl::StrCat("sample: cannot prepare a batch of ", batch_size_, " rows: ", e.what()));
+      }
+    }();
     absl::MutexLock lock(&mu_);
     if (!drawn.ok()) {
       error_ = drawn.status();

@@ -1,21 +1,11 @@
 #include "replay/client.h"
 
 #include "rpc/grpc_status.h"
-#include "grpcpp/create_channel.h"
-#include "grpcpp/security/credentials.h"
-#include "grpcpp/support/channel_arguments.h"
 
 namespace rmarl::replay {
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(-1);
-  args.SetMaxSendMessageSize(-1);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
-}
-
-ReplayClient::ReplayClient(const std::string& address)
-    : channel_(MakeChannel(address)), stub_(v1::ReplayService::NewStub(channel_)) {}
+ReplayClient::ReplayClient(const std::string& address, const RpcOptions& rpc)
+    : channel_(MakeChannel(address, rpc)), stub_(v1::ReplayService::NewStub(channel_)) {}
 
 absl::StatusOr<v1::ReplayInfo> ReplayClient::Info(absl::Duration timeout) {
   grpc::ClientContext context;

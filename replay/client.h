@@ -11,15 +11,13 @@
 #include "absl/time/time.h"
 #include "grpcpp/channel.h"
 #include "rmarl/v1/replay.grpc.pb.h"
+#include "rpc/channel.h"
 
 namespace rmarl::replay {
 
-// A channel to `address` with unlimited message sizes (batches are large).
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
-
 class ReplayClient {
  public:
-  explicit ReplayClient(const std::string& address);
+  explicit ReplayClient(const std::string& address, const RpcOptions& rpc = RpcOptions());
 
   absl::StatusOr<v1::ReplayInfo> Info(absl::Duration timeout = absl::Seconds(5));
   absl::StatusOr<v1::CheckpointInfo> Checkpoint(absl::Duration timeout = absl::Seconds(60));

@@ -10,6 +10,7 @@
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "replay/checkpoint.h"
+#include "rpc/channel.h"
 
 namespace rmarl::replay {
 
@@ -18,6 +19,7 @@ absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& 
   RMARL_ASSIGN_OR_RETURN(t.schema, SchemaFor(config));
   t.capacity = config.replay().capacity();
   t.max_chunk_transitions = config.replay().max_chunk_transitions();
+  t.max_sequence_gap = config.limits().max_sequence_gap();
   const v1::RateLimiterConfig limiter = EffectiveRateLimiter(config);
   t.rate_limiter.samples_per_insert = limiter.samples_per_insert();
   t.rate_limiter.min_size_to_sample = limiter.min_size_to_sample();
@@ -53,6 +55,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
                      : options.checkpoint_dir;
   RMARL_ASSIGN_OR_RETURN(TableOptions table_options, TableOptionsFromConfig(options.config));
   RMARL_ASSIGN_OR_RETURN(server->table_, Table::Create(table_options));
+  server->checkpoint_hook_ = options.checkpoint_hook;
   RMARL_RETURN_IF_ERROR(server->Restore(options.fresh));
   ReplayServer* self = server.get();
   server->service_ = std::make_unique<ReplayServiceImpl>(
@@ -63,14 +66,18 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
         *info->mutable_last_checkpoint() = self->last_checkpoint_;
         info->set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - self->started_));
         info->set_restored(self->restored_);
-      });
+      },
+      ServiceLimits::FromConfig(options.config.limits()));
   const int64_t chunk_bytes =
       options.config.replay().max_chunk_transitions() * BytesPerTransition(table_options.schema);
+  if (chunk_bytes + (1 << 20) > options.config.limits().max_message_bytes()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "replay.max_chunk_transitions: a chunk of ", chunk_bytes, " bytes does not fit in ",
+        "limits.max_message_bytes (", options.config.limits().max_message_bytes(), ")"));
+  }
   grpc::ServerBuilder builder;
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &server->port_);
-  builder.SetMaxReceiveMessageSize(
-      static_cast<int>(std::min<int64_t>(chunk_bytes * 2 + (1 << 20), INT32_MAX)));
-  builder.SetMaxSendMessageSize(-1);
+  ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
@@ -93,7 +100,12 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
 absl::Status ReplayServer::Restore(bool fresh) {
   const std::string path = absl::StrCat(dir_, "/", kCheckpointFile);
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return absl::OkStatus();
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) {  // EIO, EACCES...: starting empty would overwrite a good checkpoint later.
+    return absl::InternalError(absl::StrCat("checkpoint ", path, ": cannot stat (", ec.message(),
+                                            "); refusing to start empty"));
+  }
+  if (!exists) return absl::OkStatus();
   if (fresh) {
     const std::string aside = absl::StrCat(path, ".discarded-", absl::ToUnixMillis(absl::Now()));
     std::filesystem::rename(path, aside, ec);
@@ -123,9 +135,37 @@ void ReplayServer::CheckpointLoop(absl::Duration interval) {
   }
 }
 
-absl::StatusOr<v1::CheckpointInfo> ReplayServer::Checkpoint() {
+absl::StatusOr<v1::CheckpointInfo> ReplayServer::Checkpoint() { return RunCheckpoint(true); }
+
+absl::StatusOr<v1::CheckpointInfo> ReplayServer::RunCheckpoint(bool may_join) {
+  {
+    absl::MutexLock lock(&coalesce_mu_);
+    if (may_join && running_) {  // A storm of calls costs one write: they share the running one.
+      const uint64_t generation = generation_;
+      ++joiners_;
+      auto done = [&]() ABSL_SHARED_LOCKS_REQUIRED(coalesce_mu_) {
+        return generation_ != generation;
+      };
+      coalesce_mu_.Await(absl::Condition(&done));
+      --joiners_;
+      return last_result_;
+    }
+  }
   absl::MutexLock lock(&checkpoint_mu_);
-  RMARL_ASSIGN_OR_RETURN(v1::CheckpointInfo info, WriteCheckpoint(*table_, dir_));
+  {
+    absl::MutexLock c(&coalesce_mu_);
+    running_ = true;
+  }
+  if (checkpoint_hook_) checkpoint_hook_();
+  absl::StatusOr<v1::CheckpointInfo> result = WriteCheckpoint(*table_, dir_);
+  {
+    absl::MutexLock c(&coalesce_mu_);
+    running_ = false;
+    ++generation_;
+    ++written_;
+    last_result_ = result;
+  }
+  RMARL_ASSIGN_OR_RETURN(v1::CheckpointInfo info, result);
   {
     absl::MutexLock info_lock(&info_mu_);
     last_checkpoint_ = info;
@@ -134,6 +174,16 @@ absl::StatusOr<v1::CheckpointInfo> ReplayServer::Checkpoint() {
                             info.transitions(), info.bytes() >> 20, info.duration_ms(),
                             info.max_lock_hold_us());
   return info;
+}
+
+uint64_t ReplayServer::checkpoints_written() const {
+  absl::MutexLock lock(&coalesce_mu_);
+  return written_;
+}
+
+int ReplayServer::checkpoint_joiners() const {
+  absl::MutexLock lock(&coalesce_mu_);
+  return joiners_;
 }
 
 absl::Status ReplayServer::Shutdown() {
@@ -153,7 +203,8 @@ absl::Status ReplayServer::Shutdown() {
   // acked when its stream is cancelled is resent by its writer and dropped as a duplicate.
   server_->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(250));
   server_->Wait();
-  absl::StatusOr<v1::CheckpointInfo> final_checkpoint = Checkpoint();
+  // A fresh one (never joined to one already running): it must hold every acked chunk.
+  absl::StatusOr<v1::CheckpointInfo> final_checkpoint = RunCheckpoint(false);
   return final_checkpoint.status();
 }
 

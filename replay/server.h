@@ -8,6 +8,7 @@
 #ifndef RMARL_REPLAY_SERVER_H_
 #define RMARL_REPLAY_SERVER_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -27,6 +28,8 @@ struct ReplayServerOptions {
   std::string listen = "127.0.0.1:50051";  // Port 0 picks a free port (see port()).
   std::string checkpoint_dir;              // Empty: config.checkpoint.dir + "/replay".
   bool fresh = false;
+  // Tests only: runs inside every checkpoint write, before the table is read.
+  std::function<void()> checkpoint_hook;
 };
 
 // The table options a config implies (schema of its scenario, capacity, limiter, seed).
@@ -40,9 +43,15 @@ class ReplayServer {
   int port() const { return port_; }
   bool restored() const { return restored_; }
   Table& table() { return *table_; }
+  ReplayServiceImpl& service() { return *service_; }
 
-  // Writes a checkpoint now (serialized with the periodic and final ones).
-  absl::StatusOr<v1::CheckpointInfo> Checkpoint();
+  // Writes a checkpoint now (serialized with the periodic and final ones). A call while one
+  // is being written waits for that one and returns its result (a storm of Checkpoint RPCs
+  // costs one write, not one each).
+  absl::StatusOr<v1::CheckpointInfo> Checkpoint() ABSL_LOCKS_EXCLUDED(coalesce_mu_);
+  // Checkpoints written so far, and calls now waiting on a running one (for tests).
+  uint64_t checkpoints_written() const ABSL_LOCKS_EXCLUDED(coalesce_mu_);
+  int checkpoint_joiners() const ABSL_LOCKS_EXCLUDED(coalesce_mu_);
 
   // Graceful stop; idempotent. Returns the final checkpoint's status.
   absl::Status Shutdown();
@@ -50,6 +59,7 @@ class ReplayServer {
  private:
   ReplayServer() = default;
   absl::Status Restore(bool fresh);
+  absl::StatusOr<v1::CheckpointInfo> RunCheckpoint(bool may_join) ABSL_LOCKS_EXCLUDED(coalesce_mu_);
   void CheckpointLoop(absl::Duration interval);
 
   std::string dir_;
@@ -63,6 +73,14 @@ class ReplayServer {
   absl::Notification stop_;
   std::thread checkpointer_;
   absl::Mutex checkpoint_mu_;  // Serializes checkpoints (held while one is written).
+  mutable absl::Mutex coalesce_mu_;  // Who is writing, and the last result (never held long).
+  bool running_ ABSL_GUARDED_BY(coalesce_mu_) = false;
+  uint64_t generation_ ABSL_GUARDED_BY(coalesce_mu_) = 0;
+  uint64_t written_ ABSL_GUARDED_BY(coalesce_mu_) = 0;
+  int joiners_ ABSL_GUARDED_BY(coalesce_mu_) = 0;
+  absl::StatusOr<v1::CheckpointInfo> last_result_ ABSL_GUARDED_BY(coalesce_mu_) =
+      absl::UnavailableError("no checkpoint yet");
+  std::function<void()> checkpoint_hook_;
   absl::Mutex info_mu_;        // Never held for long: Info must answer during a checkpoint.
   v1::CheckpointInfo last_checkpoint_ ABSL_GUARDED_BY(info_mu_);
   absl::Mutex shutdown_mu_;

@@ -9,12 +9,81 @@
 
 namespace rmarl::replay {
 
+ServiceLimits ServiceLimits::FromConfig(const v1::LimitsConfig& l) {
+  ServiceLimits s;
+  s.max_sample_rows = l.max_sample_rows();
+  s.max_sample_bytes = l.max_sample_bytes();
+  s.max_timeout_ms = l.max_timeout_ms();
+  s.max_streams_per_method = l.max_streams_per_method();
+  s.max_inflight_bytes = l.max_inflight_bytes();
+  s.stream_idle_timeout = absl::Seconds(l.stream_idle_timeout_s());
+  s.max_abs_value = l.max_abs_value();
+  return s;
+}
+
 ReplayServiceImpl::ReplayServiceImpl(Table* table, absl::Duration default_timeout,
-                                     CheckpointFn checkpoint, InfoFn extra_info)
+                                     CheckpointFn checkpoint, InfoFn extra_info,
+                                     ServiceLimits limits)
     : table_(table),
       default_timeout_(default_timeout),
       checkpoint_(std::move(checkpoint)),
-      extra_info_(std::move(extra_info)) {}
+      extra_info_(std::move(extra_info)),
+      limits_(limits),
+      row_bytes_(BytesPerTransition(table->options().schema)),
+      insert_streams_("Insert", limits.max_streams_per_method, "limits.max_streams_per_method"),
+      sample_streams_("Sample", limits.max_streams_per_method, "limits.max_streams_per_method"),
+      inflight_(limits.max_inflight_bytes, "limits.max_inflight_bytes"),
+      idle_(limits.stream_idle_timeout) {}
+
+absl::Status ReplayServiceImpl::CheckSampleRequest(const v1::SampleRequest& r) const {
+  const int64_t capacity = table_->options().capacity;
+  if (r.batch_size() < 1 || r.batch_size() > capacity) {
+    return absl::InvalidArgumentError(absl::StrCat("batch_size: must be in [1, capacity = ",
+                                                   capacity, "], got ", r.batch_size()));
+  }
+  if (r.batch_size() > limits_.max_sample_rows) {
+    return absl::InvalidArgumentError(absl::StrCat("batch_size: ", r.batch_size(),
+                                                   " rows exceed limits.max_sample_rows (",
+                                                   limits_.max_sample_rows, ")"));
+  }
+  if (r.batch_size() * row_bytes_ > limits_.max_sample_bytes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "batch_size: ", r.batch_size(), " rows of ", row_bytes_, " bytes exceed ",
+        "limits.max_sample_bytes (", limits_.max_sample_bytes, ")"));
+  }
+  if (r.num_batches() < 0) return absl::InvalidArgumentError("num_batches: must be >= 0");
+  if (r.timeout_ms() < 0) return absl::InvalidArgumentError("timeout_ms: must be >= 0");
+  if (r.timeout_ms() > limits_.max_timeout_ms) {
+    return absl::InvalidArgumentError(absl::StrCat("timeout_ms: ", r.timeout_ms(),
+                                                   " exceeds limits.max_timeout_ms (",
+                                                   limits_.max_timeout_ms, ")"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ReplayServiceImpl::CheckValues(const ColumnsView& chunk) const {
+  const std::vector<ColumnSpec>& specs = table_->columns();
+  const ColumnLayout layout = *ColumnLayout::OfColumns(specs.size());
+  const double bound = limits_.max_abs_value;
+  for (size_t c = 0; c < specs.size(); ++c) {
+    const bool flag = static_cast<int>(c) == layout.done() ||
+                      static_cast<int>(c) == layout.time_limit();
+    const int64_t n = chunk.rows * specs[c].width;
+    const float* v = reinterpret_cast<const float*>(chunk.columns[c]);
+    for (int64_t k = 0; k < n; ++k) {
+      const float x = v[k];
+      // One comparison rejects NaN too (every comparison with NaN is false).
+      const bool ok = flag ? (x == 0.0f || x == 1.0f) : (x >= -bound && x <= bound);
+      if (!ok) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "chunk.columns.", specs[c].name, "[", k / specs[c].width, "]: ", x,
+            flag ? " is not 0 or 1" : absl::StrCat(" is outside +-limits.max_abs_value (",
+                                                   bound, ")")));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
 
 absl::Time ReplayServiceImpl::Deadline(const grpc::ServerContext* context,
                                        int64_t timeout_ms) const {
@@ -36,8 +105,11 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
   if (status.ok()) {
     view = ViewColumns(table_->options().schema, chunk.columns(),
                        table_->options().max_chunk_transitions);
-    if (!view.ok())
+    if (!view.ok()) {
       status = absl::Status(view.status().code(), absl::StrCat("chunk.", view.status().message()));
+    } else {
+      status = CheckValues(*view);
+    }
   }
   if (status.ok()) {
     const ChunkKey key{chunk.actor_id(), chunk.incarnation(), chunk.sequence()};
@@ -61,8 +133,12 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
 grpc::Status ReplayServiceImpl::Insert(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = insert_streams_.Acquire();
+  if (!slot.ok()) return ToGrpcStatus(slot.status());
+  const std::unique_ptr<IdleWatch::Entry> watch = idle_.Watch(context);
   v1::InsertRequest request;
   while (stream->Read(&request)) {
+    watch->Touch();
     const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0));
     const auto code = static_cast<absl::StatusCode>(ack.status().code());
     if (code != absl::StatusCode::kOk && RetryFor(code) != Retry::kNow) {
@@ -78,17 +154,14 @@ grpc::Status ReplayServiceImpl::Insert(
 grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                                        const v1::SampleRequest* request,
                                        grpc::ServerWriter<v1::SampleBatch>* writer) {
-  const int64_t capacity = table_->options().capacity;
-  if (request->batch_size() < 1 || request->batch_size() > capacity) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        absl::StrCat("batch_size: must be in [1, capacity = ", capacity, "], got ",
-                                     request->batch_size()));
-  }
-  if (request->num_batches() < 0 || request->timeout_ms() < 0) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, request->num_batches() < 0
-                                                                ? "num_batches: must be >= 0"
-                                                                : "timeout_ms: must be >= 0");
-  }
+  if (absl::Status s = CheckSampleRequest(*request); !s.ok()) return ToGrpcStatus(s);
+  // The prefetcher's two batch slots, reserved for the stream's life (before the stream
+  // counts as open, so an open stream always holds its bytes).
+  absl::StatusOr<std::unique_ptr<ByteBudget::Reservation>> bytes =
+      inflight_.Reserve(2 * request->batch_size() * row_bytes_);
+  if (!bytes.ok()) return ToGrpcStatus(bytes.status());
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = sample_streams_.Acquire();
+  if (!slot.ok()) return ToGrpcStatus(slot.status());
   const int64_t timeout_ms = request->timeout_ms();
   BatchPrefetcher prefetcher(table_, request->batch_size(), request->num_batches(),
                              [this, context, timeout_ms] { return Deadline(context, timeout_ms); });

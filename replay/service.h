@@ -12,9 +12,24 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "replay/table.h"
+#include "rmarl/v1/config.pb.h"
+#include "rpc/stream_guard.h"
 #include "rmarl/v1/replay.grpc.pb.h"
 
 namespace rmarl::replay {
+
+// The service's hard limits (the config's `limits`; errors name those fields).
+struct ServiceLimits {
+  int64_t max_sample_rows = 16'384;
+  int64_t max_sample_bytes = int64_t{32} << 20;
+  int64_t max_timeout_ms = 60'000;
+  int max_streams_per_method = 64;
+  int64_t max_inflight_bytes = int64_t{1} << 30;
+  absl::Duration stream_idle_timeout = absl::Seconds(300);
+  double max_abs_value = 1e6;
+
+  static ServiceLimits FromConfig(const v1::LimitsConfig& limits);
+};
 
 class ReplayServiceImpl final : public v1::ReplayService::Service {
  public:
@@ -24,7 +39,7 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   // `table` must outlive the service. `checkpoint` writes a checkpoint (the Checkpoint RPC);
   // `extra_info` adds server-level fields (last checkpoint, uptime) to Info.
   ReplayServiceImpl(Table* table, absl::Duration default_timeout, CheckpointFn checkpoint,
-                    InfoFn extra_info);
+                    InfoFn extra_info, ServiceLimits limits = ServiceLimits());
 
   grpc::Status Insert(grpc::ServerContext* context,
                       grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) override;
@@ -41,13 +56,27 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   // Answers one InsertRequest (exposed for tests without a network).
   v1::InsertAck HandleInsert(const v1::InsertRequest& request, absl::Time deadline);
 
+  int open_sample_streams() const { return sample_streams_.open(); }
+  int open_insert_streams() const { return insert_streams_.open(); }
+  // Streams ended for idleness (limits.stream_idle_timeout_s), for tests and Info.
+  uint64_t idle_streams_cancelled() const { return idle_.cancelled(); }
+
  private:
   absl::Time Deadline(const grpc::ServerContext* context, int64_t timeout_ms) const;
+  // InvalidArgument naming the limit or field when a SampleRequest asks too much.
+  absl::Status CheckSampleRequest(const v1::SampleRequest& request) const;
+  // Every value finite and within +-max_abs_value; done and time_limit 0 or 1.
+  absl::Status CheckValues(const ColumnsView& chunk) const;
 
   Table* table_;
   absl::Duration default_timeout_;
   CheckpointFn checkpoint_;
   InfoFn extra_info_;
+  const ServiceLimits limits_;
+  const int64_t row_bytes_;  // One sampled transition.
+  StreamLimiter insert_streams_, sample_streams_;
+  ByteBudget inflight_;
+  IdleWatch idle_;
 };
 
 }  // namespace rmarl::replay

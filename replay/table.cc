@@ -98,6 +98,14 @@ absl::Status Table::CheckSequence(const ChunkKey& key, bool accept_gap,
     result->next_expected_sequence = a.last_sequence + 1;
     return absl::OkStatus();
   }
+  if (key.sequence > a.last_sequence + 1 && accept_gap &&
+      key.sequence - (a.last_sequence + 1) > options_.max_sequence_gap) {
+    result->next_expected_sequence = a.last_sequence + 1;
+    return absl::InvalidArgumentError(absl::StrCat(
+        "sequence: accept_gap jump from ", a.last_sequence + 1, " to ", key.sequence,
+        " for actor ", key.actor_id, " exceeds limits.max_sequence_gap (",
+        options_.max_sequence_gap, " chunks)"));
+  }
   if (key.sequence > a.last_sequence + 1 && !accept_gap) {
     result->next_expected_sequence = a.last_sequence + 1;
     return absl::OutOfRangeError(absl::StrCat(
@@ -160,6 +168,20 @@ void Table::WriteRows(const std::vector<const char*>& src, int64_t rows) {
   const int64_t overflow = std::max<int64_t>(0, size_ + rows - cap);
   evictions_ += overflow;
   size_ = std::min(size_ + rows, cap);
+}
+
+absl::Status Table::AwaitSampleable(int64_t n, absl::Time deadline,
+                                    const std::atomic<bool>* cancelled) {
+  if (n < 1 || n > options_.capacity) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("batch_size: must be in [1, capacity = ", options_.capacity, "], got ", n));
+  }
+  absl::MutexLock lock(&mu_);
+  if (closed_) return absl::UnavailableError("replay table is closed (server shutting down)");
+  Wait wait{this, n, cancelled};
+  RMARL_RETURN_IF_ERROR(AwaitOrTimeout(&SampleReady, &wait, deadline, /*insert=*/false));
+  if (cancelled != nullptr && cancelled->load()) return absl::CancelledError("sample: cancelled");
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::pair<uint64_t, int64_t>> Table::Sample(int64_t n, absl::Time deadline,

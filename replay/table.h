@@ -38,6 +38,9 @@ struct TableOptions {
   int64_t capacity = 1'000'000;
   int64_t max_chunk_transitions = 4096;
   int64_t max_actors = 100'000;  // Bound on the sequence table.
+  // Largest forward jump of a sequence that accept_gap may make (limits.max_sequence_gap): a
+  // server that lost acked chunks is behind by at most its checkpoint interval's worth.
+  uint64_t max_sequence_gap = 1'000'000;
   RateLimiterOptions rate_limiter;
   uint64_t seed = 1;  // Of the sampling RNG.
   // Makes the sampler (called once, with the capacity); empty: UniformSampler.
@@ -105,6 +108,12 @@ class Table {
                                                       const std::vector<char*>& dest,
                                                       const std::atomic<bool>* cancelled = nullptr,
                                                       SampledKeys* keys = nullptr)
+      ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Waits, as Sample would, until the rate limiter admits a draw of `n` rows (or the
+  // deadline, Close, cancellation), without drawing: callers allocate a batch only then.
+  absl::Status AwaitSampleable(int64_t n, absl::Time deadline,
+                               const std::atomic<bool>* cancelled = nullptr)
       ABSL_LOCKS_EXCLUDED(mu_);
 
   // Sets the priorities of rows by key (prioritized sampler). FailedPrecondition with the

@@ -52,13 +52,14 @@ add_test(NAME envcheck.fails_on_truncated_file
           $<TARGET_FILE:rmarl-envcheck> "${PROJECT_SOURCE_DIR}/tests/data/envcheck/truncated.json")
 
 rmarl_gtest(base_config_test
-  SOURCES base/rng_test.cc base/atomic_max_test.cc config/config_test.cc
+  SOURCES base/rng_test.cc base/atomic_max_test.cc base/stable_hash_test.cc config/config_test.cc
   LIBS rmarl_config
   DEFS RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rmarl_gtest(replay_test
   SOURCES replay/rate_limiter_test.cc replay/table_test.cc replay/sampler_test.cc
           replay/checkpoint_test.cc replay/service_test.cc replay/process_test.cc
+          replay/limits_test.cc
   LIBS rmarl_replay_rpc
   DEFS RMARL_REPLAY_BINARY="$<TARGET_FILE:rmarl-replay>"
   TEST_PROPERTIES TIMEOUT 120)
@@ -98,7 +99,8 @@ rmarl_gtest(learner_service_test
 if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
-            learner/batch_test.cc learner/trainer_test.cc models/models_test.cc
+            learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
+            models/models_test.cc
     LIBS rmarl_learner)
 
   # The distributed service as real processes (replay, learner, actors) on loopback. Serial:

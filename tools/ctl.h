@@ -16,6 +16,9 @@ namespace rmarl::tools {
 
 // `rmarlctl status`: exit 0, 1 (the learner or replay server did not answer) or 2 (usage).
 int StatusCommand();
+// `rmarlctl health`: exit 0 when the learner answers and reports itself healthy, 1 when it
+// does not answer or is unhealthy (stalled, diverged): the probe of k8s and compose.
+int HealthCommand();
 // `rmarlctl eval`: exit 0, 1 (a run directory is missing) or 2 (bad flag or run).
 int EvalCommand();
 // `rmarlctl robust-game solve|learn FILE`: exit 0, 1 (not certified) or 2 (bad file or flag).

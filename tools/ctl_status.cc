@@ -33,6 +33,20 @@ ABSL_FLAG(double, timeout_s, 5.0, "Deadline of each RPC");
 namespace rmarl::tools {
 namespace {
 
+// Strings from the network reach a terminal: anything but printable ASCII is shown as \xNN,
+// so no escape sequence gets through.
+std::string Printable(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(static_cast<char>(c));
+    } else {
+      absl::StrAppendFormat(&out, "\\x%02x", c);
+    }
+  }
+  return out;
+}
+
 std::string Ago(int64_t unix_ms) {
   if (unix_ms <= 0) return "never";
   return absl::StrFormat("%.1fs ago", (absl::ToUnixMillis(absl::Now()) - unix_ms) / 1000.0);
@@ -42,7 +56,8 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
                   const std::string& replay_note) {
   std::string out;
   absl::StrAppendFormat(
-      &out, "run %s  (%s, %s)  up %.0fs%s\n", s.run_id(), s.config().env().scenario(),
+      &out, "run %s  (%s, %s)  up %.0fs%s\n", Printable(s.run_id()),
+      Printable(s.config().env().scenario()),
       absl::StrFormat("lambda %g", s.config().env().reward_uncertainty().lambda()),
       s.uptime_ms() / 1000.0, s.finished() ? "  FINISHED" : "");
   const double progress =
@@ -57,8 +72,20 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
                           s.weight_swap_latency_p99_us() / 1000.0, s.weight_swaps());
   }
   absl::StrAppendFormat(&out, "last checkpoint  %s\n",
-                        s.last_checkpoint().empty() ? "none" : s.last_checkpoint());
-  absl::StrAppendFormat(&out, "\nreplay %s%s\n", s.replay_address(), replay_note);
+                        s.last_checkpoint().empty() ? "none" : Printable(s.last_checkpoint()));
+  if (s.checkpoint_failures() > 0) {
+    absl::StrAppendFormat(&out, "checkpoint failures  %d (last: %s)\n", s.checkpoint_failures(),
+                          s.last_checkpoint_error().empty()
+                              ? "none since the last good one"
+                              : Printable(s.last_checkpoint_error()));
+  }
+  if (s.bad_updates() > 0) {
+    absl::StrAppendFormat(&out, "non-finite updates  %d (never published)\n", s.bad_updates());
+  }
+  absl::StrAppendFormat(
+      &out, "health  %s\n",
+      s.healthy() ? "ok" : absl::StrCat("FAILING: ", Printable(s.health_reason())));
+  absl::StrAppendFormat(&out, "\nreplay %s%s\n", Printable(s.replay_address()), replay_note);
   if (r.capacity() > 0) {
     const rmarl::v1::RateLimiterInfo& l = r.rate_limiter();
     absl::StrAppendFormat(&out,
@@ -68,16 +95,17 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
                           l.samples_per_insert(), l.current_diff(), l.min_diff(), l.max_diff(),
                           l.inserts_waiting(), l.samples_waiting());
   } else if (!s.replay_error().empty()) {
-    absl::StrAppendFormat(&out, "  not answering: %s\n", s.replay_error());
+    absl::StrAppendFormat(&out, "  not answering: %s\n", Printable(s.replay_error()));
   }
   absl::StrAppendFormat(&out, "\nteams (last %d episodes)\n",
                         s.teams_size() > 0 ? s.teams(0).episodes() : 0);
   for (const rmarl::v1::TeamStatus& t : s.teams()) {
-    absl::StrAppendFormat(&out, "  %-12s true %9.2f   noisy %9.2f", t.team(), t.mean_true_return(),
+    absl::StrAppendFormat(&out, "  %-12s true %9.2f   noisy %9.2f", Printable(t.team()),
+                          t.mean_true_return(),
                           t.mean_noisy_return());
     std::vector<std::string> m;
     for (const auto& [name, value] : t.metrics())
-      m.push_back(absl::StrFormat("%s %.3f", name, value));
+      m.push_back(absl::StrFormat("%s %.3f", Printable(name), value));
     std::sort(m.begin(), m.end());
     if (!m.empty()) absl::StrAppend(&out, "   ", absl::StrJoin(m, "  "));
     out += "\n";
@@ -95,13 +123,40 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
 
 }  // namespace
 
+int HealthCommand() {
+  if (!(absl::GetFlag(FLAGS_timeout_s) > 0)) {
+    std::fprintf(stderr, "rmarlctl health: --timeout_s must be > 0\n");
+    return 2;
+  }
+  auto stub =
+      rmarl::v1::LearnerService::NewStub(rmarl::MakeChannel(absl::GetFlag(FLAGS_learner)));
+  grpc::ClientContext context;
+  context.set_deadline(
+      absl::ToChronoTime(absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_timeout_s))));
+  rmarl::v1::TrainingStatus status;
+  const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
+  if (!rpc.ok()) {
+    std::fprintf(stderr, "rmarlctl health: the learner at %s did not answer: %s\n",
+                 absl::GetFlag(FLAGS_learner).c_str(), Printable(rpc.error_message()).c_str());
+    return 1;
+  }
+  if (!status.healthy()) {
+    std::fprintf(stderr, "rmarlctl health: %s\n", Printable(status.health_reason()).c_str());
+    return 1;
+  }
+  std::printf("ok: %llu updates, %llu env steps\n",
+              static_cast<unsigned long long>(status.updates()),
+              static_cast<unsigned long long>(status.env_steps()));
+  return 0;
+}
+
 int StatusCommand() {
   if (!(absl::GetFlag(FLAGS_interval_s) > 0) || !(absl::GetFlag(FLAGS_timeout_s) > 0)) {
     std::fprintf(stderr, "rmarlctl: --interval_s and --timeout_s must be > 0\n");
     return 2;
   }
   auto stub =
-      rmarl::v1::LearnerService::NewStub(rmarl::replay::MakeChannel(absl::GetFlag(FLAGS_learner)));
+      rmarl::v1::LearnerService::NewStub(rmarl::MakeChannel(absl::GetFlag(FLAGS_learner)));
   const std::string replay_address = absl::GetFlag(FLAGS_replay);
   std::unique_ptr<rmarl::replay::ReplayClient> replay;
   if (!replay_address.empty())

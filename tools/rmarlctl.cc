@@ -1,5 +1,6 @@
 // rmarlctl: the operator's command line.
 //   rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--interval_s=2] [--json]
+//   rmarlctl health --learner=HOST:PORT [--timeout_s=5]   (exit 0 healthy, 1 not: the probe)
 //   rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=1000]
 //                 [--seed=1] [--sample] [--envs=100] [--json] [--progress]
 //   rmarlctl robust-game solve FILE [--tolerance=1e-10] [--max_iterations=N] [--json]
@@ -40,11 +41,13 @@ ABSL_FLAG(bool, progress, true, "eval and robust-game: progress on stderr");
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]\n"
+      "rmarlctl health --learner=HOST:PORT [--timeout_s=5]\n"
       "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]\n"
       "rmarlctl robust-game solve FILE [--json]\n"
       "rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit] [--seed=S] [--json]");
   std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
   if (rest.size() == 2 && std::string(rest[1]) == "eval") return rmarl::tools::EvalCommand();
+  if (rest.size() == 2 && std::string(rest[1]) == "health") return rmarl::tools::HealthCommand();
   if (rest.size() >= 2 && std::string(rest[1]) == "robust-game") {
     if (rest.size() != 4 || (std::string(rest[2]) != "solve" && std::string(rest[2]) != "learn")) {
       std::fprintf(stderr,
@@ -60,7 +63,8 @@ int main(int argc, char** argv) {
   if (rest.size() != 2 || std::string(rest[1]) != "status") {
     std::fprintf(stderr,
                  "usage: rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] "
-                 "[--json]\n       rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] "
+                 "[--json]\n       rmarlctl health --learner=HOST:PORT\n"
+                 "       rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] "
                  "[--lambda=L] [--episodes=1000] [--seed=1] [--sample] [--json]\n"
                  "       rmarlctl robust-game solve|learn FILE [...]\n");
     return 2;

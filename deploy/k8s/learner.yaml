@@ -77,6 +77,15 @@ spec:
             tcpSocket:
               port: grpc
             periodSeconds: 5
+          # Training itself, not just the port: `rmarlctl health` fails when no update came for
+          # limits.stall_timeout_s while the replay server holds data, or after divergence.
+          livenessProbe:
+            exec:
+              command: ["rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5"]
+            initialDelaySeconds: 120
+            periodSeconds: 30
+            timeoutSeconds: 10
+            failureThreshold: 4
           resources:
             requests:
               cpu: "2"

@@ -22,6 +22,8 @@ TEST(AckPolicyTest, ClassifiesEveryOutcome) {
   // The server's "table closed (shutting down)" is UNAVAILABLE: transient, not permanent.
   EXPECT_EQ(ClassifyAck(Ack(C::kUnavailable)), AckAction::kResendAfterReconnect);
   EXPECT_EQ(ClassifyAck(Ack(C::kAborted)), AckAction::kResendAfterReconnect);
+  // A full actor table or byte budget may have room later: back off, never exit.
+  EXPECT_EQ(ClassifyAck(Ack(C::kResourceExhausted)), AckAction::kResendAfterReconnect);
   EXPECT_EQ(ClassifyAck(Ack(C::kInvalidArgument)), AckAction::kFail);
   EXPECT_EQ(ClassifyAck(Ack(C::kFailedPrecondition)), AckAction::kFail);
   v1::InsertAck unknown_code;

@@ -94,6 +94,13 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"actors { chunk_transitions: 100000 }", "actors.chunk_transitions"},
       {"addresses { replay: 'localhost' }", "addresses.replay"},
       {"checkpoint { dir: '' }", "checkpoint.dir"},
+      {"limits { max_sample_rows: 0 }", "limits.max_sample_rows"},
+      {"limits { max_streams_per_method: -1 }", "limits.max_streams_per_method"},
+      {"limits { max_message_bytes: 4294967296 }", "limits.max_message_bytes"},
+      {"limits { max_sample_bytes: 134217728 }", "limits.max_sample_bytes"},
+      {"limits { max_abs_value: inf }", "limits.max_abs_value"},
+      {"limits { max_sequence_gap: 0 }", "limits.max_sequence_gap"},
+      {"replay { rate_limiter { timeout_ms: 120000 } }", "replay.rate_limiter.timeout_ms"},
   };
   for (const auto& [text, field] : cases) {
     EXPECT_THAT(ParseExperimentConfig(text), StatusIs(kInvalid, HasSubstr(field + ":"))) << text;
@@ -121,6 +128,16 @@ TEST(ConfigTest, FlagOverridesApplyAfterTheFileAndCheckTypes) {
               StatusIs(kInvalid, HasSubstr("field.path=value")));
   EXPECT_THAT(ParseExperimentConfig("", {"replay.capacity=-2"}),
               StatusIs(kInvalid, HasSubstr("replay.capacity:")));
+}
+
+TEST(ConfigTest, ARunDirectoryConfigWithoutLimitsGetsTheDefaultLimits) {
+  v1::ExperimentConfig c = *ParseExperimentConfig("", {"limits.max_sample_rows=99"});
+  EXPECT_EQ(c.limits().max_sample_rows(), 99);
+  c.clear_limits();  // As written before the limits existed.
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->limits().max_sample_rows(), DefaultExperimentConfig().limits().max_sample_rows());
+  EXPECT_GT(back->limits().max_message_bytes(), back->limits().max_sample_bytes());
 }
 
 TEST(ConfigTest, RunDirectoryConfigsKeepZeroValuesThatDifferFromTheDefaults) {

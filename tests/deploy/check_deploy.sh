@@ -4,7 +4,8 @@
 #       and actor exist; actor is scalable (no container_name, no host ports); the --config
 #       files it names exist in deploy/configs.
 #   (b) deploy/k8s/*.yaml parse; every object has apiVersion, kind, metadata.name; the kinds
-#       StatefulSet, Deployment, Service, ConfigMap appear; --replay/--learner args name a
+#       StatefulSet, Deployment, Service, ConfigMap, ResourceQuota appear; the learner's
+#       livenessProbe (and compose's healthcheck) run `rmarlctl health`; --replay/--learner args name a
 #       Service of this directory on that port; `kubectl kustomize` renders it (only where
 #       kubectl is installed; it is not required).
 #   (c) deploy/docker/Dockerfile: at least two stages, every FROM is debian:bookworm, no pip,
@@ -57,6 +58,9 @@ cfg = yaml.safe_load(sys.stdin)
 services = cfg.get("services", {})
 errors = []
 actor = services.get("actor", {})
+health = (services.get("learner", {}).get("healthcheck") or {}).get("test") or []
+if "rmarlctl" not in health or "health" not in health:
+    errors.append("service learner has no healthcheck running `rmarlctl health`")
 for key in ("container_name", "ports"):
     if key in actor:
         errors.append("service actor has %s (it must scale with --scale actor=N)" % key)
@@ -123,9 +127,18 @@ for path in files:
         objects.append((path, doc))
 
 kinds = {d.get("kind") for _, d in objects}
-for kind in ("StatefulSet", "Deployment", "Service", "ConfigMap"):
+for kind in ("StatefulSet", "Deployment", "Service", "ConfigMap", "ResourceQuota"):
     if kind not in kinds:
         errors.append("no %s under %s" % (kind, k8s_dir))
+
+# The learner's liveness is training health (rmarlctl health), not an open port.
+for path, d in objects:
+    if d.get("kind") in ("Deployment", "StatefulSet") and d["metadata"]["name"].endswith("learner"):
+        for c in d.get("spec", {}).get("template", {}).get("spec", {}).get("containers", []):
+            cmd = ((c.get("livenessProbe") or {}).get("exec") or {}).get("command") or []
+            if cmd[:2] != ["rmarlctl", "health"]:
+                errors.append("%s %s: no livenessProbe running `rmarlctl health`"
+                              % (path, d["metadata"]["name"]))
 
 # Every --replay=HOST:PORT / --learner=HOST:PORT must name a Service here with that port.
 service_ports = {}

@@ -76,7 +76,7 @@ class Cluster {
     learner_port = learner.WaitForPort(dir_ + "/learner.port");
     if (learner_port == 0) return false;
     stub_ =
-        v1::LearnerService::NewStub(replay::MakeChannel(absl::StrCat("127.0.0.1:", learner_port)));
+        v1::LearnerService::NewStub(MakeChannel(absl::StrCat("127.0.0.1:", learner_port)));
     return true;
   }
 

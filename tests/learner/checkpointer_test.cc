@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -93,11 +94,62 @@ TEST(CheckpointerTest, ACorruptStateFileIsDataLossNamingTheFile) {
   EXPECT_THAT(state.status().message(), HasSubstr(dir + "/learner_state.pb"));
 }
 
+// Each damaged state file is refused with DataLoss naming what is wrong, never read as an
+// empty state (which would restart the run from nothing).
+TEST(CheckpointerTest, EmptyTruncatedOrBitFlippedStateFilesAreRefused) {
+  const std::string dir = FreshDir("damaged");
+  FakeAlgorithm algo{5};
+  Checkpointer c(dir, algo.save(), algo.load());
+  ASSERT_TRUE(c.Save({"run", 3, 5, 50}).ok());
+  std::string good;
+  {
+    std::ifstream in(dir + "/learner_state.pb", std::ios::binary);
+    good.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(good.size(), 20u);
+  std::string flipped = good;
+  flipped[flipped.size() - 3] ^= 0x10;
+  std::string legacy;  // An unframed message, as written before the header existed.
+  ASSERT_TRUE(ParseLearnerState(good, "x").ok());
+  ParseLearnerState(good, "x")->SerializeToString(&legacy);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"", "empty"},
+      {good.substr(0, 10), "no RMLSTAT1 header"},
+      {good.substr(0, good.size() - 1), "truncated"},
+      {good + "x", "truncated or padded"},
+      {flipped, "CRC mismatch"},
+      {legacy, "no RMLSTAT1 header"}};
+  for (const auto& [bytes, why] : cases) {
+    std::ofstream(dir + "/learner_state.pb", std::ios::binary | std::ios::trunc) << bytes;
+    absl::StatusOr<std::optional<v1::LearnerState>> state = c.Resume();
+    EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss) << why;
+    EXPECT_THAT(state.status().message(), HasSubstr(why));
+  }
+}
+
+TEST(CheckpointerTest, AFailedSaveIsCountedAndKeptForTheStatusUntilOneSucceeds) {
+  const std::string dir = FreshDir("failing");
+  bool fail = true;
+  Checkpointer c(
+      dir,
+      [&](const std::string&) {
+        return fail ? absl::InternalError("disk full") : absl::OkStatus();
+      },
+      [](const std::string&) -> absl::StatusOr<uint64_t> { return 0; });
+  EXPECT_FALSE(c.Save({"run", 1, 1, 1}).ok());
+  EXPECT_EQ(c.failures(), 1u);
+  EXPECT_EQ(c.last_error(), "disk full");
+  fail = false;
+  EXPECT_TRUE(c.Save({"run", 1, 2, 2}).ok());
+  EXPECT_EQ(c.failures(), 1u);
+  EXPECT_EQ(c.last_error(), "");
+}
+
 TEST(CheckpointerTest, AStateFileNamingAPathOutsideTheRunDirectoryIsRefused) {
   const std::string dir = FreshDir("escape");
   v1::LearnerState s;
   s.set_algorithm_checkpoint("../elsewhere/algorithm.ckpt");
-  std::ofstream(dir + "/learner_state.pb", std::ios::binary) << s.SerializeAsString();
+  std::ofstream(dir + "/learner_state.pb", std::ios::binary) << FrameLearnerState(s);
   FakeAlgorithm algo;
   absl::StatusOr<std::optional<v1::LearnerState>> state =
       Checkpointer(dir, algo.save(), algo.load()).Resume();

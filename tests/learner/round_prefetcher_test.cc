@@ -28,7 +28,8 @@ std::unique_ptr<ReplayServer> StartReplay(const std::string& name, int port = 0)
   options.config = *ParseExperimentConfig(
       "", {"replay.capacity=10000", "replay.max_chunk_transitions=1000",
            "replay.rate_limiter.min_size_to_sample=10", "replay.rate_limiter.error_buffer=1e9",
-           "replay.rate_limiter.timeout_ms=600000", "replay.checkpoint_interval_s=0",
+           "replay.rate_limiter.timeout_ms=600000", "limits.max_timeout_ms=600000",
+           "replay.checkpoint_interval_s=0",
            "actors.chunk_transitions=100", "algorithm.batch_size=10",
            "algorithm.learning_starts=10"});
   options.listen = "127.0.0.1:" + std::to_string(port);

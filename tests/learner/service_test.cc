@@ -2,11 +2,15 @@
 // LearnerService handlers called directly.
 #include "learner/learner_service.h"
 
+#include <cmath>
 #include <thread>
 
 #include "config/config.h"
 #include "gmock/gmock.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/server_builder.h"
 #include "grpcpp/server_context.h"
+#include "rpc/channel.h"
 #include "gtest/gtest.h"
 
 namespace rmarl::learner {
@@ -106,6 +110,79 @@ TEST(LearnerServiceTest, ReportsAreValidatedCountedAndShownInTheStatus) {
   v1::TrainingStatus again;
   ASSERT_TRUE(service.GetStatus(&context, &request, &again).ok());
   EXPECT_EQ(again.actors(0).episodes(), 1u);
+}
+
+TEST(StatusBoardLimitsTest, ReportsBeyondTheLimitsAreRefusedNamingThem) {
+  const v1::ExperimentConfig config = *ParseExperimentConfig(
+      "", {"env.scenario=simple_push", "limits.max_episodes_per_report=5"});
+  StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
+  EXPECT_TRUE(board.Report(Report(1, 1, 5, 1.0)).ok());
+  const absl::Status many = board.Report(Report(1, 1, 6, 1.0));
+  EXPECT_EQ(many.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(many.message(), ::testing::HasSubstr("limits.max_episodes_per_report"));
+  // Only the scenario's metric names: an unknown key (here with a terminal escape) is refused,
+  // and the message shows it escaped.
+  v1::EpisodeReport odd = Report(1, 1, 1, 1.0);
+  (*odd.mutable_episodes(0)->mutable_metrics())["\x1b[2Jowned"] = 1.0;
+  const absl::Status unknown = board.Report(odd);
+  EXPECT_EQ(unknown.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(unknown.message(), ::testing::HasSubstr("is not a metric of this scenario"));
+  EXPECT_THAT(std::string(unknown.message()), ::testing::Not(::testing::HasSubstr("\x1b")));
+  v1::EpisodeReport nan = Report(1, 1, 1, std::nan(""));
+  EXPECT_THAT(board.Report(nan).message(), ::testing::HasSubstr("not finite"));
+  EXPECT_EQ(board.episodes(), 5u);  // Only the good report counted.
+}
+
+TEST(StatusBoardLimitsTest, TrackedActorsAreBoundedAndDeadOnesMakeRoom) {
+  const v1::ExperimentConfig config = *ParseExperimentConfig(
+      "", {"env.scenario=simple_push", "limits.max_tracked_actors=2",
+           "learner.actor_timeout_s=1"});
+  StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
+  ASSERT_TRUE(board.Report(Report(1, 1, 1, 1.0)).ok());
+  ASSERT_TRUE(board.Report(Report(2, 1, 1, 1.0)).ok());
+  const absl::Status full = board.Report(Report(3, 1, 1, 1.0));
+  EXPECT_EQ(full.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(full.message(), ::testing::HasSubstr("limits.max_tracked_actors"));
+  EXPECT_TRUE(board.Report(Report(2, 1, 1, 1.0)).ok());  // A known actor always reports.
+  absl::SleepFor(absl::Milliseconds(1100));  // Both now dead (no sign of life for 1 s).
+  board.SawActor(2);                         // Actor 2 is alive again; actor 1 is not.
+  ASSERT_TRUE(board.Report(Report(3, 1, 1, 1.0)).ok());
+  v1::TrainingStatus status;
+  board.Fill(1, &status);
+  std::vector<uint64_t> ids;
+  for (const v1::ActorStatus& a : status.actors()) ids.push_back(a.actor_id());
+  EXPECT_THAT(ids, ::testing::UnorderedElementsAre(2u, 3u));  // Actor 1 expired.
+}
+
+TEST(LearnerServiceTest, WatchWeightsStreamsAreBounded) {
+  const v1::ExperimentConfig config = *ParseExperimentConfig("", {"env.scenario=simple_push"});
+  WeightBoard weights;
+  weights.Publish(Version(1));
+  StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
+  LearnerServiceImpl service(&weights, &board, [](v1::TrainingStatus*) {}, /*max_watch_streams=*/1);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::LearnerService::NewStub(MakeChannel("127.0.0.1:" + std::to_string(port)));
+  grpc::ClientContext first;
+  v1::WatchRequest request;
+  auto held = stub->WatchWeights(&first, request);
+  v1::Weights w;
+  ASSERT_TRUE(held->Read(&w));  // The first stream is open and holds its slot.
+  grpc::ClientContext second;
+  second.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+  auto refused = stub->WatchWeights(&second, request);
+  EXPECT_FALSE(refused->Read(&w));
+  const grpc::Status s = refused->Finish();
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(s.error_message(), ::testing::HasSubstr("limits.max_streams_per_method"));
+  first.TryCancel();
+  (void)held->Finish();
+  weights.Close();
+  server->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(1)));
 }
 
 }  // namespace

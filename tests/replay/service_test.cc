@@ -279,7 +279,7 @@ TEST_F(ReplayServiceTest, ConcurrentWritersAndSamplersKeepEveryInvariant) {
         for (int64_t r = 0; r < view.rows; ++r) {
           float first;
           std::memcpy(&first, view.columns[0] + r * specs[0].width * 4, 4);
-          for (size_t c = 0; c < specs.size(); ++c) {
+          for (size_t c = 0; c + 2 < specs.size(); ++c) {  // done, time_limit are 0.
             float v;
             std::memcpy(&v, view.columns[c] + r * specs[c].width * 4, 4);
             if (v != first || v < 0 || v >= kWriters * kChunks * kRows) ++torn;

@@ -1,6 +1,7 @@
 // Helpers for replay tests: schemas, small table options, and chunks whose rows are
-// self-describing (every value of row r is `value0 + r`, in every column), so that a sampled
-// row proves where it came from and that it is not torn.
+// self-describing (every value of row r is `value0 + r`, in every column but done and
+// time_limit, which must be 0 or 1 and are 0), so that a sampled row proves where it came
+// from and that it is not torn.
 #ifndef RMARL_TESTS_REPLAY_TEST_UTIL_H_
 #define RMARL_TESTS_REPLAY_TEST_UTIL_H_
 
@@ -47,9 +48,10 @@ inline v1::TransitionChunk MakeChunk(const v1::Schema& schema, uint64_t actor, u
   chunk.set_sequence(sequence);
   const std::vector<ColumnSpec> specs = ColumnsOf(schema);
   const std::vector<char*> cols = AllocateColumns(schema, rows, chunk.mutable_columns());
+  const size_t flags = cols.size() - 2;  // done, time_limit: 0.
   for (size_t c = 0; c < cols.size(); ++c) {
     for (int64_t r = 0; r < rows; ++r) {
-      const float v = value0 + static_cast<float>(r);
+      const float v = c >= flags ? 0.0f : value0 + static_cast<float>(r);
       for (int j = 0; j < specs[c].width; ++j) {
         std::memcpy(cols[c] + (r * specs[c].width + j) * sizeof(float), &v, sizeof(float));
       }
@@ -70,10 +72,11 @@ struct Batch {
       ptrs.push_back(reinterpret_cast<char*>(storage.back().data()));
     }
   }
-  // The value of row k if every column of it agrees, else NaN (a torn row).
+  // The value of row k if every column of it (but done, time_limit) agrees, else NaN (a
+  // torn row).
   float RowValue(int64_t k) const {
     const float v = storage[0][k * specs[0].width];
-    for (size_t c = 0; c < specs.size(); ++c) {
+    for (size_t c = 0; c + 2 < specs.size(); ++c) {
       for (int j = 0; j < specs[c].width; ++j) {
         if (storage[c][k * specs[c].width + j] != v) return std::nanf("");
       }

@@ -1,0 +1,56 @@
+#include "rpc/channel.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "grpc/grpc.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "grpcpp/support/channel_arguments.h"
+
+namespace rmarl {
+namespace {
+
+int ClampToInt(int64_t v) {
+  return static_cast<int>(std::min<int64_t>(v, std::numeric_limits<int>::max()));
+}
+
+}  // namespace
+
+RpcOptions RpcOptionsFor(const v1::LimitsConfig& l) {
+  RpcOptions o;
+  o.max_message_bytes = l.max_message_bytes();
+  o.keepalive_time = absl::Milliseconds(l.keepalive_time_ms());
+  o.keepalive_timeout = absl::Milliseconds(l.keepalive_timeout_ms());
+  o.max_concurrent_streams = ClampToInt(int64_t{4} * l.max_streams_per_method());
+  return o;
+}
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address, const RpcOptions& o) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(ClampToInt(o.max_message_bytes));
+  args.SetMaxSendMessageSize(ClampToInt(o.max_message_bytes));
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, ClampToInt(absl::ToInt64Milliseconds(o.keepalive_time)));
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+              ClampToInt(absl::ToInt64Milliseconds(o.keepalive_timeout)));
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);  // Keep pinging a quiet stream.
+  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+}
+
+void ConfigureServer(const RpcOptions& o, grpc::ServerBuilder* builder) {
+  builder->SetMaxReceiveMessageSize(ClampToInt(o.max_message_bytes));
+  builder->SetMaxSendMessageSize(ClampToInt(o.max_message_bytes));
+  const int keepalive_ms = ClampToInt(absl::ToInt64Milliseconds(o.keepalive_time));
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, keepalive_ms);
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                              ClampToInt(absl::ToInt64Milliseconds(o.keepalive_timeout)));
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // Accept the clients' pings at their rate (else the server answers GOAWAY "too_many_pings").
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                              std::max(1, keepalive_ms / 2));
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+  builder->AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, o.max_concurrent_streams);
+}
+
+}  // namespace rmarl

@@ -1,0 +1,40 @@
+// The one place that builds gRPC channels and configures servers: message-size limits and
+// keepalive on both sides, and a cap on concurrent streams per connection. Every client
+// (actors, learner, rmarlctl, tests) and both servers go through here, so a limit set in
+// the config's `limits` holds everywhere.
+#ifndef RMARL_RPC_CHANNEL_H_
+#define RMARL_RPC_CHANNEL_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/time/time.h"
+#include "grpcpp/channel.h"
+#include "grpcpp/server_builder.h"
+#include "rmarl/v1/config.pb.h"
+
+namespace rmarl {
+
+struct RpcOptions {
+  int64_t max_message_bytes = int64_t{64} << 20;  // Each direction (limits.max_message_bytes).
+  absl::Duration keepalive_time = absl::Seconds(10);     // Ping an idle connection this often.
+  absl::Duration keepalive_timeout = absl::Seconds(10);  // An unanswered ping closes it.
+  int max_concurrent_streams = 256;  // Per connection, server side.
+};
+
+// The options `limits` sets (streams per connection: 4 x max_streams_per_method, one per
+// streaming method).
+RpcOptions RpcOptionsFor(const v1::LimitsConfig& limits);
+
+// A channel to `address` with these limits and keepalive (pings also while no call is open,
+// so a half-open connection is noticed within keepalive_time + keepalive_timeout).
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address,
+                                           const RpcOptions& options = RpcOptions());
+
+// Message sizes, keepalive (and accepting the clients' pings) and the stream cap.
+void ConfigureServer(const RpcOptions& options, grpc::ServerBuilder* builder);
+
+}  // namespace rmarl
+
+#endif  // RMARL_RPC_CHANNEL_H_

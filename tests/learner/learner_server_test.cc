@@ -1,0 +1,137 @@
+// The distributed learner in process against an in-process replay server: the divergence
+// guard and the health signal (issue 13).
+#include "learner/learner_server.h"
+
+#include <filesystem>
+#include <cstring>
+#include <limits>
+
+#include "config/config.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "replay/server.h"
+#include "rmarl/v1/learner.grpc.pb.h"
+#include "rpc/channel.h"
+#include "tests/replay/test_util.h"
+
+namespace rmarl::learner {
+namespace {
+
+using ::testing::HasSubstr;
+
+class LearnerServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "rmarl_learner_server_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::remove_all(dir_);
+    config_ = *ParseExperimentConfig(
+        "", {"env.scenario=simple_push", "algorithm.batch_size=8", "algorithm.learning_starts=8",
+             "algorithm.agents=MADDPG", "algorithm.adversaries=MADDPG",
+             "replay.capacity=1000", "replay.max_chunk_transitions=64",
+             "replay.rate_limiter.samples_per_insert=1000",
+             "replay.rate_limiter.min_size_to_sample=16", "replay.rate_limiter.error_buffer=1e9",
+             "replay.checkpoint_interval_s=0", "actors.chunk_transitions=64",
+             "learner.publish_every_updates=1", "learner.checkpoint_every_updates=1",
+             "learner.max_env_steps=1000000", "limits.max_bad_updates=3",
+             "limits.stall_timeout_s=1"});
+    replay::ReplayServerOptions r;
+    r.config = config_;
+    r.listen = "127.0.0.1:0";
+    r.checkpoint_dir = dir_ + "/replay";
+    replay_ = *replay::ReplayServer::Start(r);
+  }
+
+  std::unique_ptr<LearnerServer> StartLearner() {
+    LearnerServerOptions o;
+    o.config = config_;
+    o.listen = "127.0.0.1:0";
+    o.replay_address = "127.0.0.1:" + std::to_string(replay_->port());
+    o.run_dir = dir_ + "/learner";
+    absl::StatusOr<std::unique_ptr<LearnerServer>> l = LearnerServer::Start(o);
+    EXPECT_TRUE(l.ok()) << l.status();
+    return l.ok() ? *std::move(l) : nullptr;
+  }
+
+  // `rows` transitions straight into the table (no service checks): every value `value`.
+  void Fill(int64_t rows, float value) {
+    const v1::Schema schema = replay_->table().options().schema;
+    v1::TransitionChunk chunk = replay::testing::MakeChunk(schema, 1, seq_, rows, 0.f);
+    ColumnsView view;
+    view.rows = rows;
+    std::vector<ColumnSpec> specs = ColumnsOf(schema);
+    std::vector<const v1::Tensor*> tensors = TensorsOf(chunk.columns());
+    for (size_t c = 0; c < tensors.size(); ++c) {
+      char* data = const_cast<char*>(tensors[c]->data().data());
+      if (c + 2 < tensors.size()) {  // Not done / time_limit.
+        for (int64_t k = 0; k < rows * specs[c].width; ++k) {
+          std::memcpy(data + k * sizeof(float), &value, sizeof(float));
+        }
+      }
+      view.columns.push_back(data);
+    }
+    ASSERT_TRUE(replay_->table().Insert({1, 1, seq_++}, false, view, replay::testing::Soon()).ok());
+  }
+
+  v1::TrainingStatus Status(const LearnerServer& learner) {
+    auto stub =
+        v1::LearnerService::NewStub(MakeChannel("127.0.0.1:" + std::to_string(learner.port())));
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+    v1::TrainingStatus s;
+    EXPECT_TRUE(stub->GetStatus(&context, v1::StatusRequest(), &s).ok());
+    return s;
+  }
+
+  std::string dir_;
+  v1::ExperimentConfig config_;
+  std::unique_ptr<replay::ReplayServer> replay_;
+  uint64_t seq_ = 0;
+};
+
+TEST_F(LearnerServerTest, NonFiniteUpdatesAreNeverPublishedOrCheckpointedAndStopTheLearner) {
+  Fill(64, std::numeric_limits<float>::quiet_NaN());
+  std::unique_ptr<LearnerServer> learner = StartLearner();
+  ASSERT_NE(learner, nullptr);
+  absl::StatusOr<LearnerRunResult> r = learner->Run();
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(r.status().message(), HasSubstr("training diverged: 3 updates in a row"));
+  EXPECT_THAT(r.status().message(), HasSubstr("limits.max_bad_updates"));
+  // No checkpoint was written (the first three updates were all bad) ...
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/learner/algorithm.ckpt"));
+  // ... nothing past the start-up version was published, and the status says why.
+  const v1::TrainingStatus s = Status(*learner);
+  EXPECT_EQ(s.weights_version(), 1u);
+  EXPECT_EQ(s.bad_updates(), 3u);
+  EXPECT_FALSE(s.healthy());
+  EXPECT_THAT(s.health_reason(), HasSubstr("diverged"));
+}
+
+TEST_F(LearnerServerTest, HealthFailsWhenUpdatesStallWhileDataIsReady) {
+  std::unique_ptr<LearnerServer> learner = StartLearner();  // Started, never Run: no updates.
+  ASSERT_NE(learner, nullptr);
+  absl::SleepFor(absl::Milliseconds(1200));  // Past limits.stall_timeout_s.
+  // Not enough data to sample yet (min_size_to_sample 16): waiting is not a stall.
+  EXPECT_TRUE(Status(*learner).healthy()) << Status(*learner).health_reason();
+  Fill(64, 0.5f);
+  const v1::TrainingStatus s = Status(*learner);
+  EXPECT_FALSE(s.healthy());
+  EXPECT_THAT(s.health_reason(), HasSubstr("no update for"));
+  EXPECT_THAT(s.health_reason(), HasSubstr("limits.stall_timeout_s"));
+}
+
+TEST_F(LearnerServerTest, FiniteTrainingPublishesAndCheckpoints) {
+  Fill(64, 0.5f);
+  config_.mutable_learner()->set_max_env_steps(64);  // Done as soon as it sees the 64 rows.
+  std::unique_ptr<LearnerServer> learner = StartLearner();
+  ASSERT_NE(learner, nullptr);
+  absl::StatusOr<LearnerRunResult> r = learner->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->finished);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
+  EXPECT_EQ(Status(*learner).bad_updates(), 0u);
+}
+
+}  // namespace
+}  // namespace rmarl::learner
