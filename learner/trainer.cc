@@ -83,7 +83,12 @@ absl::Status Trainer::Init() {
       cols.emplace_back(static_cast<size_t>(batch) * s.width);
     batch_buffers_.push_back(std::move(cols));
   }
-  if (options_.run_dir.empty()) return absl::OkStatus();
+  return options_.run_dir.empty() ? absl::OkStatus() : OpenRunDir();
+}
+
+// The run directory: the complete config, and the metrics files with their header.
+absl::Status Trainer::OpenRunDir() {
+  const v1::ExperimentConfig& c = options_.config;
   std::error_code ec;
   std::filesystem::create_directories(options_.run_dir, ec);
   if (ec)

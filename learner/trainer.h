@@ -51,6 +51,7 @@ class Trainer {
   struct Window;  // Episode statistics since the last log line.
   explicit Trainer(TrainerOptions options);
   absl::Status Init();
+  absl::Status OpenRunDir();
   void Act();
   absl::Status StoreStep();
   absl::Status UpdateRound();

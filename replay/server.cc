@@ -176,14 +176,9 @@ absl::StatusOr<v1::CheckpointInfo> ReplayServer::RunCheckpoint(bool may_join) {
   return info;
 }
 
-uint64_t ReplayServer::checkpoints_written() const {
+ReplayServer::CheckpointCounts ReplayServer::checkpoint_counts() const {
   absl::MutexLock lock(&coalesce_mu_);
-  return written_;
-}
-
-int ReplayServer::checkpoint_joiners() const {
-  absl::MutexLock lock(&coalesce_mu_);
-  return joiners_;
+  return {written_, joiners_};
 }
 
 absl::Status ReplayServer::Shutdown() {

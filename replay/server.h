@@ -50,8 +50,11 @@ class ReplayServer {
   // costs one write, not one each).
   absl::StatusOr<v1::CheckpointInfo> Checkpoint() ABSL_LOCKS_EXCLUDED(coalesce_mu_);
   // Checkpoints written so far, and calls now waiting on a running one (for tests).
-  uint64_t checkpoints_written() const ABSL_LOCKS_EXCLUDED(coalesce_mu_);
-  int checkpoint_joiners() const ABSL_LOCKS_EXCLUDED(coalesce_mu_);
+  struct CheckpointCounts {
+    uint64_t written = 0;
+    int joiners = 0;
+  };
+  CheckpointCounts checkpoint_counts() const ABSL_LOCKS_EXCLUDED(coalesce_mu_);
 
   // Graceful stop; idempotent. Returns the final checkpoint's status.
   absl::Status Shutdown();

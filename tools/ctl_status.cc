@@ -52,8 +52,8 @@ std::string Ago(int64_t unix_ms) {
   return absl::StrFormat("%.1fs ago", (absl::ToUnixMillis(absl::Now()) - unix_ms) / 1000.0);
 }
 
-std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInfo& r,
-                  const std::string& replay_note) {
+// Run, progress, checkpoints and health.
+std::string TrainingLines(const rmarl::v1::TrainingStatus& s) {
   std::string out;
   absl::StrAppendFormat(
       &out, "run %s  (%s, %s)  up %.0fs%s\n", Printable(s.run_id()),
@@ -85,6 +85,12 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
   absl::StrAppendFormat(
       &out, "health  %s\n",
       s.healthy() ? "ok" : absl::StrCat("FAILING: ", Printable(s.health_reason())));
+  return out;
+}
+
+std::string ReplayLines(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInfo& r,
+                        const std::string& replay_note) {
+  std::string out;
   absl::StrAppendFormat(&out, "\nreplay %s%s\n", Printable(s.replay_address()), replay_note);
   if (r.capacity() > 0) {
     const rmarl::v1::RateLimiterInfo& l = r.rate_limiter();
@@ -97,6 +103,11 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
   } else if (!s.replay_error().empty()) {
     absl::StrAppendFormat(&out, "  not answering: %s\n", Printable(s.replay_error()));
   }
+  return out;
+}
+
+std::string TeamAndActorLines(const rmarl::v1::TrainingStatus& s) {
+  std::string out;
   absl::StrAppendFormat(&out, "\nteams (last %d episodes)\n",
                         s.teams_size() > 0 ? s.teams(0).episodes() : 0);
   for (const rmarl::v1::TeamStatus& t : s.teams()) {
@@ -119,6 +130,11 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
                           a.policy_version(), a.policy_lag(), a.env_steps(), a.episodes());
   }
   return out;
+}
+
+std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInfo& r,
+                  const std::string& replay_note) {
+  return TrainingLines(s) + ReplayLines(s, r, replay_note) + TeamAndActorLines(s);
 }
 
 }  // namespace

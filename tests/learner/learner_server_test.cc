@@ -13,6 +13,7 @@
 #include "rmarl/v1/learner.grpc.pb.h"
 #include "rpc/channel.h"
 #include "tests/replay/test_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace rmarl::learner {
 namespace {
@@ -22,9 +23,7 @@ using ::testing::HasSubstr;
 class LearnerServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "rmarl_learner_server_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(dir_);
+    dir_ = rmarl::testing::FreshTestDir("rmarl_learner_server_");
     config_ = *ParseExperimentConfig(
         "", {"env.scenario=simple_push", "algorithm.batch_size=8", "algorithm.learning_starts=8",
              "algorithm.agents=MADDPG", "algorithm.adversaries=MADDPG",

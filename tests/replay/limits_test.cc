@@ -10,6 +10,7 @@
 #include "replay/client.h"
 #include "replay/server.h"
 #include "tests/replay/test_util.h"
+#include "tests/testing/temp_dir.h"
 
 namespace rmarl::replay {
 namespace {
@@ -20,9 +21,7 @@ using namespace ::rmarl::replay::testing;
 class LimitsTest : public ::testing::Test {
  protected:
   void Start(std::vector<std::string> extra = {}, std::function<void()> hook = nullptr) {
-    dir_ = ::testing::TempDir() + "rmarl_limits_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(dir_);
+    dir_ = rmarl::testing::FreshTestDir("rmarl_limits_");
     std::vector<std::string> set = {
         "replay.capacity=100000", "replay.max_chunk_transitions=1000",
         "replay.rate_limiter.samples_per_insert=1", "replay.rate_limiter.min_size_to_sample=10",
@@ -225,14 +224,14 @@ TEST_F(LimitsTest, ACheckpointStormCostsOneWrite) {
   calls.emplace_back([&] { ok += server_->Checkpoint().ok(); });
   writing.WaitForNotification();  // The first is mid-write.
   for (int i = 0; i < 7; ++i) calls.emplace_back([&] { ok += client_->Checkpoint().ok(); });
-  for (int i = 0; i < 3000 && server_->checkpoint_joiners() < 7; ++i) {
+  for (int i = 0; i < 3000 && server_->checkpoint_counts().joiners < 7; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
-  EXPECT_EQ(server_->checkpoint_joiners(), 7);
+  EXPECT_EQ(server_->checkpoint_counts().joiners, 7);
   release.Notify();
   for (auto& t : calls) t.join();
   EXPECT_EQ(ok.load(), 8);
-  EXPECT_EQ(server_->checkpoints_written(), 1u);
+  EXPECT_EQ(server_->checkpoint_counts().written, 1u);
 }
 
 TEST(ReplayRestoreTest, ACheckpointPathThatCannotBeStatedIsAnErrorNotAnEmptyStart) {

@@ -13,6 +13,7 @@
 #include "replay/server.h"
 #include "tests/replay/test_util.h"
 #include "tests/testing/status_matchers.h"
+#include "tests/testing/temp_dir.h"
 
 namespace rmarl::replay {
 namespace {
@@ -32,9 +33,7 @@ v1::ExperimentConfig SmallConfig(int64_t capacity = 10'000) {
 class ReplayServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "rmarl_service_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(dir_);
+    dir_ = rmarl::testing::FreshTestDir("rmarl_service_");
     ReplayServerOptions options;
     options.config = Config();
     options.listen = "127.0.0.1:0";
