@@ -59,6 +59,7 @@ void RoundPrefetcher::Run() {
     context_ = nullptr;
     if (stopping_) return;
     if (status.ok()) continue;  // The round was delivered: ask for the next.
+    ++failed_calls_;
     if (RetryFor(FromGrpcStatus(status).code()) == Retry::kNow) {
       continue;  // The limiter held the call past its timeout (actors slow or away): again.
     }
@@ -87,6 +88,11 @@ void RoundPrefetcher::Stop() {
     if (context_ != nullptr) context_->TryCancel();
   }
   if (thread_.joinable()) thread_.join();
+}
+
+uint64_t RoundPrefetcher::failed_calls() const {
+  absl::MutexLock lock(&mu_);
+  return failed_calls_;
 }
 
 uint64_t RoundPrefetcher::reconnects() const {

@@ -53,6 +53,8 @@ class RoundPrefetcher {
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);
   // Sample calls that ended in an error other than the limiter's timeout (for tests, logs).
   uint64_t reconnects() const ABSL_LOCKS_EXCLUDED(mu_);
+  // Sample calls that ended in any error (a deadline too: a half-open connection).
+  uint64_t failed_calls() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   void Run() ABSL_LOCKS_EXCLUDED(mu_);
@@ -64,6 +66,7 @@ class RoundPrefetcher {
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   grpc::ClientContext* context_ ABSL_GUARDED_BY(mu_) = nullptr;  // The call in flight.
   uint64_t reconnects_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t failed_calls_ ABSL_GUARDED_BY(mu_) = 0;
   std::thread thread_;
 };
 

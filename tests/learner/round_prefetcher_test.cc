@@ -8,6 +8,7 @@
 #include "gtest/gtest.h"
 #include "replay/server.h"
 #include "tests/replay/test_util.h"
+#include "tests/testing/tcp_proxy.h"
 
 namespace rmarl::learner {
 namespace {
@@ -123,6 +124,35 @@ TEST(RoundPrefetcherTest, ReconnectsUntilTheReplayServerIsBack) {
   ASSERT_NE(again, nullptr) << "port " << port << " could not be bound again";
   Fill(*again, 100);
   EXPECT_NE(prefetcher.Pop(absl::Seconds(30)), nullptr);
+}
+
+TEST(RoundPrefetcherTest, AHalfOpenConnectionIsNoticedWithinTheDeadlineAndTrainingRecovers) {
+  std::unique_ptr<ReplayServer> server = StartReplay("halfopen");
+  ASSERT_NE(server, nullptr);
+  Fill(*server, 1000);
+  rmarl::testing::TcpProxy proxy(server->port());
+  RoundPrefetcherOptions options{"127.0.0.1:" + std::to_string(proxy.port()), 30,
+                                 /*queue_depth=*/1};
+  options.call_timeout = absl::Seconds(2);
+  options.rpc.keepalive_time = absl::Milliseconds(500);
+  options.rpc.keepalive_timeout = absl::Milliseconds(500);
+  options.min_backoff = absl::Milliseconds(10);
+  options.max_backoff = absl::Milliseconds(100);
+  RoundPrefetcher prefetcher(options, nullptr);
+  prefetcher.Start();
+  ASSERT_NE(prefetcher.Pop(absl::Seconds(30)), nullptr);
+  proxy.Freeze();  // Nothing moves, nothing closes: the link is half-open.
+  // Drain what was already on its way, then the next call hangs on the dead link until its
+  // deadline or keepalive ends it (without either it would wait forever).
+  for (int i = 0; i < 10 && prefetcher.Pop(absl::Milliseconds(100)) != nullptr; ++i) {
+  }
+  ASSERT_EQ(prefetcher.Pop(absl::Milliseconds(300)), nullptr) << "the proxy still forwards";
+  for (int i = 0; i < 300 && prefetcher.failed_calls() == 0; ++i) {
+    absl::SleepFor(absl::Milliseconds(100));  // 30 s at most: far past the 2 s deadline.
+  }
+  ASSERT_GT(prefetcher.failed_calls(), 0u);
+  proxy.Thaw();
+  EXPECT_NE(prefetcher.Pop(absl::Seconds(30)), nullptr);  // Rounds flow again.
 }
 
 }  // namespace
