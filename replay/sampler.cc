@@ -57,11 +57,17 @@ void PrioritizedSampler::Sample(int64_t oldest, int64_t size, int64_t capacity, 
 void PrioritizedSampler::Clear() {
   std::fill(tree_.begin(), tree_.end(), 0.0);
   max_priority_ = 1;
+  batch_max_ = 0;
 }
 
 void PrioritizedSampler::SetPriority(int64_t slot, double priority) {
-  max_priority_ = std::max(max_priority_, priority);
+  batch_max_ = std::max(batch_max_, priority);
   SetWeight(slot, std::pow(priority, exponent_));
+}
+
+void PrioritizedSampler::EndPriorityUpdate() {
+  if (batch_max_ > 0) max_priority_ = batch_max_;
+  batch_max_ = 0;
 }
 
 double PrioritizedSampler::Probability(int64_t slot, int64_t size) const {

@@ -34,6 +34,8 @@ class Sampler {
   virtual bool prioritized() const { return false; }
   // Sets the priority of the live row at `slot`; `priority` is finite and >= 0.
   virtual void SetPriority(int64_t /*slot*/, double /*priority*/) {}
+  // Ends one UpdatePriorities call (the SetPriority calls since the last end).
+  virtual void EndPriorityUpdate() {}
   // The probability that one draw from `size` live rows picks `slot`.
   virtual double Probability(int64_t /*slot*/, int64_t size) const {
     return 1.0 / static_cast<double>(size);
@@ -69,7 +71,11 @@ class PrioritizedSampler final : public Sampler {
   void Clear() override;
   std::string Describe() const override;
   bool prioritized() const override { return true; }
+  // New rows get the largest priority of the latest UpdatePriorities call with a positive
+  // one (1 before any): a single outlier (1e100) then raises only the rows inserted until
+  // the next call, not every row for the rest of the run, as "the largest ever" would.
   void SetPriority(int64_t slot, double priority) override;
+  void EndPriorityUpdate() override;
   double Probability(int64_t slot, int64_t size) const override;
 
   double exponent() const { return exponent_; }
@@ -81,7 +87,8 @@ class PrioritizedSampler final : public Sampler {
   const double exponent_;
   int64_t leaves_ = 1;        // Power of two >= capacity.
   std::vector<double> tree_;  // Heap layout: node k has children 2k and 2k+1; leaves at leaves_.
-  double max_priority_ = 1;
+  double max_priority_ = 1;  // What new rows get.
+  double batch_max_ = 0;     // The largest priority of the call in progress.
 };
 
 }  // namespace rmarl::replay

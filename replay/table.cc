@@ -252,6 +252,7 @@ absl::StatusOr<UpdatePrioritiesResult> Table::UpdatePriorities(
     sampler_->SetPriority(static_cast<int64_t>(keys[k] % cap), priorities[k]);
     ++result.updated;
   }
+  sampler_->EndPriorityUpdate();
   return result;
 }
 

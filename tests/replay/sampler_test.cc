@@ -60,7 +60,8 @@ TEST(PrioritizedSamplerTest, NewRowsGetTheLargestPriorityAndZeroRowsAreNeverDraw
   sampler.OnInsert(0, 2);  // Slots 2 and 3 never written: weight 0.
   sampler.SetPriority(0, 5);
   sampler.SetPriority(1, 0);
-  sampler.OnInsert(2, 1);  // Gets 5, the largest so far.
+  sampler.EndPriorityUpdate();
+  sampler.OnInsert(2, 1);  // Gets 5, the largest of the latest update.
   EXPECT_DOUBLE_EQ(sampler.Probability(2, 3), 0.5);
   EXPECT_DOUBLE_EQ(sampler.Probability(1, 3), 0);
   Rng rng(1, 1);
@@ -87,6 +88,28 @@ TableOptions PrioritizedTable(int64_t capacity, double exponent) {
     return std::make_unique<PrioritizedSampler>(cap, exponent);
   };
   return o;
+}
+
+TEST(PrioritizedSamplerTest, OneHugePriorityDoesNotRaiseEveryLaterRow) {
+  PrioritizedSampler sampler(8, 1.0);
+  sampler.OnInsert(0, 2);
+  sampler.SetPriority(0, 1e100);  // One outlier...
+  sampler.EndPriorityUpdate();
+  sampler.OnInsert(2, 1);  // ...raises the rows inserted until the next update,
+  EXPECT_NEAR(sampler.Probability(2, 3), 0.5, 1e-12);
+  sampler.SetPriority(1, 2);  // ...and no row after it: the next update's largest is 2.
+  sampler.SetPriority(2, 2);
+  sampler.EndPriorityUpdate();
+  sampler.OnInsert(3, 1);
+  // Row 3 has priority 2 (weight 2 of a total 1e100 + 6), not 1e100.
+  EXPECT_LT(sampler.Probability(3, 4), 1e-90);
+  // An update whose priorities are all 0 leaves the new-row priority where it was (2).
+  sampler.SetPriority(1, 0);
+  sampler.EndPriorityUpdate();
+  sampler.SetPriority(0, 1);  // The outlier corrected.
+  sampler.EndPriorityUpdate();
+  sampler.OnInsert(4, 1);     // Priority 1: row 0 (1), row 2 (2), row 3 (2), row 4 (1).
+  EXPECT_DOUBLE_EQ(sampler.Probability(4, 5), 1.0 / 6);
 }
 
 TEST(PrioritizedTableTest, KeysNameRowsAndStaleKeysAreCountedAfterEviction) {
