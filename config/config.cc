@@ -260,8 +260,20 @@ v1::LimitsConfig DefaultLimits() {
   l.set_keepalive_time_ms(10'000);
   l.set_keepalive_timeout_ms(10'000);
   l.set_stall_timeout_s(120);
+  l.set_max_replay_actors(100'000);
+  l.set_replay_actor_expiry_s(3'600);
   return l;
 }
+
+namespace {
+// Sets every zero field of `limits` to its default: proto3's MergeFrom copies only the
+// fields that are not zero, so those of `limits` win.
+void FillAbsentLimits(v1::LimitsConfig* limits) {
+  v1::LimitsConfig merged = DefaultLimits();
+  merged.MergeFrom(*limits);
+  *limits = std::move(merged);
+}
+}  // namespace
 
 v1::ExperimentConfig DefaultExperimentConfig() {
   v1::ExperimentConfig c;
@@ -377,7 +389,10 @@ absl::Status ValidateLimits(const v1::LimitsConfig& l, const v1::RateLimiterConf
                                 std::pair{"limits.rpc_deadline_ms", l.rpc_deadline_ms()},
                                 std::pair{"limits.keepalive_time_ms", l.keepalive_time_ms()},
                                 std::pair{"limits.keepalive_timeout_ms", l.keepalive_timeout_ms()},
-                                std::pair{"limits.stall_timeout_s", l.stall_timeout_s()}}) {
+                                std::pair{"limits.stall_timeout_s", l.stall_timeout_s()},
+                                std::pair{"limits.max_replay_actors", l.max_replay_actors()},
+                                std::pair{"limits.replay_actor_expiry_s",
+                                          l.replay_actor_expiry_s()}}) {
     RMARL_RETURN_IF_ERROR(Require(v >= 1, name, v, ">= 1"));
   }
   for (const auto& [name, v] :
@@ -463,9 +478,9 @@ absl::StatusOr<v1::ExperimentConfig> ParseCompleteExperimentConfig(const std::st
                                                                    const std::string& source) {
   v1::ExperimentConfig config;  // No defaults: the file holds every non-zero value.
   RMARL_RETURN_IF_ERROR(MergeText(text, source, &config));
-  // Limits are the service's, not the experiment's: a run directory written before they
-  // existed gets the defaults.
-  if (!config.has_limits()) *config.mutable_limits() = DefaultLimits();
+  // Limits are the service's, not the experiment's: a run directory written before a limit
+  // existed gets its default. Zero is no limit's valid value, so an absent field is one.
+  FillAbsentLimits(config.mutable_limits());
   RMARL_RETURN_IF_ERROR(ValidateExperimentConfig(config));
   return config;
 }

@@ -20,6 +20,8 @@ absl::StatusOr<TableOptions> TableOptionsFromConfig(const v1::ExperimentConfig& 
   t.capacity = config.replay().capacity();
   t.max_chunk_transitions = config.replay().max_chunk_transitions();
   t.max_sequence_gap = config.limits().max_sequence_gap();
+  t.max_actors = config.limits().max_replay_actors();
+  t.actor_expiry = absl::Seconds(config.limits().replay_actor_expiry_s());
   const v1::RateLimiterConfig limiter = EffectiveRateLimiter(config);
   t.rate_limiter.samples_per_insert = limiter.samples_per_insert();
   t.rate_limiter.min_size_to_sample = limiter.min_size_to_sample();

@@ -86,8 +86,10 @@ absl::Status Table::CheckSequence(const ChunkKey& key, bool accept_gap,
   auto it = actors_.find(key.actor_id);
   if (it == actors_.end()) {
     if (static_cast<int64_t>(actors_.size()) >= options_.max_actors) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("actor_id: the sequence table is full (", options_.max_actors, " actors)"));
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "actor_id: the sequence table is full (", options_.max_actors,
+          " actors, limits.max_replay_actors) and none has been idle for ",
+          absl::FormatDuration(options_.actor_expiry), " (limits.replay_actor_expiry_s)"));
     }
     return absl::OkStatus();
   }
@@ -128,6 +130,7 @@ absl::StatusOr<InsertResult> Table::Insert(const ChunkKey& key, bool accept_gap,
                                                    " transitions, got ", chunk.rows));
   }
   InsertResult result;
+  MakeRoomFor(key.actor_id);
   for (int pass = 0; pass < 2; ++pass) {  // Again after waiting: another stream may have won.
     if (absl::Status s = CheckSequence(key, accept_gap, &result); !s.ok()) {
       ++rejected_chunks_;
@@ -149,7 +152,23 @@ absl::StatusOr<InsertResult> Table::Insert(const ChunkKey& key, bool accept_gap,
   a.last_sequence = key.sequence;
   ++a.chunks;
   a.transitions += chunk.rows;
+  a.last_write = Now();
   return result;
+}
+
+absl::Time Table::Now() const { return options_.clock ? options_.clock() : absl::Now(); }
+
+void Table::MakeRoomFor(uint64_t actor_id) {
+  if (static_cast<int64_t>(actors_.size()) < options_.max_actors) return;
+  if (actors_.contains(actor_id)) return;
+  // One sweep frees every idle place, so a full table costs one scan per expiry interval,
+  // not one per new actor.
+  const absl::Time cutoff = Now() - options_.actor_expiry;
+  absl::erase_if(actors_, [&](const auto& entry) {
+    const bool idle = entry.second.last_write <= cutoff;
+    if (idle) ++expired_actors_;
+    return idle;
+  });
 }
 
 void Table::WriteRows(const std::vector<const char*>& src, int64_t rows) {
@@ -311,6 +330,7 @@ void Table::FillInfo(v1::ReplayInfo* info) const {
   info->set_sampler(sampler_->Describe());
   info->set_rejected_chunks(rejected_chunks_);
   info->set_duplicate_chunks(duplicate_chunks_);
+  info->set_expired_actors(expired_actors_);
   v1::RateLimiterInfo* l = info->mutable_rate_limiter();
   l->set_samples_per_insert(limiter_.options().samples_per_insert);
   l->set_min_size_to_sample(limiter_.options().min_size_to_sample);
@@ -418,7 +438,7 @@ absl::Status Table::RestoreCounters(const v1::ReplayCheckpointHeader& h) {
   actors_.clear();
   for (const v1::ActorSequence& s : h.actors()) {
     actors_[s.actor_id()] =
-        ActorState{s.incarnation(), s.last_sequence(), s.chunks(), s.transitions()};
+        ActorState{s.incarnation(), s.last_sequence(), s.chunks(), s.transitions(), Now()};
   }
   return absl::OkStatus();
 }

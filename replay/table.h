@@ -37,7 +37,13 @@ struct TableOptions {
   v1::Schema schema;
   int64_t capacity = 1'000'000;
   int64_t max_chunk_transitions = 4096;
-  int64_t max_actors = 100'000;  // Bound on the sequence table.
+  // Bound on the sequence table (limits.max_replay_actors). When it is full, a new actor
+  // first expires those that have written nothing for `actor_expiry`
+  // (limits.replay_actor_expiry_s); only if none has, it gets RESOURCE_EXHAUSTED.
+  int64_t max_actors = 100'000;
+  absl::Duration actor_expiry = absl::Hours(1);
+  // The table's clock for actor expiry; empty: absl::Now (tests pass a fake).
+  std::function<absl::Time()> clock;
   // Largest forward jump of a sequence that accept_gap may make (limits.max_sequence_gap): a
   // server that lost acked chunks is behind by at most its checkpoint interval's worth.
   uint64_t max_sequence_gap = 1'000'000;
@@ -163,6 +169,7 @@ class Table {
     uint64_t last_sequence = 0;
     uint64_t chunks = 0;
     uint64_t transitions = 0;
+    absl::Time last_write = absl::InfinitePast();
   };
   struct Wait {
     const Table* table;
@@ -177,6 +184,10 @@ class Table {
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void WriteRows(const std::vector<const char*>& src, int64_t rows)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Time Now() const;
+  // Drops the actors idle for options_.actor_expiry when the sequence table is full and
+  // `actor_id` is new.
+  void MakeRoomFor(uint64_t actor_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void FillActors(google::protobuf::RepeatedPtrField<v1::ActorSequence>* out) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void CopySlots(const int64_t* slots, int64_t n, const std::vector<char*>& dest) const
@@ -196,6 +207,7 @@ class Table {
   uint64_t evictions_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t rejected_chunks_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t duplicate_chunks_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t expired_actors_ ABSL_GUARDED_BY(mu_) = 0;
   RateLimiter limiter_ ABSL_GUARDED_BY(mu_);
   int64_t insert_blocked_ns_ ABSL_GUARDED_BY(mu_) = 0;
   int64_t sample_blocked_ns_ ABSL_GUARDED_BY(mu_) = 0;

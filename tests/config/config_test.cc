@@ -156,6 +156,22 @@ TEST(ConfigTest, RunDirectoryConfigsKeepZeroValuesThatDifferFromTheDefaults) {
   EXPECT_EQ(ParseExperimentConfig(text)->env().reward_uncertainty().lambda(), 1.0);
 }
 
+TEST(ConfigTest, ARunDirectoryConfigWithSomeLimitsGetsTheDefaultsOfTheOthers) {
+  // Written by a version that knew fewer limits: those it lacks take their defaults, the
+  // ones it has keep their values.
+  absl::StatusOr<v1::ExperimentConfig> c =
+      ParseExperimentConfig("", {"limits.max_sample_rows=77", "env.reward_uncertainty.lambda=0"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  c->mutable_limits()->clear_max_replay_actors();
+  c->mutable_limits()->clear_stall_timeout_s();
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(*c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->limits().max_sample_rows(), 77);
+  EXPECT_EQ(back->limits().max_replay_actors(), 100'000);
+  EXPECT_EQ(back->limits().stall_timeout_s(), 120);
+  EXPECT_EQ(back->env().reward_uncertainty().lambda(), 0.0);
+}
+
 TEST(ConfigTest, NatureVariantsNameTheBadField) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"algorithm.nature_form=MODEL_CUBE"}, "algorithm.nature_form"},

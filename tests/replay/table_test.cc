@@ -88,6 +88,40 @@ TEST(TableTest, DuplicatesAreDroppedAndGapsRejected) {
   EXPECT_EQ(info.actors(0).last_sequence(), 0u);
 }
 
+TEST(TableTest, AFullSequenceTableExpiresIdleActorsOnly) {
+  absl::Time now = absl::FromUnixSeconds(1'000'000);
+  TableOptions options = SmallTable(100);
+  options.max_actors = 2;
+  options.actor_expiry = absl::Minutes(10);
+  options.clock = [&now] { return now; };
+  auto table = *Table::Create(options);
+  ASSERT_TRUE(Put(*table, 1, 0, 1, 0.0f).ok());
+  now += absl::Minutes(6);
+  ASSERT_TRUE(Put(*table, 2, 0, 1, 0.0f).ok());
+  // Both wrote within the expiry: a third actor is refused, naming both limits.
+  EXPECT_THAT(Put(*table, 3, 0, 1, 0.0f),
+              StatusIs(absl::StatusCode::kResourceExhausted,
+                       AllOf(HasSubstr("limits.max_replay_actors"),
+                             HasSubstr("limits.replay_actor_expiry_s"))));
+  now += absl::Minutes(5);  // Actor 1 idle 11 min, actor 2 idle 5 min.
+  ASSERT_TRUE(Put(*table, 3, 0, 1, 0.0f).ok());
+  v1::ReplayInfo info;
+  table->FillInfo(&info);
+  EXPECT_EQ(info.expired_actors(), 1u);
+  ASSERT_EQ(info.actors_size(), 2);
+  EXPECT_EQ(info.actors(0).actor_id(), 2u);
+  EXPECT_EQ(info.actors(1).actor_id(), 3u);
+  // Actor 2 keeps its sequence: its next chunk continues, a repeat is a duplicate.
+  absl::StatusOr<InsertResult> again = Put(*table, 2, 0, 1, 0.0f);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->duplicate);
+  // An actor already known never triggers a sweep, however long others idle.
+  now += absl::Hours(2);
+  ASSERT_TRUE(Put(*table, 2, 1, 1, 0.0f).ok());
+  table->FillInfo(&info);
+  EXPECT_EQ(info.expired_actors(), 1u);
+}
+
 TEST(TableTest, RejectsBadSampleSizesAndOversizedChunks) {
   auto table = *Table::Create(SmallTable(10));
   Batch batch(table->columns(), 11);
