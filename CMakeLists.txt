@@ -16,6 +16,9 @@ option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
 # engine and the replay server alone.
 option(RMARL_WITH_TORCH "Build the LibTorch targets (learner, actor, rmarlctl)" ON)
 option(RMARL_THREAD_SAFETY "Clang only: -Wthread-safety as errors (scripts/thread-safety-check.sh)" OFF)
+# libFuzzer harnesses (fuzz/, scripts/fuzz.sh): clang only; every target is built with
+# coverage instrumentation, AddressSanitizer and UBSan. Needs RMARL_WITH_TORCH=OFF.
+option(RMARL_FUZZ "Clang only: build the libFuzzer harnesses of fuzz/" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -59,6 +62,15 @@ elseif(NOT RMARL_SANITIZE STREQUAL "" AND NOT RMARL_SANITIZE STREQUAL "OFF")
   message(FATAL_ERROR "RMARL_SANITIZE must be '', 'address' or 'thread', got '${RMARL_SANITIZE}'")
 endif()
 
+if(RMARL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR RMARL_WITH_TORCH)
+    message(FATAL_ERROR "RMARL_FUZZ needs clang and RMARL_WITH_TORCH=OFF (scripts/fuzz.sh sets both)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(proto)
@@ -77,6 +89,9 @@ if(RMARL_WITH_TORCH)
   add_subdirectory(tools)
 endif()
 add_subdirectory(bench)
+if(RMARL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

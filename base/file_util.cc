@@ -74,4 +74,9 @@ absl::Status WriteFileAtomically(const std::string& path, std::string_view bytes
   return SyncDirectory(DirectoryOf(path));
 }
 
+bool IsPlainFileName(std::string_view name) {
+  return !name.empty() && name.size() <= 255 && name != "." && name != ".." &&
+         name.find('/') == std::string_view::npos && name.find('\0') == std::string_view::npos;
+}
+
 }  // namespace rmarl

@@ -18,6 +18,12 @@ absl::Status WriteFileAtomically(const std::string& path, std::string_view bytes
 // archive): fsync `tmp`, rename it over `path`, fsync the directory. Removes `tmp` on failure.
 absl::Status CommitFileAtomically(const std::string& tmp, const std::string& path);
 
+// True for a name that denotes a file directly inside some directory: not empty, at most 255
+// bytes, no '/' or NUL, and not "." or "..". For file names read from files (a learner state
+// naming its algorithm file), so that such a name can never reach outside its directory or
+// be cut short by the C library.
+bool IsPlainFileName(std::string_view name);
+
 // fsync of a directory (what makes a rename in it durable).
 absl::Status SyncDirectory(const std::string& dir);
 

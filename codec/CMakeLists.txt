@@ -1,4 +1,6 @@
 # rmarl_codec: the columnar transition layout (ColumnLayout, ColumnsOf), chunk validation and
-# allocation, and the ChunkBuilder the actor and the trainer share. Depends on base and proto.
-add_library(rmarl_codec columnar.cc chunk_builder.cc)
-target_link_libraries(rmarl_codec PUBLIC rmarl_base rmarl_proto PRIVATE rmarl_warnings)
+# allocation, the ChunkBuilder the actor and the trainer share, and the check of incoming
+# weights (MatchWeights). Depends on base and proto.
+add_library(rmarl_codec columnar.cc chunk_builder.cc weights_check.cc)
+target_link_libraries(rmarl_codec PUBLIC rmarl_base rmarl_proto
+                      PRIVATE absl::flat_hash_map absl::strings rmarl_warnings)

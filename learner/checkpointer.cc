@@ -6,6 +6,7 @@
 #include <iterator>
 #include <utility>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
@@ -128,10 +129,9 @@ absl::StatusOr<std::optional<v1::LearnerState>> Checkpointer::Resume() {
   if (!in) return absl::DataLossError(absl::StrCat(path, ": cannot be read"));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   RMARL_ASSIGN_OR_RETURN(v1::LearnerState state, ParseLearnerState(bytes, path));
-  if (state.algorithm_checkpoint().empty() ||
-      state.algorithm_checkpoint().find('/') != std::string::npos) {
+  if (!IsPlainFileName(state.algorithm_checkpoint())) {
     return absl::DataLossError(absl::StrCat(path, ": algorithm_checkpoint '",
-                                            state.algorithm_checkpoint(),
+                                            absl::CHexEscape(state.algorithm_checkpoint()),
                                             "' is not a file name inside the run directory"));
   }
   RMARL_ASSIGN_OR_RETURN(const uint64_t updates,

@@ -2,6 +2,6 @@
 # layout and reader. LibTorch lives here and in
 # the targets above it (learner, actor, tools), never in base, codec, config, rpc or replay.
 add_library(rmarl_models networks.cc gumbel.cc weights.cc checkpoint.cc)
-target_link_libraries(rmarl_models PUBLIC rmarl_base rmarl_proto ${TORCH_LIBRARIES}
+target_link_libraries(rmarl_models PUBLIC rmarl_base rmarl_proto rmarl_codec ${TORCH_LIBRARIES}
                       PRIVATE rmarl_warnings)
 target_include_directories(rmarl_models SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})

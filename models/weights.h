@@ -10,24 +10,22 @@
 #include <string>
 
 #include "absl/status/status.h"
-#include "google/protobuf/repeated_ptr_field.h"
+#include "codec/weights_check.h"
 #include "rmarl/v1/learner.pb.h"
 
 namespace rmarl::models {
 
-using NamedTensors = google::protobuf::RepeatedPtrField<v1::NamedTensor>;
+using ::rmarl::AllFinite;
+using ::rmarl::NamedTensors;
 
 // Appends every parameter of `module` as "<prefix>.<name>".
 void ExportWeights(const torch::nn::Module& module, const std::string& prefix, NamedTensors* out);
 
-// Copies "<prefix>.<name>" tensors into `module`'s parameters. InvalidArgument naming the
-// tensor if one is missing, has another shape or a wrong byte size, or holds a non-finite
-// value; nothing is copied then. Tensors with other prefixes are ignored.
+// Copies "<prefix>.<name>" tensors into `module`'s parameters, after MatchWeights
+// (codec/weights_check.h) has checked them all: on its InvalidArgument nothing is copied.
+// Tensors with other prefixes are ignored.
 absl::Status ImportWeights(const NamedTensors& tensors, const std::string& prefix,
                            torch::nn::Module& module);
-
-// True when every value of every tensor is finite (what may be published).
-bool AllFinite(const NamedTensors& tensors);
 
 }  // namespace rmarl::models
 

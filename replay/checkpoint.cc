@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -246,6 +247,25 @@ absl::StatusOr<std::pair<v1::ReplayCheckpointTrailer, int64_t>> ReadTrailer(
   return std::make_pair(trailer, size - 16 - static_cast<int64_t>(len));
 }
 
+// A checkpoint holds only what Insert accepted: finite values, done and time_limit 0 or 1. A
+// file whose CRC matches but whose rows do not (written by a broken or hostile program) is
+// refused like a corrupt one, rather than fed to the learner.
+absl::Status CheckRestoredColumn(const std::vector<char>& bytes, const ColumnSpec& col,
+                                 const std::pair<size_t, size_t>& flags, size_t c,
+                                 int64_t rows_before, const std::string& path) {
+  const bool flag = c == flags.first || c == flags.second;
+  const size_t n = bytes.size() / sizeof(float);
+  for (size_t k = 0; k < n; ++k) {
+    float v;
+    std::memcpy(&v, bytes.data() + k * sizeof(float), sizeof(float));
+    if (std::isfinite(v) && (!flag || v == 0.0f || v == 1.0f)) continue;
+    return absl::DataLossError(absl::StrCat(
+        path, ": row ", rows_before + static_cast<int64_t>(k) / col.width, " column ", col.name,
+        " holds ", v, flag ? " (must be 0 or 1)" : " (not finite)", "; the checkpoint is corrupt"));
+  }
+  return absl::OkStatus();
+}
+
 // Rows evicted while the checkpoint was written leave a gap between two blocks; the rows on
 // both sides are kept, renumbered so that they end where the header's total_inserts says (the
 // order, which is all the FIFO needs, is preserved).
@@ -259,6 +279,9 @@ absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointHeader& header,
   }
   table->BeginRestore(header.total_inserts() - static_cast<uint64_t>(trailer.rows()));
   const std::vector<ColumnSpec>& cols = table->columns();
+  const ColumnLayout layout(table->options().schema);
+  const std::pair<size_t, size_t> flags{static_cast<size_t>(layout.done()),
+                                        static_cast<size_t>(layout.time_limit())};
   std::vector<std::vector<char>> buffers(cols.size());
   std::vector<const char*> src(cols.size());
   int64_t rows = 0;
@@ -267,13 +290,16 @@ absl::Status ReadBlocks(Reader& r, const v1::ReplayCheckpointHeader& header,
     uint64_t n = 0, first = 0;
     RMARL_RETURN_IF_ERROR(r.Read(&n, 8, "block header"));
     RMARL_RETURN_IF_ERROR(r.Read(&first, 8, "block header"));
-    if (n == 0 || static_cast<int64_t>(n) > trailer.rows() - rows ||
-        static_cast<int64_t>(n) > table->options().capacity || (b > 0 && first < expected_first)) {
+    // Unsigned comparisons: a count of 2^63 or more must not pass as a negative one.
+    if (n == 0 || n > static_cast<uint64_t>(trailer.rows() - rows) ||
+        n > static_cast<uint64_t>(table->options().capacity) ||
+        (b > 0 && first < expected_first)) {
       return absl::DataLossError(absl::StrCat(path, ": block ", b, " header is corrupt"));
     }
     for (size_t c = 0; c < cols.size(); ++c) {
       buffers[c].resize(n * cols[c].width * sizeof(float));
       RMARL_RETURN_IF_ERROR(r.Read(buffers[c].data(), buffers[c].size(), "rows"));
+      RMARL_RETURN_IF_ERROR(CheckRestoredColumn(buffers[c], cols[c], flags, c, rows, path));
       src[c] = buffers[c].data();
     }
     table->AppendRows(src, static_cast<int64_t>(n));

@@ -22,7 +22,7 @@ ALLOWED = {
     "rpc": {"rpc", "base", "proto"},
     "replay_core": {"replay_core", "base", "codec", "proto"},
     "replay": {"replay", "replay_core", "base", "codec", "proto", "rpc", "config"},
-    "models": {"models", "base", "proto"},
+    "models": {"models", "base", "proto", "codec"},
     "tabular": {"tabular", "base", "proto"},
     "learner": {"learner", "models", "replay", "replay_core", "rpc", "config", "codec", "base",
                 "proto", "envs"},

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake ccache pkg-config
   clang-14  # scripts/thread-safety-check.sh: the locking annotations, checked.
+  libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer and the sanitizers' runtimes for clang-14.
   libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libtorch-dev libopenblas0-openmp

@@ -53,6 +53,7 @@ add_test(NAME envcheck.fails_on_truncated_file
 
 rmarl_gtest(base_config_test
   SOURCES base/rng_test.cc base/atomic_max_test.cc base/stable_hash_test.cc config/config_test.cc
+          codec/weights_check_test.cc
   LIBS rmarl_config
   DEFS RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -146,15 +146,21 @@ TEST(CheckpointerTest, AFailedSaveIsCountedAndKeptForTheStatusUntilOneSucceeds) 
 }
 
 TEST(CheckpointerTest, AStateFileNamingAPathOutsideTheRunDirectoryIsRefused) {
-  const std::string dir = FreshDir("escape");
-  v1::LearnerState s;
-  s.set_algorithm_checkpoint("../elsewhere/algorithm.ckpt");
-  std::ofstream(dir + "/learner_state.pb", std::ios::binary) << FrameLearnerState(s);
-  FakeAlgorithm algo;
-  absl::StatusOr<std::optional<v1::LearnerState>> state =
-      Checkpointer(dir, algo.save(), algo.load()).Resume();
-  EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_THAT(state.status().message(), HasSubstr("algorithm_checkpoint"));
+  // "..", "." and a NUL (found by fuzz/learner_state_fuzz: the C library would open the name
+  // cut at the NUL, another file than the one named) are refused like a path.
+  for (const std::string& name :
+       {std::string("../elsewhere/algorithm.ckpt"), std::string(".."), std::string("."),
+        std::string("algorithm.ckpt\0x", 16), std::string(300, 'a')}) {
+    const std::string dir = FreshDir("escape");
+    v1::LearnerState s;
+    s.set_algorithm_checkpoint(name);
+    std::ofstream(dir + "/learner_state.pb", std::ios::binary) << FrameLearnerState(s);
+    FakeAlgorithm algo;
+    absl::StatusOr<std::optional<v1::LearnerState>> state =
+        Checkpointer(dir, algo.save(), algo.load()).Resume();
+    EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss) << name;
+    EXPECT_THAT(state.status().message(), HasSubstr("algorithm_checkpoint"));
+  }
 }
 
 TEST(CheckpointerTest, AnUnloadableAlgorithmFileFailsResume) {

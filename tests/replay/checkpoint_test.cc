@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <cstring>
 #include <thread>
 
 #include "absl/synchronization/notification.h"
@@ -124,10 +126,54 @@ TEST(CheckpointTest, CorruptOrTruncatedFilesAreDataLossNeverSilentlyUsed) {
   EXPECT_THAT(RestoreCheckpoint(path, t3.get()),
               StatusIs(absl::StatusCode::kDataLoss, HasSubstr("magic")));
 
+  // Found by fuzz/replay_checkpoint_fuzz: a block row count of 2^63 or more passed the
+  // bounds as a negative number, and the buffer for it threw (the server aborted).
+  std::filesystem::copy_file(path + ".orig", path,
+                             std::filesystem::copy_options::overwrite_existing);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    uint64_t header_len = 0;
+    f.seekg(8);
+    f.read(reinterpret_cast<char*>(&header_len), 8);
+    const uint64_t huge = (uint64_t{1} << 63) | 5;
+    f.seekp(static_cast<std::streamoff>(16 + header_len));  // The first block's row count.
+    f.write(reinterpret_cast<const char*>(&huge), 8);
+  }
+  auto t5 = *Table::Create(SmallTable(50));
+  EXPECT_THAT(RestoreCheckpoint(path, t5.get()),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("block 0 header is corrupt")));
+
   std::ofstream(path, std::ios::trunc) << "not a checkpoint";
   auto t4 = *Table::Create(SmallTable(50));
   EXPECT_THAT(RestoreCheckpoint(path, t4.get()), StatusIs(absl::StatusCode::kDataLoss));
   EXPECT_THAT(RestoreCheckpoint(dir + "/missing", t4.get()), StatusIs(absl::StatusCode::kNotFound));
+}
+
+TEST(CheckpointTest, RowsInsertWouldRefuseAreDataLossEvenWithAValidCrc) {
+  // Found by fuzz/replay_checkpoint_fuzz: the CRC proves a file intact, not its rows valid.
+  // The table itself takes any view (the service validates), so a table holding such rows
+  // writes a checkpoint whose CRC matches.
+  for (const auto& [column_from_end, value] :
+       {std::pair{3, std::numeric_limits<float>::quiet_NaN()}, std::pair{2, 0.5f}}) {
+    auto table = *Table::Create(SmallTable(50));
+    v1::TransitionChunk c = MakeChunk(table->options().schema, 1, 0, 4, 0.0f);
+    std::string* data = c.mutable_columns()->mutable_done()->mutable_data();
+    if (column_from_end == 3) {  // The last agent's next_obs.
+      data = c.mutable_columns()->mutable_agents(2)->mutable_next_obs()->mutable_data();
+    }
+    std::memcpy(data->data() + 2 * sizeof(float), &value, sizeof(float));
+    ColumnsView view;  // Unchecked, as ViewColumns would refuse the NaN.
+    view.rows = 4;
+    for (const v1::Tensor* t : TensorsOf(c.columns())) view.columns.push_back(t->data().data());
+    ASSERT_TRUE(table->Insert({1, 1, 0}, false, view, Soon()).ok());
+    const std::string dir = TempDir("invalid_rows");
+    ASSERT_TRUE(WriteCheckpoint(*table, dir).ok());
+    auto fresh = *Table::Create(SmallTable(50));
+    EXPECT_THAT(RestoreCheckpoint(dir + "/replay.ckpt", fresh.get()),
+                StatusIs(absl::StatusCode::kDataLoss,
+                         AllOf(HasSubstr(column_from_end == 3 ? "not finite" : "must be 0 or 1"),
+                               HasSubstr("row "))));
+  }
 }
 
 TEST(CheckpointTest, MismatchedSchemaOrCapacityIsAClearError) {
