@@ -3,20 +3,23 @@
 # each one: first over its kept regression inputs (tests/data/fuzz/NAME/, every crash ever
 # found), then for N executions from its seed corpus (which the harness writes itself, from
 # real messages and files) and its working corpus (kept in the build folder between runs).
-#   scripts/fuzz.sh [--runs N] [--only NAME] [--build_dir DIR]   (defaults: 10000, all, build-fuzz)
-# Prints one line per harness (executions, crashes, corpus, seconds) and writes
-# DIR/fuzz-summary.json. Exit 1 if any harness crashed or failed an invariant; the input is
+#   scripts/fuzz.sh [--runs N] [--only NAME[,NAME...]] [--build_dir DIR] [--summary FILE]
+#   (defaults: 10000 runs, every harness, build-fuzz, DIR/fuzz-summary.json)
+# Prints one line per harness (executions, crashes, corpus, seconds) and writes the summary
+# (JSON) after each. Exit 1 if any harness crashed or failed an invariant; the input is
 # kept in DIR/crashes/NAME/ (copy it to tests/data/fuzz/NAME/ with the fix).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-RUNS=10000 ONLY="" DIR=build-fuzz
+RUNS=10000 ONLY="" DIR=build-fuzz SUMMARY=""
 while (($#)); do
   case $1 in
     --runs) RUNS=$2; shift 2 ;;
     --only) ONLY=$2; shift 2 ;;
     --build_dir) DIR=$2; shift 2 ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
-    *) echo "fuzz.sh: unknown argument '$1' (--runs N, --only NAME, --build_dir DIR)" >&2; exit 2 ;;
+    --summary) SUMMARY=$2; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) echo "fuzz.sh: unknown argument '$1' (--runs N, --only NAMES, --build_dir DIR, --summary FILE)" >&2
+       exit 2 ;;
   esac
 done
 [[ $RUNS =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --runs must be a number, got '$RUNS'" >&2; exit 2; }
@@ -26,9 +29,13 @@ CXX_BIN=$(command -v clang++-14 || command -v clang++ || true)
 HARNESSES=(insert_fuzz prioritized_fuzz replay_checkpoint_fuzz learner_state_fuzz config_fuzz
            robust_game_fuzz golden_fuzz weights_fuzz)
 if [[ -n $ONLY ]]; then
-  [[ " ${HARNESSES[*]} " == *" $ONLY "* ]] || { echo "fuzz.sh: no harness '$ONLY' (${HARNESSES[*]})" >&2; exit 2; }
-  HARNESSES=("$ONLY")
+  IFS=, read -r -a chosen <<<"$ONLY"
+  for h in "${chosen[@]}"; do
+    [[ " ${HARNESSES[*]} " == *" $h "* ]] || { echo "fuzz.sh: no harness '$h' (${HARNESSES[*]})" >&2; exit 2; }
+  done
+  HARNESSES=("${chosen[@]}")
 fi
+SUMMARY=${SUMMARY:-$DIR/fuzz-summary.json}
 
 mkdir -p "$DIR"
 cmake -S . -B "$DIR" -DCMAKE_CXX_COMPILER="$CXX_BIN" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -41,7 +48,7 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=0
 json="["
-echo "[]" >"$DIR/fuzz-summary.json"
+echo "[]" >"$SUMMARY"
 for h in "${HARNESSES[@]}"; do
   bin="$DIR/fuzz/$h"
   seeds="$DIR/seeds/$h" corpus="$DIR/corpus/$h" crashes="$DIR/crashes/$h" log="$DIR/logs/$h.log"
@@ -80,7 +87,7 @@ for h in "${HARNESSES[@]}"; do
     "$h" "$execs" "$found" "$units" "$kept" "$secs" "$status"
   json+=$(printf '%s{"harness":"%s","executions":%s,"crashes":%d,"corpus":%d,"regressions":%d,"seconds":%s}' \
     "$([[ $json == "[" ]] || echo ,)" "$h" "$execs" "$found" "$units" "$kept" "$secs")
-  echo "$json]" >"$DIR/fuzz-summary.json"  # After each harness: a long run shows progress.
+  echo "$json]" >"$SUMMARY"  # After each harness: a long run shows progress.
 done
-echo "fuzz.sh: summary in $DIR/fuzz-summary.json"
+echo "fuzz.sh: summary in $SUMMARY"
 exit "$failed"
