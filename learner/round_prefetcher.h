@@ -36,7 +36,7 @@ struct RoundPrefetcherOptions {
   // Deadline of each Sample call: the limiter's wait plus limits.rpc_deadline_ms. With the
   // channel's keepalive, a half-open connection ends the call instead of hanging it.
   absl::Duration call_timeout = absl::Seconds(40);
-  RpcOptions rpc;
+  RpcOptions rpc{};
 };
 
 class RoundPrefetcher {
