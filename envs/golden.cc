@@ -326,6 +326,8 @@ absl::StatusOr<GoldenEpisode> ParseGoldenEpisode(std::string_view json_text) {
   } catch (const Json::parse_error& e) {
     return absl::InvalidArgumentError(
         absl::StrCat("malformed JSON at byte ", e.byte, ": ", e.what()));
+  } catch (const Json::exception& e) {  // E.g. out_of_range: a number beyond binary64.
+    return absl::InvalidArgumentError(absl::StrCat("malformed JSON: ", e.what()));
   }
   return ParseRoot(root);
 }

@@ -142,6 +142,10 @@ TEST(BadInputTest, MalformedOrTruncatedGoldenFilesAreErrorsNotCrashes) {
         << "cut at " << cut;
   }
   EXPECT_THAT(ParseGoldenEpisode("[1, 2]"), StatusIs(kInvalid, HasSubstr("(root)")));
+  // Found by fuzz/golden_fuzz: a number beyond binary64 made the JSON library throw
+  // out_of_range, not parse_error, and the uncaught exception ended the process.
+  EXPECT_THAT(ParseGoldenEpisode("{\"seed\": -0.9E28512}"),
+              StatusIs(kInvalid, HasSubstr("number overflow")));
   EXPECT_THAT(LoadGoldenEpisode("/nonexistent/file.json"),
               StatusIs(absl::StatusCode::kNotFound, HasSubstr("/nonexistent/file.json")));
 }
