@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -48,7 +49,14 @@ absl::Status CheckTensor(const std::string& field, const v1::Tensor& t, int64_t 
         field, ": data has ", t.data().size(), " bytes, shape ", ShapeString(t), " needs ", bytes));
   }
   const char* p = t.data().data();
-  for (uint64_t k = 0; k < bytes / sizeof(float); ++k) {
+  const uint64_t n = bytes / sizeof(float);
+  bool all_finite = true;  // First a pass without an early exit, which vectorizes.
+  for (uint64_t k = 0; k < n; ++k) {
+    float v;
+    std::memcpy(&v, p + k * sizeof(float), sizeof(float));
+    all_finite &= std::fabs(v) <= std::numeric_limits<float>::max();  // False for NaN, inf.
+  }
+  for (uint64_t k = 0; !all_finite && k < n; ++k) {
     float v;
     std::memcpy(&v, p + k * sizeof(float), sizeof(float));
     if (!std::isfinite(v)) {

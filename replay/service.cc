@@ -61,6 +61,24 @@ absl::Status ReplayServiceImpl::CheckSampleRequest(const v1::SampleRequest& r) c
   return absl::OkStatus();
 }
 
+namespace {
+
+// True when every value is in [lo, hi]; false for NaN, as every comparison with NaN is. No
+// early exit, so the loop vectorizes: this runs over every inserted value.
+bool AllWithin(const float* v, int64_t n, double lo, double hi) {
+  bool ok = true;
+  for (int64_t k = 0; k < n; ++k) ok &= (v[k] >= lo) & (v[k] <= hi);
+  return ok;
+}
+
+bool AllZeroOrOne(const float* v, int64_t n) {
+  bool ok = true;
+  for (int64_t k = 0; k < n; ++k) ok &= (v[k] == 0.0f) | (v[k] == 1.0f);
+  return ok;
+}
+
+}  // namespace
+
 absl::Status ReplayServiceImpl::CheckValues(const ColumnsView& chunk) const {
   const std::vector<ColumnSpec>& specs = table_->columns();
   const ColumnLayout layout = *ColumnLayout::OfColumns(specs.size());
@@ -70,16 +88,14 @@ absl::Status ReplayServiceImpl::CheckValues(const ColumnsView& chunk) const {
                       static_cast<int>(c) == layout.time_limit();
     const int64_t n = chunk.rows * specs[c].width;
     const float* v = reinterpret_cast<const float*>(chunk.columns[c]);
-    for (int64_t k = 0; k < n; ++k) {
+    if (flag ? AllZeroOrOne(v, n) : AllWithin(v, n, -bound, bound)) continue;
+    for (int64_t k = 0; k < n; ++k) {  // A bad value: find the first, to name it.
       const float x = v[k];
-      // One comparison rejects NaN too (every comparison with NaN is false).
-      const bool ok = flag ? (x == 0.0f || x == 1.0f) : (x >= -bound && x <= bound);
-      if (!ok) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "chunk.columns.", specs[c].name, "[", k / specs[c].width, "]: ", x,
-            flag ? " is not 0 or 1" : absl::StrCat(" is outside +-limits.max_abs_value (",
-                                                   bound, ")")));
-      }
+      if (flag ? (x == 0.0f || x == 1.0f) : (x >= -bound && x <= bound)) continue;
+      return absl::InvalidArgumentError(absl::StrCat(
+          "chunk.columns.", specs[c].name, "[", k / specs[c].width, "]: ", x,
+          flag ? " is not 0 or 1"
+               : absl::StrCat(" is outside +-limits.max_abs_value (", bound, ")")));
     }
   }
   return absl::OkStatus();
