@@ -173,7 +173,9 @@ int64_t ResidentBytes() {
   while (std::getline(in, line)) {
     if (absl::StartsWith(line, "VmRSS:")) {
       int64_t kb = 0;
-      absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(6, line.size() - 9)), &kb);
+      if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(6, line.size() - 9)), &kb)) {
+        return 0;
+      }
       return kb * 1024;
     }
   }

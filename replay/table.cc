@@ -164,11 +164,12 @@ void Table::MakeRoomFor(uint64_t actor_id) {
   // One sweep frees every idle place, so a full table costs one scan per expiry interval,
   // not one per new actor.
   const absl::Time cutoff = Now() - options_.actor_expiry;
-  absl::erase_if(actors_, [&](const auto& entry) {
-    const bool idle = entry.second.last_write <= cutoff;
-    if (idle) ++expired_actors_;
-    return idle;
-  });
+  // The count is taken from the size change: clang's thread-safety analysis cannot see that
+  // a lambda runs under mu_.
+  const size_t before = actors_.size();
+  absl::erase_if(actors_,
+                 [cutoff](const auto& entry) { return entry.second.last_write <= cutoff; });
+  expired_actors_ += before - actors_.size();
 }
 
 void Table::WriteRows(const std::vector<const char*>& src, int64_t rows) {
