@@ -36,6 +36,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 of bearer tokens (gRPC links it anyway).
 if(RMARL_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()

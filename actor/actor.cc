@@ -26,7 +26,7 @@ int64_t NowMicros() { return absl::ToUnixMicros(absl::Now()); }
 
 // The replay server's schema, waiting (with backoff) for it to answer.
 absl::StatusOr<v1::Schema> ServerSchema(const ActorOptions& o) {
-  replay::ReplayClient client(o.replay_address);
+  replay::ReplayClient client(o.replay_address, RpcOptionsFor(o.config.limits(), o.security));
   Backoff backoff(absl::Milliseconds(100), absl::Seconds(2));
   const absl::Time give_up = absl::Now() + o.startup_timeout;
   for (;;) {
@@ -131,7 +131,9 @@ absl::Status ActorLoop::Init() {
   policy_options.seed = seed_;
   policy_ = std::make_unique<Policy>(policy_options);
 
+  const RpcOptions rpc = RpcOptionsFor(c.limits(), o_.security);
   WriterOptions writer_options;
+  writer_options.rpc = rpc;
   writer_options.address = o_.replay_address;
   writer_options.actor_id = o_.actor_id;
   writer_options.incarnation = incarnation_;
@@ -139,8 +141,11 @@ absl::Status ActorLoop::Init() {
   writer_options.ack_timeout =
       std::max(absl::Seconds(30), 3 * absl::Milliseconds(c.replay().rate_limiter().timeout_ms()));
   writer_ = std::make_unique<Writer>(writer_options);
-  weights_ = std::make_unique<WeightSubscriber>(o_.learner_address, o_.actor_id);
-  reporter_ = std::make_unique<EpisodeReporter>(o_.learner_address, o_.actor_id, incarnation_);
+  weights_ = std::make_unique<WeightSubscriber>(o_.learner_address, o_.actor_id,
+                                                absl::Minutes(30), rpc);
+  reporter_ = std::make_unique<EpisodeReporter>(
+      o_.learner_address, o_.actor_id, incarnation_, absl::Seconds(1), 10'000,
+      static_cast<size_t>(std::max(1, c.limits().max_episodes_per_report())), rpc);
   TakeFirstWeights();
   log_->info("actor {} (incarnation {:x}): {} x {} on replay {} / learner {}, policy version {}",
              o_.actor_id, incarnation_, k_, info_.name, o_.replay_address, o_.learner_address,

@@ -12,6 +12,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "actor/writer.h"
+#include "rpc/security.h"
 #include "rmarl/v1/config.pb.h"
 
 namespace rmarl::actor {
@@ -28,6 +29,7 @@ struct ActorOptions {
   absl::Duration first_weights_wait = absl::Seconds(10);
   absl::Duration flush_timeout = absl::Seconds(10);  // On stop: for unacked chunks.
   const std::atomic<bool>* stop = nullptr;
+  ClientSecurity security;  // TLS and the actor's token on every channel.
 };
 
 struct ActorResult {

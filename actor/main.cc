@@ -3,7 +3,8 @@
 //               [--learner=HOST:PORT] [--actor_id=N] [--envs=K] [--seed=S]
 //               [--max_env_steps=N] [--log_level=info]
 // Addresses default to the config's. --actor_id 0 derives a stable id from the host name (one
-// per container or pod replica). SIGTERM / SIGINT: flush unacked chunks (bounded), exit 0.
+// per container or pod replica), or, with --token_file, from the token's name (the only id
+// the servers then accept from it). SIGTERM / SIGINT: flush unacked chunks (bounded), exit 0.
 // Exit codes: 0 done, 1 runtime error, 2 bad flags or config (the message names the field).
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "absl/flags/usage.h"
 #include "actor/actor.h"
 #include "config/config.h"
+#include "rpc/security_flags.h"
 #include "base/logging.h"
 #include "base/malloc_tuning.h"
 #include "base/stable_hash.h"
@@ -50,12 +52,29 @@ int main(int argc, char** argv) {
   }
   rmarl::actor::ActorOptions o;
   o.config = *config;
+  rmarl::ApplySecurityFlags(o.config.mutable_security());
+  absl::StatusOr<rmarl::ClientSecurity> security = rmarl::ClientSecurityFrom(o.config.security());
+  if (!security.ok()) {
+    log->error("{}", security.status().ToString());
+    return 2;
+  }
+  o.security = *security;
   o.replay_address = absl::GetFlag(FLAGS_replay).empty() ? config->addresses().replay()
                                                          : absl::GetFlag(FLAGS_replay);
   o.learner_address = absl::GetFlag(FLAGS_learner).empty() ? config->addresses().learner()
                                                            : absl::GetFlag(FLAGS_learner);
   o.actor_id = absl::GetFlag(FLAGS_actor_id);
-  if (o.actor_id == 0) {
+  if (o.security.token && !o.security.token->shared()) {
+    // A token names its holder, and the servers accept this actor's writes only under the
+    // id of that name.
+    const uint64_t own = rmarl::ActorIdForName(o.security.token->name);
+    if (o.actor_id != 0 && o.actor_id != own) {
+      log->error("--actor_id: {} is not the id of this actor's token '{}' ({}); leave it 0",
+                 o.actor_id, o.security.token->name, own);
+      return 2;
+    }
+    o.actor_id = own;
+  } else if (o.actor_id == 0) {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
     o.actor_id = rmarl::StableActorId(host);

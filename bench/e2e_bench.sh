@@ -6,14 +6,16 @@
 # single-process trainer (rmarl-train) on the same config, 1 env and 64 envs.
 #
 #   bench/e2e_bench.sh [--actors "1 2 4"] [--warmup_s 10] [--window_s 30] [--set a=b,...]
-#                      [--json_out FILE]
+#                      [--json_out FILE] [--tls] [--no_trainer]
 #
+# --tls: the cluster with mutual TLS and per-actor tokens (scripts/make-certs.sh), as
+# scripts/launch-local.sh runs it. --no_trainer: skip the rmarl-train figures.
 # Default config: the embedded default (simple_spread, R-MADDPG both teams, lambda 1,
 # batch 1024, 64 envs per actor). BUILD_DIR (default build) picks the binaries, e.g. a
 # pre-change build for side-by-side runs. Table on stderr, JSON on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT=""
+ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT="" TLS=0 TRAINER=1
 while (($#)); do
   case "$1" in
     --actors) ACTORS=$2; shift 2 ;;
@@ -21,6 +23,8 @@ while (($#)); do
     --window_s) WINDOW=$2; shift 2 ;;
     --set) SET=$2; shift 2 ;;
     --json_out) JSON_OUT=$2; shift 2 ;;
+    --tls) TLS=1; shift ;;
+    --no_trainer) TRAINER=0; shift ;;
     *) echo "e2e_bench: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -33,7 +37,23 @@ PIDS=()
 cleanup() { for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap 'cleanup; rm -rf "$WORK"' EXIT
 
-status_json() { $B/tools/rmarlctl status --learner="$1" --json --timeout_s=5; }
+SEC_REPLAY=() SEC_LEARNER=() SEC_ADMIN=()
+if ((TLS)); then
+  C=$WORK/credentials
+  scripts/make-certs.sh "$C" --actors 8 >/dev/null
+  SEC_REPLAY=("--tls_cert=$C/replay.pem" "--tls_key=$C/replay.key" "--tls_ca=$C/ca.pem" "--tokens_file=$C/tokens.txt")
+  SEC_LEARNER=("--tls_cert=$C/learner.pem" "--tls_key=$C/learner.key" "--tls_ca=$C/ca.pem"
+               "--tokens_file=$C/tokens.txt" "--token_file=$C/learner.token")
+  SEC_ADMIN=("--tls_cert=$C/admin.pem" "--tls_key=$C/admin.key" "--tls_ca=$C/ca.pem" "--token_file=$C/admin.token")
+fi
+actor_security() {  # i
+  if ((TLS)); then
+    echo "--tls_cert=$C/actor.pem --tls_key=$C/actor.key --tls_ca=$C/ca.pem --token_file=$C/actor-$1.token"
+  else
+    echo "--actor_id=$1"
+  fi
+}
+status_json() { $B/tools/rmarlctl status ${SEC_ADMIN[@]+"${SEC_ADMIN[@]}"} --learner="$1" --json --timeout_s=5; }
 field() {  # json-file python-expression
   python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -44,15 +64,16 @@ for n in $ACTORS; do
   OV="--set=checkpoint.dir=$D/ckpt,replay.checkpoint_interval_s=0,learner.checkpoint_every_updates=1000000"
   [[ -n $SET ]] && OV="$OV,$SET"
   PIDS=()
-  $B/replay/rmarl-replay "$OV" --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
+  $B/replay/rmarl-replay "$OV" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
   for _ in $(seq 100); do [[ -s $D/rport ]] && break; sleep 0.1; done
   R=127.0.0.1:$(cat "$D/rport")
-  $B/learner/rmarl-learner "$OV" --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
+  $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
     --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
   for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
   L=127.0.0.1:$(cat "$D/lport")
   for i in $(seq 1 "$n"); do
-    $B/actor/rmarl-actor "$OV" --replay="$R" --learner="$L" --actor_id="$i" 2>"$D/actor$i.log" & PIDS+=($!)
+    # shellcheck disable=SC2046  # Word splitting of the flag list is intended.
+    $B/actor/rmarl-actor "$OV" --replay="$R" --learner="$L" $(actor_security "$i") 2>"$D/actor$i.log" & PIDS+=($!)
   done
   echo "e2e_bench: $n actor(s): waiting for learning to start..." >&2
   for _ in $(seq 600); do
@@ -64,13 +85,13 @@ for n in $ACTORS; do
   status_json "$L" > "$D/a.json"; T0=$(date +%s.%N)
   sleep "$WINDOW"
   status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
-  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" <<'PY'
+  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" <<'PY'
 import json, sys
 a = json.load(open(sys.argv[1]))["status"]; b = json.load(open(sys.argv[2]))["status"]
 dt = float(sys.argv[4]) - float(sys.argv[3]); n = int(sys.argv[5])
 steps = (int(b["env_steps"]) - int(a["env_steps"])) / dt
 upd = (int(b["updates"]) - int(a["updates"])) / dt
-print(json.dumps({"mode": "cluster", "actors": n, "env_steps_per_s": round(steps, 1),
+print(json.dumps({"mode": "cluster", "tls": bool(int(sys.argv[6])), "actors": n, "env_steps_per_s": round(steps, 1),
                   "updates_per_s": round(upd, 2),
                   "env_steps_per_update": round(steps / upd, 1) if upd else None,
                   "weight_swap_p50_ms": int(b["weight_swap_latency_p50_us"]) / 1000,
@@ -82,10 +103,11 @@ PY
   RESULTS+=("$RESULT")
   cleanup
 done
+TRAINER_ENVS="1 64"; ((TRAINER)) || TRAINER_ENVS=""
 
 # The single-process trainer on the same config: steady rate between the 2000- and
 # 4000-episode rows (learning starts at episode 1024).
-for envs in 1 64; do
+for envs in $TRAINER_ENVS; do
   D=$WORK/train$envs
   TSET="--set=checkpoint.dir=$D/ckpt"; [[ -n $SET ]] && TSET="$TSET,$SET"
   $B/learner/rmarl-train "$TSET" --run_dir="$D" --episodes=4000 --envs="$envs" \

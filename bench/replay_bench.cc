@@ -5,12 +5,15 @@
 //           8 concurrent Insert streams (each keeps up to --window chunks unacked);
 //   sample: batches/s of --batch transitions on one Sample stream;
 //   memory: resident set of this process (server, client and echo service together) with
-//           1e6 transitions stored, against their raw payload.
+//           1e6 transitions stored, against their raw payload;
+//   tls:    with --credentials=DIR (scripts/make-certs.sh DIR), insert and sample again
+//           against a second replay server with mutual TLS and tokens (the admin
+//           credential), alternating with the plaintext server rep by rep: TLS/plaintext.
 // The rate limiter is configured never to block: this measures the data path. Each figure is
 // the median of --reps runs; each ratio is taken within a run. Table on stderr, JSON on stdout.
 //
 // usage: replay_bench [--transitions=N] [--chunk=640] [--batch=1024] [--batches=N]
-//                     [--reps=3] [--window=8] [--json_out=FILE]
+//                     [--reps=3] [--window=8] [--json_out=FILE] [--credentials=DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -45,6 +48,7 @@ struct Flags {
   int64_t reps = 3;
   int64_t window = 8;
   std::string json_out;
+  std::string credentials;  // make-certs.sh output: also measure TLS + tokens.
 };
 
 class EchoService final : public Echo::Service {
@@ -186,12 +190,13 @@ struct Figure {
   std::string name;
   double replay = 0, raw = 0, ratio = 0;  // Medians; ratio = median of per-run ratios.
   std::string unit;
+  std::string baseline = "raw_grpc";  // What `raw` is: a bare echo service, or "plaintext".
 };
 
 // Prints a figure as soon as it is measured (progress for a run of a few minutes).
 void Report(const Figure& g) {
-  std::fprintf(stderr, "%-20s replay %12.0f %-14s raw gRPC %12.0f   ratio %.2f\n", g.name.c_str(),
-               g.replay, g.unit.c_str(), g.raw, g.ratio);
+  std::fprintf(stderr, "%-22s replay %12.0f %-14s %-9s %12.0f   ratio %.2f\n", g.name.c_str(),
+               g.replay, g.unit.c_str(), g.baseline.c_str(), g.raw, g.ratio);
 }
 
 int Main(int argc, char** argv) {
@@ -203,9 +208,9 @@ int Main(int argc, char** argv) {
                    {"--batches", &f.batches},
                    {"--reps", &f.reps},
                    {"--window", &f.window}},
-                  {{"--json_out", &f.json_out}},
+                  {{"--json_out", &f.json_out}, {"--credentials", &f.credentials}},
                   "replay_bench [--transitions=N] [--chunk=640] [--batch=1024] [--batches=N] "
-                  "[--reps=3] [--window=8] [--json_out=FILE]")) {
+                  "[--reps=3] [--window=8] [--json_out=FILE] [--credentials=DIR]")) {
     return 2;
   }
   const std::string dir = std::filesystem::temp_directory_path() / "rmarl_replay_bench";
@@ -301,6 +306,57 @@ int Main(int argc, char** argv) {
                           ckpt->transitions(), ckpt->bytes(), ckpt->duration_ms(),
                           ckpt->max_lock_hold_us());
   }
+  if (!f.credentials.empty()) {
+    // The same server with mutual TLS and tokens; plaintext and TLS alternate rep by rep, so
+    // each ratio compares neighbours in time.
+    const std::string& c = f.credentials;
+    replay::ReplayServerOptions secure = options;
+    secure.checkpoint_dir = dir + "/tls";
+    v1::SecurityConfig* sec = secure.config.mutable_security();
+    sec->set_tls_cert(c + "/replay.pem");
+    sec->set_tls_key(c + "/replay.key");
+    sec->set_tls_ca(c + "/ca.pem");
+    sec->set_tokens_file(c + "/tokens.txt");
+    auto tls_server = replay::ReplayServer::Start(secure);
+    v1::SecurityConfig admin;
+    admin.set_tls_cert(c + "/admin.pem");
+    admin.set_tls_key(c + "/admin.key");
+    admin.set_tls_ca(c + "/ca.pem");
+    admin.set_token_file(c + "/admin.token");
+    absl::StatusOr<ClientSecurity> client_security = ClientSecurityFrom(admin);
+    if (!tls_server.ok() || !client_security.ok()) {
+      std::fprintf(stderr, "--credentials: %s\n",
+                   (!tls_server.ok() ? tls_server.status() : client_security.status())
+                       .ToString()
+                       .c_str());
+      return 1;
+    }
+    RpcOptions rpc;
+    rpc.security = *client_security;
+    replay::ReplayClient tls_client(absl::StrCat("localhost:", (*tls_server)->port()), rpc);
+    for (int streams : {1, 4, 8}) {
+      std::vector<double> plain, tls, tls_ratio;
+      for (int64_t r = 0; r < f.reps; ++r) {
+        plain.push_back(InsertRate(client, prototype, streams, f.transitions, f.window, actor));
+        tls.push_back(InsertRate(tls_client, prototype, streams, f.transitions, f.window, actor));
+        actor += streams;
+        tls_ratio.push_back(tls.back() / plain.back());
+      }
+      figures.push_back({absl::StrCat("tls_insert_", streams, "_streams"), Median(tls),
+                         Median(plain), Median(tls_ratio), "transitions/s", "plaintext"});
+      Report(figures.back());
+    }
+    std::vector<double> plain, tls, tls_ratio;
+    for (int64_t r = 0; r < f.reps; ++r) {
+      plain.push_back(SampleRate(client, f.batch, f.batches));
+      tls.push_back(SampleRate(tls_client, f.batch, f.batches));
+      tls_ratio.push_back(tls.back() / plain.back());
+    }
+    figures.push_back({absl::StrCat("tls_sample_batch_", f.batch), Median(tls), Median(plain),
+                       Median(tls_ratio), "batches/s", "plaintext"});
+    Report(figures.back());
+    (void)(*tls_server)->Shutdown();
+  }
   std::string json = absl::StrFormat(
       "{\"benchmark\":\"replay_bench\",\"transport\":\"loopback gRPC\",\"scenario\":\"%s\","
       "\"bytes_per_transition\":%d,\"chunk_transitions\":%d,\"chunk_bytes\":%d,\"batch\":%d,"
@@ -310,8 +366,8 @@ int Main(int argc, char** argv) {
     const Figure& g = figures[i];
     absl::StrAppendFormat(
         &json,
-        "%s{\"name\":\"%s\",\"unit\":\"%s\",\"replay\":%.0f,\"raw_grpc\":%.0f,\"ratio\":%.3f}",
-        i ? "," : "", g.name, g.unit, g.replay, g.raw, g.ratio);
+        "%s{\"name\":\"%s\",\"unit\":\"%s\",\"replay\":%.0f,\"%s\":%.0f,\"ratio\":%.3f}",
+        i ? "," : "", g.name, g.unit, g.replay, g.baseline, g.raw, g.ratio);
   }
   const double payload = static_cast<double>(stored) * row_bytes;
   std::fprintf(

@@ -1,8 +1,11 @@
-# rmarl on one Docker host: a replay server, a learner and N actors on the compose network.
+# rmarl on one Docker host: a replay server, a learner and N actors on the compose network,
+# with mutual TLS and per-role tokens. Make the credentials first (kept across runs):
+#   scripts/make-certs.sh deploy/credentials
 #   docker-compose -f deploy/docker-compose.yml up --build --scale actor=4
 #   RMARL_CONFIG=simple_tag.textproto docker-compose -f deploy/docker-compose.yml up -d
-#   docker-compose -f deploy/docker-compose.yml exec learner \
-#       rmarlctl status --learner=127.0.0.1:50052 --replay=replay:50051
+#   build/tools/rmarlctl status --learner=127.0.0.1:50052 --replay=127.0.0.1:50051 \
+#       --tls_ca=deploy/credentials/ca.pem --tls_cert=deploy/credentials/admin.pem \
+#       --tls_key=deploy/credentials/admin.key --token_file=deploy/credentials/admin.token
 #   docker-compose -f deploy/docker-compose.yml stop     # SIGTERM: both servers checkpoint
 # Checkpoints live in the named volumes replay-data (/data/replay) and learner-data
 # (/data/learner); `down` keeps them, `down -v` deletes them.
@@ -21,6 +24,20 @@ x-rmarl: &rmarl
   stop_grace_period: 60s   # docker stop waits this long for the final checkpoint.
   restart: on-failure
 
+# Each service gets only its own credentials, at /run/secrets/rmarl_* (what the image's
+# default command expects).
+secrets:
+  rmarl_ca: {file: ./credentials/ca.pem}
+  rmarl_tokens: {file: ./credentials/tokens.txt}
+  rmarl_replay_cert: {file: ./credentials/replay.pem}
+  rmarl_replay_key: {file: ./credentials/replay.key}
+  rmarl_learner_cert: {file: ./credentials/learner.pem}
+  rmarl_learner_key: {file: ./credentials/learner.key}
+  rmarl_learner_token: {file: ./credentials/learner.token}
+  rmarl_actor_cert: {file: ./credentials/actor.pem}
+  rmarl_actor_key: {file: ./credentials/actor.key}
+  rmarl_actor_token: {file: ./credentials/actor.token}
+
 services:
   # Replay server: the transition table, rate limiter and its checkpoints.
   replay:
@@ -30,6 +47,11 @@ services:
       - --config=/etc/rmarl/${RMARL_CONFIG:-simple_spread.textproto}
       - --listen=0.0.0.0:50051
       - --checkpoint_dir=/data/replay
+      - --tls_cert=/run/secrets/rmarl_replay_cert
+      - --tls_key=/run/secrets/rmarl_replay_key
+      - --tls_ca=/run/secrets/rmarl_ca
+      - --tokens_file=/run/secrets/rmarl_tokens
+    secrets: [rmarl_ca, rmarl_tokens, rmarl_replay_cert, rmarl_replay_key]
     volumes:
       - ./configs:/etc/rmarl:ro
       - replay-data:/data
@@ -45,6 +67,12 @@ services:
       - --listen=0.0.0.0:50052
       - --replay=replay:50051
       - --run_dir=/data/learner
+      - --tls_cert=/run/secrets/rmarl_learner_cert
+      - --tls_key=/run/secrets/rmarl_learner_key
+      - --tls_ca=/run/secrets/rmarl_ca
+      - --tokens_file=/run/secrets/rmarl_tokens
+      - --token_file=/run/secrets/rmarl_learner_token
+    secrets: [rmarl_ca, rmarl_tokens, rmarl_learner_cert, rmarl_learner_key, rmarl_learner_token]
     volumes:
       - ./configs:/etc/rmarl:ro
       - learner-data:/data
@@ -52,7 +80,10 @@ services:
       - "127.0.0.1:50052:50052"
     # Unhealthy when training stalls while data is ready, or after divergence.
     healthcheck:
-      test: ["CMD", "rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5"]
+      # With the learner's own credential: GetStatus is open to admin and to the learner.
+      test: ["CMD", "rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5",
+             "--tls_cert=/run/secrets/rmarl_learner_cert", "--tls_key=/run/secrets/rmarl_learner_key",
+             "--tls_ca=/run/secrets/rmarl_ca", "--token_file=/run/secrets/rmarl_learner_token"]
       interval: 30s
       timeout: 10s
       retries: 4
@@ -61,7 +92,8 @@ services:
       - replay
 
   # Rollout workers: stateless, any number (--scale actor=N). No container_name and no host
-  # ports so that replicas do not clash; each derives its actor id from its hostname.
+  # ports so that replicas do not clash; each derives its actor id from its hostname. Replicas
+  # share the actors' token (role only: scripts/launch-local.sh shows per-actor tokens).
   actor:
     <<: *rmarl
     command:
@@ -69,6 +101,11 @@ services:
       - --config=/etc/rmarl/${RMARL_CONFIG:-simple_spread.textproto}
       - --replay=replay:50051
       - --learner=learner:50052
+      - --tls_cert=/run/secrets/rmarl_actor_cert
+      - --tls_key=/run/secrets/rmarl_actor_key
+      - --tls_ca=/run/secrets/rmarl_ca
+      - --token_file=/run/secrets/rmarl_actor_token
+    secrets: [rmarl_ca, rmarl_actor_cert, rmarl_actor_key, rmarl_actor_token]
     depends_on:
       - replay
       - learner

@@ -17,6 +17,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "config/config.h"
+#include "rpc/security_flags.h"
 #include "absl/strings/str_cat.h"
 #include "base/file_util.h"
 #include "base/logging.h"
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   at::set_num_threads(absl::GetFlag(FLAGS_threads));
   rmarl::learner::LearnerServerOptions o;
   o.config = *config;
+  rmarl::ApplySecurityFlags(o.config.mutable_security());
   o.listen = absl::GetFlag(FLAGS_listen);
   o.replay_address = absl::GetFlag(FLAGS_replay);
   o.run_dir = absl::GetFlag(FLAGS_run_dir);

@@ -57,9 +57,11 @@ struct LearnerServer::State {
   ProgressMeter meter;
   WeightBoard weights;
   std::unique_ptr<StatusBoard> board;
+  std::unique_ptr<Authorizer> auth;  // Outlives the service and the server.
   std::unique_ptr<LearnerServiceImpl> service;
   std::unique_ptr<grpc::Server> server;
   std::unique_ptr<replay::ReplayClient> replay;
+  RpcOptions client_rpc;  // To the replay server: limits, TLS and the learner's token.
   std::unique_ptr<RoundPrefetcher> prefetcher;
   int port = 0;
   bool resumed = false;
@@ -128,11 +130,13 @@ struct LearnerServer::State {
   }
 
   absl::Status Serve() {
+    RMARL_ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials,
+                           ServerCredentialsFor(options.config.security(), options.listen));
     service = std::make_unique<LearnerServiceImpl>(
         &weights, board.get(), [this](v1::TrainingStatus* st) { FillStatus(st); },
-        options.config.limits().max_streams_per_method());
+        options.config.limits().max_streams_per_method(), auth.get());
     grpc::ServerBuilder builder;
-    builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+    builder.AddListeningPort(options.listen, credentials, &port);
     ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
     builder.RegisterService(service.get());
     server = builder.BuildAndStart();
@@ -256,6 +260,11 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   s->run_dir = options.run_dir.empty() ? c.checkpoint().dir() + "/learner" : options.run_dir;
   s->run_id = absl::StrCat(c.run_name().empty() ? "run" : c.run_name(), "-",
                            absl::FormatTime("%Y%m%dT%H%M%SZ", absl::Now(), absl::UTCTimeZone()));
+  // Security first: a bad file or a plaintext remote listen fails before any work.
+  RMARL_ASSIGN_OR_RETURN(ClientSecurity client_security, ClientSecurityFrom(c.security()));
+  s->client_rpc = RpcOptionsFor(c.limits(), std::move(client_security));
+  RMARL_ASSIGN_OR_RETURN(s->auth, Authorizer::Create(c.security()));
+  RMARL_RETURN_IF_ERROR(ServerCredentialsFor(c.security(), options.listen).status());
   std::error_code ec;
   std::filesystem::create_directories(s->run_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat("--run_dir ", s->run_dir, ": ", ec.message()));
@@ -283,7 +292,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
         return static_cast<uint64_t>(algo->updates());
       });
   s->board = std::make_unique<StatusBoard>(c, adversary, info.metric_names);
-  s->replay = std::make_unique<replay::ReplayClient>(s->replay_address);
+  s->replay = std::make_unique<replay::ReplayClient>(s->replay_address, s->client_rpc);
   RMARL_RETURN_IF_ERROR(s->WaitForReplay());
   RMARL_RETURN_IF_ERROR(s->Resume());
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(s->run_dir + "/config.textproto", ConfigToText(c)));
@@ -293,10 +302,10 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   }
   RMARL_RETURN_IF_ERROR(s->Serve());
   GetLogger("learner")->info(
-      "learner {} serving on port {} (replay {}, run dir {}, {}weights version {})", s->run_id,
+      "learner {} serving on port {} (replay {}, run dir {}, {}weights version {}); {}", s->run_id,
       s->port, s->replay_address, s->run_dir,
       s->resumed ? absl::StrCat("resumed at ", s->updates.load(), " updates, ") : "",
-      s->version.load());
+      s->version.load(), SecuritySummary(c.security()));
   return std::unique_ptr<LearnerServer>(new LearnerServer(std::move(s)));
 }
 
@@ -308,7 +317,7 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   const v1::ExperimentConfig& c = s.options.config;
   feed.call_timeout = absl::Milliseconds(EffectiveRateLimiter(c).timeout_ms() +
                                          c.limits().rpc_deadline_ms());
-  feed.rpc = RpcOptionsFor(c.limits());
+  feed.rpc = s.client_rpc;
   s.prefetcher = std::make_unique<RoundPrefetcher>(
       feed, [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
   s.prefetcher->Start();

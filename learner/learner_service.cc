@@ -1,6 +1,9 @@
 #include "learner/learner_service.h"
 
+#include <optional>
 #include <utility>
+
+#include "absl/strings/str_cat.h"
 
 #include "rpc/grpc_status.h"
 
@@ -8,15 +11,38 @@ namespace rmarl::learner {
 
 LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
                                        std::function<void(v1::TrainingStatus*)> status,
-                                       int max_watch_streams)
+                                       int max_watch_streams, const Authorizer* auth)
     : weights_(weights),
       board_(board),
       status_(std::move(status)),
-      watch_streams_("WatchWeights", max_watch_streams, "limits.max_streams_per_method") {}
+      watch_streams_("WatchWeights", max_watch_streams, "limits.max_streams_per_method"),
+      auth_(auth != nullptr ? auth : &open_auth_) {}
+
+namespace {
+
+// The caller if its role may call `method` (and, for an actor, `actor_id` is its own).
+absl::StatusOr<Caller> Authorize(const Authorizer& auth, const grpc::ServerContext* context,
+                                 RoleSet allowed, absl::string_view method,
+                                 std::optional<uint64_t> actor_id = std::nullopt) {
+  if (auth.open()) return Caller{};
+  if (context == nullptr) return absl::UnauthenticatedError(absl::StrCat(method, ": no caller"));
+  absl::StatusOr<Caller> caller = auth.Check(*context, allowed, method);
+  if (caller.ok() && actor_id) {
+    if (absl::Status s = auth.CheckActorId(*caller, *actor_id); !s.ok()) return s;
+  }
+  return caller;
+}
+
+}  // namespace
 
 grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
                                               const v1::WatchRequest* request,
                                               grpc::ServerWriter<v1::Weights>* writer) {
+  if (absl::StatusOr<Caller> c = Authorize(*auth_, context, Roles(Role::kActor), "WatchWeights",
+                                           request->actor_id());
+      !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = watch_streams_.Acquire();
   if (!slot.ok()) return ToGrpcStatus(slot.status());
   uint64_t sent = request->after_version();
@@ -37,16 +63,28 @@ grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext*, const v1::StatusRequest*,
+grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext* context,
+                                           const v1::StatusRequest*,
                                            v1::TrainingStatus* response) {
+  if (absl::StatusOr<Caller> c = Authorize(*auth_, context, Roles(Role::kLearner), "GetStatus");
+      !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   status_(response);
   board_->Fill(response->weights_version(), response);
+  response->set_unauthenticated_calls(auth_->unauthenticated());
+  response->set_permission_denied_calls(auth_->permission_denied());
   return grpc::Status::OK;
 }
 
-grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext*,
+grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext* context,
                                                 const v1::EpisodeReport* request,
                                                 v1::EpisodeReportAck* response) {
+  if (absl::StatusOr<Caller> c = Authorize(*auth_, context, Roles(Role::kActor), "ReportEpisodes",
+                                           request->actor_id());
+      !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   if (absl::Status s = board_->Report(*request); !s.ok()) return ToGrpcStatus(s);
   response->set_accepted(request->episodes_size());
   return grpc::Status::OK;

@@ -8,6 +8,7 @@
 
 #include "learner/status_board.h"
 #include "learner/weight_board.h"
+#include "rpc/security.h"
 #include "rpc/stream_guard.h"
 #include "rmarl/v1/learner.grpc.pb.h"
 
@@ -17,8 +18,12 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
  public:
   // `status` fills the training counters (env steps, updates, rates, replay info...). At most
   // `max_watch_streams` WatchWeights streams at once (limits.max_streams_per_method).
+  // `auth` (null: open) must outlive the service: actors may WatchWeights and ReportEpisodes
+  // (under their own actor id); GetStatus is for admin and the learner itself (its health
+  // probe runs with the learner's credential).
   LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
-                     std::function<void(v1::TrainingStatus*)> status, int max_watch_streams = 64);
+                     std::function<void(v1::TrainingStatus*)> status, int max_watch_streams = 64,
+                     const Authorizer* auth = nullptr);
 
   grpc::Status WatchWeights(grpc::ServerContext* context, const v1::WatchRequest* request,
                             grpc::ServerWriter<v1::Weights>* writer) override;
@@ -32,6 +37,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   StatusBoard* board_;
   std::function<void(v1::TrainingStatus*)> status_;
   StreamLimiter watch_streams_;
+  const Authorizer open_auth_;
+  const Authorizer* auth_;
 };
 
 }  // namespace rmarl::learner

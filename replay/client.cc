@@ -5,14 +5,16 @@
 namespace rmarl::replay {
 
 ReplayClient::ReplayClient(const std::string& address, const RpcOptions& rpc)
-    : channel_(MakeChannel(address, rpc)), stub_(v1::ReplayService::NewStub(channel_)) {}
+    : security_(rpc.security),
+      channel_(MakeChannel(address, rpc)),
+      stub_(v1::ReplayService::NewStub(channel_)) {}
 
 absl::StatusOr<v1::ReplayInfo> ReplayClient::Info(absl::Duration timeout) {
   grpc::ClientContext context;
   context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
   v1::ReplayInfo info;
   grpc::Status s = stub_->Info(&context, v1::InfoRequest(), &info);
-  if (!s.ok()) return FromGrpcStatus(s);
+  if (!s.ok()) return WithTransportHint(FromGrpcStatus(s), security_);
   return info;
 }
 
@@ -21,7 +23,7 @@ absl::StatusOr<v1::CheckpointInfo> ReplayClient::Checkpoint(absl::Duration timeo
   context.set_deadline(absl::ToChronoTime(absl::Now() + timeout));
   v1::CheckpointInfo info;
   grpc::Status s = stub_->Checkpoint(&context, v1::CheckpointRequest(), &info);
-  if (!s.ok()) return FromGrpcStatus(s);
+  if (!s.ok()) return WithTransportHint(FromGrpcStatus(s), security_);
   return info;
 }
 

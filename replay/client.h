@@ -30,6 +30,7 @@ class ReplayClient {
   v1::ReplayService::Stub& stub() { return *stub_; }
 
  private:
+  ClientSecurity security_;  // For the hint on a transport mismatch.
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::ReplayService::Stub> stub_;
 };

@@ -12,6 +12,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "config/config.h"
+#include "rpc/security_flags.h"
 #include "absl/strings/str_cat.h"
 #include "base/file_util.h"
 #include "base/logging.h"
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
 
   rmarl::replay::ReplayServerOptions options;
   options.config = *config;
+  rmarl::ApplySecurityFlags(options.config.mutable_security());
   options.listen = absl::GetFlag(FLAGS_listen);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
   options.fresh = absl::GetFlag(FLAGS_fresh);

@@ -60,6 +60,9 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
   server->checkpoint_hook_ = options.checkpoint_hook;
   RMARL_RETURN_IF_ERROR(server->Restore(options.fresh));
   ReplayServer* self = server.get();
+  RMARL_ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials,
+                         ServerCredentialsFor(options.config.security(), options.listen));
+  RMARL_ASSIGN_OR_RETURN(server->auth_, Authorizer::Create(options.config.security()));
   server->service_ = std::make_unique<ReplayServiceImpl>(
       server->table_.get(), absl::Milliseconds(options.config.replay().rate_limiter().timeout_ms()),
       [self] { return self->Checkpoint(); },
@@ -69,7 +72,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
         info->set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - self->started_));
         info->set_restored(self->restored_);
       },
-      ServiceLimits::FromConfig(options.config.limits()));
+      ServiceLimits::FromConfig(options.config.limits()), server->auth_.get());
   const int64_t chunk_bytes =
       options.config.replay().max_chunk_transitions() * BytesPerTransition(table_options.schema);
   if (chunk_bytes + (1 << 20) > options.config.limits().max_message_bytes()) {
@@ -78,7 +81,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
         "limits.max_message_bytes (", options.config.limits().max_message_bytes(), ")"));
   }
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &server->port_);
+  builder.AddListeningPort(options.listen, credentials, &server->port_);
   ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
@@ -92,10 +95,11 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
     server->checkpointer_ =
         std::thread([self, interval] { self->CheckpointLoop(absl::Seconds(interval)); });
   }
-  GetLogger("replay")->info("serving {} (capacity {}, {} bytes per transition) on port {}{}",
+  GetLogger("replay")->info("serving {} (capacity {}, {} bytes per transition) on port {}{}; {}",
                             table_options.schema.scenario(), table_options.capacity,
                             BytesPerTransition(table_options.schema), server->port_,
-                            server->restored_ ? ", restored from checkpoint" : "");
+                            server->restored_ ? ", restored from checkpoint" : "",
+                            SecuritySummary(options.config.security()));
   return server;
 }
 

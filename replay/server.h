@@ -67,6 +67,7 @@ class ReplayServer {
 
   std::string dir_;
   std::unique_ptr<Table> table_;
+  std::unique_ptr<Authorizer> auth_;
   std::unique_ptr<ReplayServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

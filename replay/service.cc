@@ -23,7 +23,7 @@ ServiceLimits ServiceLimits::FromConfig(const v1::LimitsConfig& l) {
 
 ReplayServiceImpl::ReplayServiceImpl(Table* table, absl::Duration default_timeout,
                                      CheckpointFn checkpoint, InfoFn extra_info,
-                                     ServiceLimits limits)
+                                     ServiceLimits limits, const Authorizer* auth)
     : table_(table),
       default_timeout_(default_timeout),
       checkpoint_(std::move(checkpoint)),
@@ -33,7 +33,16 @@ ReplayServiceImpl::ReplayServiceImpl(Table* table, absl::Duration default_timeou
       insert_streams_("Insert", limits.max_streams_per_method, "limits.max_streams_per_method"),
       sample_streams_("Sample", limits.max_streams_per_method, "limits.max_streams_per_method"),
       inflight_(limits.max_inflight_bytes, "limits.max_inflight_bytes"),
-      idle_(limits.stream_idle_timeout) {}
+      idle_(limits.stream_idle_timeout),
+      auth_(auth != nullptr ? auth : &open_auth_) {}
+
+absl::StatusOr<Caller> ReplayServiceImpl::Authorize(const grpc::ServerContext* context,
+                                                    RoleSet allowed,
+                                                    absl::string_view method) const {
+  if (auth_->open()) return Caller{};
+  if (context == nullptr) return absl::UnauthenticatedError(absl::StrCat(method, ": no caller"));
+  return auth_->Check(*context, allowed, method);
+}
 
 absl::Status ReplayServiceImpl::CheckSampleRequest(const v1::SampleRequest& r) const {
   const int64_t capacity = table_->options().capacity;
@@ -110,13 +119,14 @@ absl::Time ReplayServiceImpl::Deadline(const grpc::ServerContext* context,
 }
 
 v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
-                                              absl::Time deadline) {
+                                              absl::Time deadline, const Caller& caller) {
   const v1::TransitionChunk& chunk = request.chunk();
   v1::InsertAck ack;
   ack.set_actor_id(chunk.actor_id());
   ack.set_incarnation(chunk.incarnation());
   ack.set_sequence(chunk.sequence());
-  absl::Status status = CheckSchema(table_->options().schema, chunk.schema(), "chunk.schema");
+  absl::Status status = auth_->CheckActorId(caller, chunk.actor_id());
+  if (status.ok()) status = CheckSchema(table_->options().schema, chunk.schema(), "chunk.schema");
   absl::StatusOr<ColumnsView> view;
   if (status.ok()) {
     view = ViewColumns(table_->options().schema, chunk.columns(),
@@ -149,13 +159,15 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
 grpc::Status ReplayServiceImpl::Insert(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
+  absl::StatusOr<Caller> caller = Authorize(context, Roles(Role::kActor), "Insert");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = insert_streams_.Acquire();
   if (!slot.ok()) return ToGrpcStatus(slot.status());
   const std::unique_ptr<IdleWatch::Entry> watch = idle_.Watch(context);
   v1::InsertRequest request;
   while (stream->Read(&request)) {
     watch->Touch();
-    const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0));
+    const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0), *caller);
     const auto code = static_cast<absl::StatusCode>(ack.status().code());
     if (code != absl::StatusCode::kOk && RetryFor(code) != Retry::kNow) {
       GetLogger("replay")->warn("insert from actor {} sequence {} rejected: {}", ack.actor_id(),
@@ -170,6 +182,9 @@ grpc::Status ReplayServiceImpl::Insert(
 grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                                        const v1::SampleRequest* request,
                                        grpc::ServerWriter<v1::SampleBatch>* writer) {
+  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kLearner), "Sample"); !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   if (absl::Status s = CheckSampleRequest(*request); !s.ok()) return ToGrpcStatus(s);
   // The prefetcher's two batch slots, reserved for the stream's life (before the stream
   // counts as open, so an open stream always holds its bytes).
@@ -191,16 +206,28 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status ReplayServiceImpl::Info(grpc::ServerContext*, const v1::InfoRequest*,
+grpc::Status ReplayServiceImpl::Info(grpc::ServerContext* context, const v1::InfoRequest*,
                                      v1::ReplayInfo* response) {
+  absl::StatusOr<Caller> caller = Authorize(context, Roles(Role::kActor, Role::kLearner), "Info");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  if (caller->role == Role::kActor) {  // What an actor needs to write the right columns.
+    *response->mutable_schema() = table_->options().schema;
+    return grpc::Status::OK;
+  }
   table_->FillInfo(response);
   if (extra_info_) extra_info_(response);
+  response->set_unauthenticated_calls(auth_->unauthenticated());
+  response->set_permission_denied_calls(auth_->permission_denied());
   return grpc::Status::OK;
 }
 
-grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext*,
+grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext* context,
                                                  const v1::UpdatePrioritiesRequest* request,
                                                  v1::UpdatePrioritiesResponse* response) {
+  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kLearner), "UpdatePriorities");
+      !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   absl::StatusOr<UpdatePrioritiesResult> r = table_->UpdatePriorities(
       std::vector<uint64_t>(request->keys().begin(), request->keys().end()),
       std::vector<double>(request->priorities().begin(), request->priorities().end()));
@@ -210,8 +237,12 @@ grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status ReplayServiceImpl::Checkpoint(grpc::ServerContext*, const v1::CheckpointRequest*,
+grpc::Status ReplayServiceImpl::Checkpoint(grpc::ServerContext* context,
+                                           const v1::CheckpointRequest*,
                                            v1::CheckpointInfo* response) {
+  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kAdmin), "Checkpoint"); !c.ok()) {
+    return ToGrpcStatus(c.status());
+  }
   absl::StatusOr<v1::CheckpointInfo> info = checkpoint_();
   if (!info.ok()) return ToGrpcStatus(info.status());
   *response = *info;

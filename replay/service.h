@@ -13,6 +13,7 @@
 #include "absl/time/time.h"
 #include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
+#include "rpc/security.h"
 #include "rpc/stream_guard.h"
 #include "rmarl/v1/replay.grpc.pb.h"
 
@@ -38,8 +39,12 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
 
   // `table` must outlive the service. `checkpoint` writes a checkpoint (the Checkpoint RPC);
   // `extra_info` adds server-level fields (last checkpoint, uptime) to Info.
+  // `auth` (null: open, every caller admin) must outlive the service: actors may Insert and
+  // read the schema (Info answers them with it alone), the learner may Sample,
+  // UpdatePriorities and Info, admin everything.
   ReplayServiceImpl(Table* table, absl::Duration default_timeout, CheckpointFn checkpoint,
-                    InfoFn extra_info, ServiceLimits limits = ServiceLimits());
+                    InfoFn extra_info, ServiceLimits limits = ServiceLimits(),
+                    const Authorizer* auth = nullptr);
 
   grpc::Status Insert(grpc::ServerContext* context,
                       grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) override;
@@ -53,8 +58,10 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   grpc::Status Checkpoint(grpc::ServerContext* context, const v1::CheckpointRequest* request,
                           v1::CheckpointInfo* response) override;
 
-  // Answers one InsertRequest (exposed for tests without a network).
-  v1::InsertAck HandleInsert(const v1::InsertRequest& request, absl::Time deadline);
+  // Answers one InsertRequest (exposed for tests without a network). A chunk under an actor
+  // id that is not the caller's own is refused (PERMISSION_DENIED).
+  v1::InsertAck HandleInsert(const v1::InsertRequest& request, absl::Time deadline,
+                             const Caller& caller = Caller{});
 
   int open_sample_streams() const { return sample_streams_.open(); }
   int open_insert_streams() const { return insert_streams_.open(); }
@@ -63,6 +70,9 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
 
  private:
   absl::Time Deadline(const grpc::ServerContext* context, int64_t timeout_ms) const;
+  // The caller if its role may call `method`, else the refusal.
+  absl::StatusOr<Caller> Authorize(const grpc::ServerContext* context, RoleSet allowed,
+                                   absl::string_view method) const;
   // InvalidArgument naming the limit or field when a SampleRequest asks too much.
   absl::Status CheckSampleRequest(const v1::SampleRequest& request) const;
   // Every value finite and within +-max_abs_value; done and time_limit 0 or 1.
@@ -77,6 +87,8 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   StreamLimiter insert_streams_, sample_streams_;
   ByteBudget inflight_;
   IdleWatch idle_;
+  const Authorizer open_auth_;  // Used when none is given.
+  const Authorizer* auth_;
 };
 
 }  // namespace rmarl::replay

@@ -17,8 +17,9 @@ int ClampToInt(int64_t v) {
 
 }  // namespace
 
-RpcOptions RpcOptionsFor(const v1::LimitsConfig& l) {
+RpcOptions RpcOptionsFor(const v1::LimitsConfig& l, ClientSecurity security) {
   RpcOptions o;
+  o.security = std::move(security);
   o.max_message_bytes = l.max_message_bytes();
   o.keepalive_time = absl::Milliseconds(l.keepalive_time_ms());
   o.keepalive_timeout = absl::Milliseconds(l.keepalive_timeout_ms());
@@ -35,7 +36,10 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address, const Rpc
               ClampToInt(absl::ToInt64Milliseconds(o.keepalive_timeout)));
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);  // Keep pinging a quiet stream.
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> credentials = ChannelCredentialsFor(o.security);
+  if (!o.security.token) return grpc::CreateCustomChannel(address, credentials, args);
+  return grpc::experimental::CreateCustomChannelWithInterceptors(address, credentials, args,
+                                                                 TokenInterceptors(o.security));
 }
 
 void ConfigureServer(const RpcOptions& o, grpc::ServerBuilder* builder) {

@@ -13,6 +13,7 @@
 #include "grpcpp/channel.h"
 #include "grpcpp/server_builder.h"
 #include "rmarl/v1/config.pb.h"
+#include "rpc/security.h"
 
 namespace rmarl {
 
@@ -21,11 +22,12 @@ struct RpcOptions {
   absl::Duration keepalive_time = absl::Seconds(10);     // Ping an idle connection this often.
   absl::Duration keepalive_timeout = absl::Seconds(10);  // An unanswered ping closes it.
   int max_concurrent_streams = 256;  // Per connection, server side.
+  ClientSecurity security;           // Client side: TLS and the bearer token.
 };
 
 // The options `limits` sets (streams per connection: 4 x max_streams_per_method, one per
-// streaming method).
-RpcOptions RpcOptionsFor(const v1::LimitsConfig& limits);
+// streaming method), with `security` for the client side.
+RpcOptions RpcOptionsFor(const v1::LimitsConfig& limits, ClientSecurity security = {});
 
 // A channel to `address` with these limits and keepalive (pings also while no call is open,
 // so a half-open connection is noticed within keepalive_time + keepalive_timeout).

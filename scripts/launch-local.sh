@@ -4,7 +4,11 @@
 # teams, lambda = 1, the reference schedule, 60,000 episodes) or on --config FILE.
 #
 #   scripts/launch-local.sh [--config FILE] [--actors N] [--envs K] [--run_dir DIR]
-#                           [--set field.path=value,...] [--status_every S]
+#                           [--set field.path=value,...] [--status_every S] [--insecure]
+#
+# Mutual TLS and per-role tokens are on by default: scripts/make-certs.sh writes a CA,
+# certificates and one token per process into RUN_DIR/credentials (kept on resume), and every
+# process gets only its own. --insecure runs plaintext without tokens (loopback only).
 #
 # Installs and builds what is missing (scripts/setup.sh), writes every log and checkpoint to
 # the run directory (default runs/local-<UTC time>), prints `rmarlctl status` every S seconds
@@ -15,8 +19,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
-CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
+CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 while (($#)); do
   case "$1" in
     --config) CONFIG=$2; shift 2 ;;
@@ -31,6 +35,7 @@ while (($#)); do
     --set=*) SET=${1#*=}; shift ;;
     --status_every) STATUS_EVERY=$2; shift 2 ;;
     --status_every=*) STATUS_EVERY=${1#*=}; shift ;;
+    --insecure) SECURE=0; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -54,6 +59,30 @@ COMMON=()
 OVERRIDES="checkpoint.dir=$RUN_DIR/checkpoints"
 [[ -n "$SET" ]] && OVERRIDES="$OVERRIDES,$SET"
 COMMON+=("--set=$OVERRIDES")
+
+# The actor count, before anything starts (the credentials hold one token per actor):
+# --actors, else actors.num_actors from --set or the config file, else the default 2.
+if [[ -z "$ACTORS" ]]; then
+  ACTORS=$(tr ',' '\n' <<< "$SET" | sed -n 's/^actors\.num_actors=\([0-9]*\)$/\1/p' | tail -n1)
+  [[ -z "$ACTORS" && -n "$CONFIG" ]] &&
+    ACTORS=$(sed -n 's/.*num_actors: *\([0-9]*\).*/\1/p' "$CONFIG" | head -n1)
+  ACTORS=${ACTORS:-2}
+fi
+
+# Credentials: each process gets its certificate (the CA's for verifying the others) and its
+# own token; the servers get the digests of all tokens.
+SEC_REPLAY=() SEC_LEARNER=() SEC_ADMIN=()
+if ((SECURE)); then
+  CRED="$RUN_DIR/credentials"
+  scripts/make-certs.sh "$CRED" --actors "$ACTORS" >/dev/null
+  SEC_REPLAY=("--tls_cert=$CRED/replay.pem" "--tls_key=$CRED/replay.key" "--tls_ca=$CRED/ca.pem"
+              "--tokens_file=$CRED/tokens.txt")
+  SEC_LEARNER=("--tls_cert=$CRED/learner.pem" "--tls_key=$CRED/learner.key" "--tls_ca=$CRED/ca.pem"
+               "--tokens_file=$CRED/tokens.txt" "--token_file=$CRED/learner.token")
+  SEC_ADMIN=("--tls_cert=$CRED/admin.pem" "--tls_key=$CRED/admin.key" "--tls_ca=$CRED/ca.pem"
+             "--token_file=$CRED/admin.token")
+  echo "launch-local: mutual TLS and per-role tokens on; credentials in $CRED (rmarlctl: ${SEC_ADMIN[*]})"
+fi
 
 PIDS=()
 REPLAY_PID="" LEARNER_PID=""
@@ -83,29 +112,31 @@ wait_port() {  # file pid name
 }
 
 rm -f "$RUN_DIR"/*.port
-"${BINS[0]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
+"${BINS[0]}" "${COMMON[@]}" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
   2>"$RUN_DIR/replay.log" &
 REPLAY_PID=$!
 REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$REPLAY_PID" replay) || { stop_all; exit 1; }
 REPLAY="127.0.0.1:$REPLAY_PORT"
-"${BINS[1]}" "${COMMON[@]}" --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
+"${BINS[1]}" "${COMMON[@]}" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
   --replay="$REPLAY" --run_dir="$RUN_DIR/learner" 2>"$RUN_DIR/learner.log" &
 LEARNER_PID=$!
 LEARNER_PORT=$(wait_port "$RUN_DIR/learner.port" "$LEARNER_PID" learner) || { stop_all; exit 1; }
 LEARNER="127.0.0.1:$LEARNER_PORT"
 
-if [[ -z "$ACTORS" ]]; then
-  ACTORS=$(sed -n 's/.*num_actors: *\([0-9]*\).*/\1/p' "$RUN_DIR/learner/config.textproto" | head -n1)
-  ACTORS=${ACTORS:-2}
-fi
 for i in $(seq 1 "$ACTORS"); do
-  ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER" --actor_id="$i")
+  ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER")
+  if ((SECURE)); then  # The id follows from the token's name (actor-i).
+    ARGS+=("--tls_cert=$CRED/actor.pem" "--tls_key=$CRED/actor.key" "--tls_ca=$CRED/ca.pem"
+           "--token_file=$CRED/actor-$i.token")
+  else
+    ARGS+=("--actor_id=$i")
+  fi
   [[ -n "$ENVS" ]] && ARGS+=("--envs=$ENVS")
   "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
   PIDS+=($!)
 done
 echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
-echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --learner=$LEARNER --watch"
+echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --learner=$LEARNER --watch${SEC_ADMIN[*]:+ ${SEC_ADMIN[*]}}"
 
 while kill -0 "$LEARNER_PID" 2>/dev/null; do
   for _ in $(seq 1 "$STATUS_EVERY"); do
@@ -114,7 +145,7 @@ while kill -0 "$LEARNER_PID" 2>/dev/null; do
   done
   kill -0 "$LEARNER_PID" 2>/dev/null || break
   echo "---- $(date -u +%H:%M:%S)"
-  "${BINS[3]}" status --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
+  "${BINS[3]}" status ${SEC_ADMIN[@]+"${SEC_ADMIN[@]}"} --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
   if ! kill -0 "$REPLAY_PID" 2>/dev/null; then
     echo "launch-local: the replay server exited; see $RUN_DIR/replay.log" >&2
   fi

@@ -10,6 +10,7 @@ PACKAGES=(
   libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer and the sanitizers' runtimes for clang-14.
   libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
+  libssl-dev openssl  # Token digests (libcrypto); scripts/make-certs.sh (the openssl CLI).
   libtorch-dev libopenblas0-openmp
   libgtest-dev libgmock-dev libbenchmark-dev
   docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.

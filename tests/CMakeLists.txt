@@ -71,6 +71,12 @@ rmarl_gtest(rpc_test
   SOURCES rpc/retry_test.cc actor/ack_policy_test.cc
   LIBS rmarl_actor_rpc)
 
+# TLS and per-role authorization over loopback, with certificates the test makes (OpenSSL).
+rmarl_gtest(security_test
+  SOURCES rpc/security_test.cc rpc/test_certs.cc
+  LIBS rmarl_replay_rpc rmarl_learner_service rmarl_config OpenSSL::Crypto
+  TEST_PROPERTIES TIMEOUT 120)
+
 # The actor's network side against in-process servers on loopback: the replay writer (acks,
 # resend, accept_gap, refusal, backpressure) and the weight subscriber.
 rmarl_gtest(actor_rpc_test

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,9 @@
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/client_context.h"
 #include "replay/client.h"
+#include "rpc/channel.h"
+#include "rpc/grpc_status.h"
+#include "rpc/security_flags.h"
 #include "rmarl/v1/learner.grpc.pb.h"
 #include "tabular/game.h"
 #include "tabular/nash_q.h"
@@ -137,6 +141,33 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
   return TrainingLines(s) + ReplayLines(s, r, replay_note) + TeamAndActorLines(s);
 }
 
+// The channel settings of rmarlctl's calls: default limits, and TLS and the token from the
+// security flags (an admin credential where the servers check roles). Empty, with the
+// error printed after `who`, when a flag names a bad file.
+std::optional<rmarl::RpcOptions> CtlRpcOptions(const char* who) {
+  rmarl::v1::SecurityConfig security;
+  rmarl::ApplySecurityFlags(&security);
+  absl::StatusOr<rmarl::ClientSecurity> client = rmarl::ClientSecurityFrom(security);
+  if (!client.ok()) {
+    std::fprintf(stderr, "%s: %s\n", who, client.status().ToString().c_str());
+    return std::nullopt;
+  }
+  rmarl::RpcOptions options;
+  options.security = *std::move(client);
+  return options;
+}
+
+std::unique_ptr<rmarl::v1::LearnerService::Stub> LearnerStub(const rmarl::RpcOptions& options) {
+  return rmarl::v1::LearnerService::NewStub(
+      rmarl::MakeChannel(absl::GetFlag(FLAGS_learner), options));
+}
+
+// A failed call's message, with the transport hint (plaintext against TLS and so on).
+std::string Explained(const grpc::Status& rpc, const rmarl::RpcOptions& options) {
+  return std::string(
+      rmarl::WithTransportHint(rmarl::FromGrpcStatus(rpc), options.security).message());
+}
+
 }  // namespace
 
 int HealthCommand() {
@@ -144,8 +175,9 @@ int HealthCommand() {
     std::fprintf(stderr, "rmarlctl health: --timeout_s must be > 0\n");
     return 2;
   }
-  auto stub =
-      rmarl::v1::LearnerService::NewStub(rmarl::MakeChannel(absl::GetFlag(FLAGS_learner)));
+  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl health");
+  if (!rpc_options) return 2;
+  auto stub = LearnerStub(*rpc_options);
   grpc::ClientContext context;
   context.set_deadline(
       absl::ToChronoTime(absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_timeout_s))));
@@ -153,7 +185,8 @@ int HealthCommand() {
   const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
   if (!rpc.ok()) {
     std::fprintf(stderr, "rmarlctl health: the learner at %s did not answer: %s\n",
-                 absl::GetFlag(FLAGS_learner).c_str(), Printable(rpc.error_message()).c_str());
+                 absl::GetFlag(FLAGS_learner).c_str(),
+                 Printable(Explained(rpc, *rpc_options)).c_str());
     return 1;
   }
   if (!status.healthy()) {
@@ -171,12 +204,13 @@ int StatusCommand() {
     std::fprintf(stderr, "rmarlctl: --interval_s and --timeout_s must be > 0\n");
     return 2;
   }
-  auto stub =
-      rmarl::v1::LearnerService::NewStub(rmarl::MakeChannel(absl::GetFlag(FLAGS_learner)));
+  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl");
+  if (!rpc_options) return 2;
+  auto stub = LearnerStub(*rpc_options);
   const std::string replay_address = absl::GetFlag(FLAGS_replay);
   std::unique_ptr<rmarl::replay::ReplayClient> replay;
   if (!replay_address.empty())
-    replay = std::make_unique<rmarl::replay::ReplayClient>(replay_address);
+    replay = std::make_unique<rmarl::replay::ReplayClient>(replay_address, *rpc_options);
   const absl::Duration timeout = absl::Seconds(absl::GetFlag(FLAGS_timeout_s));
   for (;;) {
     grpc::ClientContext context;
@@ -185,7 +219,7 @@ int StatusCommand() {
     const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
     if (!rpc.ok()) {
       std::fprintf(stderr, "rmarlctl: the learner at %s did not answer: %s\n",
-                   absl::GetFlag(FLAGS_learner).c_str(), rpc.error_message().c_str());
+                   absl::GetFlag(FLAGS_learner).c_str(), Explained(rpc, *rpc_options).c_str());
       return 1;
     }
     rmarl::v1::ReplayInfo info = status.replay();

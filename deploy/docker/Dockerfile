@@ -59,5 +59,8 @@ VOLUME ["/data"]
 # 50051: replay server, 50052: learner.
 EXPOSE 50051 50052
 # Exec form, no shell: the binary is PID 1 and gets SIGTERM itself (checkpoint, then exit).
-# Default role: a replay server on all interfaces; override the command for the others.
-CMD ["rmarl-replay", "--config=/etc/rmarl/simple_spread.textproto", "--listen=0.0.0.0:50051", "--checkpoint_dir=/data/replay"]
+# Default role: a replay server on all interfaces with mutual TLS and tokens (it refuses a
+# plaintext listen off loopback); override the command for the others. It expects the files
+# of scripts/make-certs.sh where docker-compose mounts its secrets, for example
+#   docker run -v $PWD/deploy/credentials/ca.pem:/run/secrets/rmarl_ca:ro ... rmarl
+CMD ["rmarl-replay", "--config=/etc/rmarl/simple_spread.textproto", "--listen=0.0.0.0:50051", "--checkpoint_dir=/data/replay", "--tls_cert=/run/secrets/rmarl_replay_cert", "--tls_key=/run/secrets/rmarl_replay_key", "--tls_ca=/run/secrets/rmarl_ca", "--tokens_file=/run/secrets/rmarl_tokens"]

@@ -1,5 +1,6 @@
 # Rollout workers: stateless, scale freely (kubectl scale deployment/rmarl-actor --replicas=N).
-# Each pod derives its actor id from its hostname (the pod name), so no per-replica flags.
+# Each pod derives its actor id from its hostname (the pod name), so no per-replica flags;
+# replicas share the actors' token and certificate, which prove the role only.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -33,6 +34,10 @@ spec:
             - --config=/etc/rmarl/simple_spread.textproto
             - --replay=rmarl-replay:50051
             - --learner=rmarl-learner:50052
+            - --tls_cert=/run/secrets/rmarl/rmarl_actor_cert
+            - --tls_key=/run/secrets/rmarl/rmarl_actor_key
+            - --tls_ca=/run/secrets/rmarl/rmarl_ca
+            - --token_file=/run/secrets/rmarl/rmarl_actor_token
           resources:
             requests:
               cpu: "1"
@@ -48,7 +53,14 @@ spec:
             - name: config
               mountPath: /etc/rmarl
               readOnly: true
+            - name: credentials
+              mountPath: /run/secrets/rmarl
+              readOnly: true
       volumes:
+        - name: credentials
+          secret:
+            secretName: rmarl-actor-credentials
+            defaultMode: 0400
         - name: config
           configMap:
             name: rmarl-config

@@ -69,6 +69,11 @@ spec:
             - --listen=0.0.0.0:50052
             - --replay=rmarl-replay:50051
             - --run_dir=/data/learner
+            - --tls_cert=/run/secrets/rmarl/rmarl_learner_cert
+            - --tls_key=/run/secrets/rmarl/rmarl_learner_key
+            - --tls_ca=/run/secrets/rmarl/rmarl_ca
+            - --tokens_file=/run/secrets/rmarl/rmarl_tokens
+            - --token_file=/run/secrets/rmarl/rmarl_learner_token
             - --threads=2  # Matches the CPU request below.
           ports:
             - name: grpc
@@ -81,7 +86,12 @@ spec:
           # limits.stall_timeout_s while the replay server holds data, or after divergence.
           livenessProbe:
             exec:
-              command: ["rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5"]
+              # With the learner's own credential (GetStatus: admin and the learner).
+              command: ["rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5",
+                        "--tls_cert=/run/secrets/rmarl/rmarl_learner_cert",
+                        "--tls_key=/run/secrets/rmarl/rmarl_learner_key",
+                        "--tls_ca=/run/secrets/rmarl/rmarl_ca",
+                        "--token_file=/run/secrets/rmarl/rmarl_learner_token"]
             initialDelaySeconds: 120
             periodSeconds: 30
             timeoutSeconds: 10
@@ -103,7 +113,14 @@ spec:
             - name: config
               mountPath: /etc/rmarl
               readOnly: true
+            - name: credentials
+              mountPath: /run/secrets/rmarl
+              readOnly: true
       volumes:
+        - name: credentials
+          secret:
+            secretName: rmarl-learner-credentials
+            defaultMode: 0400
         - name: data
           persistentVolumeClaim:
             claimName: rmarl-learner-data

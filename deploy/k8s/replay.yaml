@@ -72,6 +72,10 @@ spec:
             - --config=/etc/rmarl/simple_spread.textproto
             - --listen=0.0.0.0:50051
             - --checkpoint_dir=/data/replay
+            - --tls_cert=/run/secrets/rmarl/rmarl_replay_cert
+            - --tls_key=/run/secrets/rmarl/rmarl_replay_key
+            - --tls_ca=/run/secrets/rmarl/rmarl_ca
+            - --tokens_file=/run/secrets/rmarl/rmarl_tokens
           ports:
             - name: grpc
               containerPort: 50051
@@ -99,7 +103,14 @@ spec:
             - name: config
               mountPath: /etc/rmarl
               readOnly: true
+            - name: credentials
+              mountPath: /run/secrets/rmarl
+              readOnly: true
       volumes:
+        - name: credentials
+          secret:
+            secretName: rmarl-replay-credentials
+            defaultMode: 0400
         - name: config
           configMap:
             name: rmarl-config

@@ -12,6 +12,11 @@
 #       curl or wget.
 #   (d) deploy/k8s/configmap.yaml: each *.textproto entry equals deploy/configs/<same name>,
 #       and simple_spread.textproto is there.
+#   (e) security: in compose and k8s, both servers run mutual TLS with a tokens file, actors
+#       present a certificate and a token, no one has --allow_insecure_remote, and every
+#       credential path names a file of a secret that service mounts (compose secrets; k8s
+#       Secrets from the Kustomization's secretGenerator). NetworkPolicies: the replay server
+#       admits only actors and the learner, the learner only actors and admin pods.
 # Needs the Debian packages docker-compose and python3-yaml (scripts/setup.sh). Exits 1
 # naming every check that failed. Usage: tests/deploy/check_deploy.sh (from anywhere).
 set -uo pipefail
@@ -81,6 +86,37 @@ for name, svc in sorted(services.items()):
             except OSError:
                 errors.append("service %s: --config=%s but deploy/configs/%s does not exist"
                               % (name, c, m.group(1)))
+# (e) Security: credential flags name mounted secrets.
+top_secrets = cfg.get("secrets") or {}
+need = {"replay": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file"],
+        "learner": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"],
+        "actor": ["--tls_cert", "--tls_key", "--tls_ca", "--token_file"]}
+for name, svc in sorted(services.items()):
+    cmd = svc.get("command") or []
+    if isinstance(cmd, str):
+        cmd = cmd.split()
+    health = (svc.get("healthcheck") or {}).get("test") or []
+    mounted = set()
+    for entry in svc.get("secrets") or []:
+        mounted.add(entry if isinstance(entry, str) else entry.get("source"))
+    flags = {}
+    for a in list(cmd) + list(health):
+        if "=" in str(a):
+            k, v = str(a).split("=", 1)
+            flags.setdefault(k, v)
+            if k in ("--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"):
+                m = re.fullmatch(r"/run/secrets/([A-Za-z0-9_.-]+)", v)
+                if not m or m.group(1) not in mounted or m.group(1) not in top_secrets:
+                    errors.append("service %s: %s=%s is not a secret it mounts" % (name, k, v))
+    if "--allow_insecure_remote" in cmd:
+        errors.append("service %s runs --allow_insecure_remote" % name)
+    for k in need.get(name, []):
+        if k not in flags:
+            errors.append("service %s has no %s (mutual TLS and tokens)" % (name, k))
+for sname, spec in sorted(top_secrets.items()):
+    f = (spec or {}).get("file", "")
+    if "/credentials/" not in f:
+        errors.append("secret %s: file %s is not under deploy/credentials" % (sname, f))
 print("; ".join(errors))
 sys.exit(1 if errors else 0)
 '); then
@@ -98,6 +134,7 @@ import glob, os, re, sys, yaml
 k8s_dir = sys.argv[1]
 errors = []
 objects = []  # (file, document)
+kustomizations = []
 files = sorted(glob.glob(os.path.join(k8s_dir, "**", "*.yaml"), recursive=True) +
                glob.glob(os.path.join(k8s_dir, "**", "*.yml"), recursive=True))
 if not files:
@@ -118,6 +155,7 @@ for path in files:
             if not doc.get(key):
                 errors.append("%s has no %s" % (where, key))
         if doc.get("kind") == "Kustomization":
+            kustomizations.append(doc)
             for res in doc.get("resources", []):
                 if not os.path.exists(os.path.join(os.path.dirname(path), res)):
                     errors.append("%s lists %s, which does not exist" % (where, res))
@@ -127,7 +165,7 @@ for path in files:
         objects.append((path, doc))
 
 kinds = {d.get("kind") for _, d in objects}
-for kind in ("StatefulSet", "Deployment", "Service", "ConfigMap", "ResourceQuota"):
+for kind in ("StatefulSet", "Deployment", "Service", "ConfigMap", "ResourceQuota", "NetworkPolicy"):
     if kind not in kinds:
         errors.append("no %s under %s" % (kind, k8s_dir))
 
@@ -156,6 +194,79 @@ for path, d in objects:
             if m and int(m.group(3)) not in service_ports.get(m.group(2), set()):
                 errors.append("%s %s: %s names no Service:port defined in %s"
                               % (path, d["metadata"]["name"], arg, k8s_dir))
+
+# (e) Security: mounted Secrets exist in the secretGenerator and hold every credential file
+# the args name; servers run mutual TLS with tokens; actors present certificate and token.
+generated = {}
+for k in kustomizations:
+    for g in k.get("secretGenerator") or []:
+        keys = set()
+        for f in g.get("files") or []:
+            key, _, src = str(f).partition("=")
+            if not src.startswith("credentials/"):
+                errors.append("secretGenerator %s: %s is not under credentials/" % (g.get("name"), f))
+            keys.add(key)
+        generated[g.get("name")] = keys
+need = {"replay": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file"],
+        "learner": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"],
+        "actor": ["--tls_cert", "--tls_key", "--tls_ca", "--token_file"]}
+for path, d in objects:
+    if d.get("kind") not in ("Deployment", "StatefulSet"):
+        continue
+    name = d["metadata"]["name"]
+    role = name.replace("rmarl-", "")
+    pod = d.get("spec", {}).get("template", {}).get("spec", {})
+    secret_of_volume = {}
+    for v in pod.get("volumes") or []:
+        if "secret" in v:
+            sn = v["secret"].get("secretName")
+            if sn not in generated:
+                errors.append("%s %s: volume %s mounts Secret %s, which nothing generates"
+                              % (path, name, v.get("name"), sn))
+            secret_of_volume[v.get("name")] = generated.get(sn, set())
+    for c in pod.get("containers") or []:
+        dirs = {m.get("mountPath"): secret_of_volume[m.get("name")]
+                for m in c.get("volumeMounts") or [] if m.get("name") in secret_of_volume}
+        probe = ((c.get("livenessProbe") or {}).get("exec") or {}).get("command") or []
+        args = [str(a) for a in (c.get("command") or []) + (c.get("args") or []) + probe]
+        flags = {}
+        for a in args:
+            k, _, v = a.partition("=")
+            flags.setdefault(k, v)
+            if k in ("--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"):
+                parent, _, key = v.rpartition("/")
+                if key not in dirs.get(parent, set()):
+                    errors.append("%s %s: %s=%s is not a file of a mounted Secret" % (path, name, k, v))
+        if "--allow_insecure_remote" in args:
+            errors.append("%s %s runs --allow_insecure_remote" % (path, name))
+        for k in need.get(role, []):
+            if k not in flags:
+                errors.append("%s %s has no %s (mutual TLS and tokens)" % (path, name, k))
+
+def selects(selector, component):
+    labels = (selector or {}).get("matchLabels") or {}
+    return labels.get("app.kubernetes.io/component") == component
+policies = [d for _, d in objects if d.get("kind") == "NetworkPolicy"]
+for target, allowed in (("replay", {"actor", "learner"}), ("learner", {"actor", "admin"})):
+    mine = [p for p in policies if selects(p.get("spec", {}).get("podSelector"), target)]
+    if not mine:
+        errors.append("no NetworkPolicy selects the %s pods" % target)
+        continue
+    for p in mine:
+        spec = p.get("spec", {})
+        if "Ingress" not in (spec.get("policyTypes") or []):
+            errors.append("NetworkPolicy %s does not restrict Ingress" % p["metadata"]["name"])
+        for rule in spec.get("ingress") or []:
+            peers = rule.get("from")
+            if not peers:
+                errors.append("NetworkPolicy %s admits every source" % p["metadata"]["name"])
+            for peer in peers or []:
+                labels = ((peer.get("podSelector") or {}).get("matchLabels") or {})
+                who = labels.get("app.kubernetes.io/component") or (
+                    "admin" if labels.get("rmarl.io/role") == "admin" else None)
+                if who not in allowed or set(peer) - {"podSelector"}:
+                    errors.append("NetworkPolicy %s admits %s (only %s may connect to the %s)"
+                                  % (p["metadata"]["name"], peer, sorted(allowed), target))
 
 # (d) The ConfigMap entries are verbatim copies of deploy/configs.
 configmaps = [d for _, d in objects if d.get("kind") == "ConfigMap"]
@@ -186,11 +297,19 @@ PY
   fi
 fi
 
-# Where kubectl happens to be installed (it is not required), kustomize must render the dir.
+# Where kubectl happens to be installed (it is not required), kustomize must render the dir,
+# with credentials from scripts/make-certs.sh in a scratch copy, into the three Secrets.
 if command -v kubectl >/dev/null 2>&1; then
-  if ! out=$(kubectl kustomize "$K8S_DIR" 2>&1 >/dev/null); then
+  scratch=$(mktemp -d)
+  cp -r "$K8S_DIR" "$scratch/k8s" && rm -rf "$scratch/k8s/credentials"
+  if ! scripts/make-certs.sh "$scratch/k8s/credentials" --actors 1 >/dev/null 2>&1; then
+    fail "k8s: scripts/make-certs.sh failed"
+  elif ! out=$(kubectl kustomize "$scratch/k8s" 2>&1); then
     fail "k8s: kubectl kustomize $K8S_DIR failed: $out"
+  elif [[ $(grep -c "^kind: Secret$" <<<"$out") -ne 3 ]]; then
+    fail "k8s: kubectl kustomize rendered $(grep -c "^kind: Secret$" <<<"$out") Secrets, expected 3"
   fi
+  rm -rf "$scratch"
 fi
 
 # ---- (c) Dockerfile ----
@@ -214,4 +333,4 @@ if ((${#failures[@]})); then
   echo "check_deploy: ${#failures[@]} check(s) failed: ${failures[*]%%:*}" >&2
   exit 1
 fi
-echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap)"
+echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap; security)"

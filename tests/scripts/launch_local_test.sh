@@ -22,6 +22,20 @@ for f in replay.log learner.log actor-1.log actor-2.log learner/algorithm.ckpt \
   [[ -s "$RUN/run/$f" ]] || fail "missing $f in the run directory"
 done
 grep -q "transitions) acked" "$RUN/run/actor-1.log" || fail "actor 1 did not exit cleanly"
+# Secure by default: mutual TLS and tokens, each actor under the id of its token's name.
+grep -q "mutual TLS and per-role tokens on" "$RUN/out.txt" || fail "no security line"
+grep -q "mutual TLS .*roles by token" "$RUN/run/replay.log" || fail "the replay server was not secured"
+grep -q "mutual TLS .*roles by token" "$RUN/run/learner.log" || fail "the learner was not secured"
+tokens=0
+for t in "$RUN/run/credentials/"*.token; do
+  secret=$(cut -d. -f3 < "$t")
+  [[ ${#secret} -ge 32 ]] || fail "$t holds no secret"
+  tokens=$((tokens + 1))
+  # No log, status output, config or checkpoint of the run holds a token.
+  leaked=$(grep -rlF "$secret" "$RUN/out.txt" "$RUN/run" | grep -v "/credentials/" || true)
+  [[ -z $leaked ]] || fail "the token of $(basename "$t") appears in: $leaked"
+done
+((tokens >= 4)) || fail "expected tokens for 2 actors, the learner and admin, found $tokens"
 if pgrep -f "$RUN/run" >/dev/null; then fail "processes of the run are still alive"; fi
 
 set +e

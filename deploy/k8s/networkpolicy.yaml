@@ -1,0 +1,70 @@
+# Who may connect to whom (enforced by a CNI that implements NetworkPolicy). mTLS and tokens
+# decide what a caller may do; these decide who can open a connection at all.
+# The replay server: actors (Insert, the schema) and the learner (Sample, UpdatePriorities,
+# Info) only.
+apiVersion: networking.k8s.io/v1
+kind: NetworkPolicy
+metadata:
+  name: rmarl-replay-ingress
+  labels:
+    app.kubernetes.io/name: rmarl
+spec:
+  podSelector:
+    matchLabels:
+      app.kubernetes.io/name: rmarl
+      app.kubernetes.io/component: replay
+  policyTypes: ["Ingress"]
+  ingress:
+    - from:
+        - podSelector:
+            matchLabels:
+              app.kubernetes.io/name: rmarl
+              app.kubernetes.io/component: actor
+        - podSelector:
+            matchLabels:
+              app.kubernetes.io/name: rmarl
+              app.kubernetes.io/component: learner
+      ports:
+        - protocol: TCP
+          port: 50051
+---
+# The learner: actors (weights, episode reports) and admin pods (label
+# rmarl.io/role: admin, for rmarlctl status) only. Its own liveness probe runs inside the pod.
+apiVersion: networking.k8s.io/v1
+kind: NetworkPolicy
+metadata:
+  name: rmarl-learner-ingress
+  labels:
+    app.kubernetes.io/name: rmarl
+spec:
+  podSelector:
+    matchLabels:
+      app.kubernetes.io/name: rmarl
+      app.kubernetes.io/component: learner
+  policyTypes: ["Ingress"]
+  ingress:
+    - from:
+        - podSelector:
+            matchLabels:
+              app.kubernetes.io/name: rmarl
+              app.kubernetes.io/component: actor
+        - podSelector:
+            matchLabels:
+              rmarl.io/role: admin
+      ports:
+        - protocol: TCP
+          port: 50052
+---
+# Actors accept no connections.
+apiVersion: networking.k8s.io/v1
+kind: NetworkPolicy
+metadata:
+  name: rmarl-actor-ingress
+  labels:
+    app.kubernetes.io/name: rmarl
+spec:
+  podSelector:
+    matchLabels:
+      app.kubernetes.io/name: rmarl
+      app.kubernetes.io/component: actor
+  policyTypes: ["Ingress"]
