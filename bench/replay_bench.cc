@@ -29,6 +29,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
+#include "base/malloc_tuning.h"
 #include "bench/bench_util.h"
 #include "codec/columnar.h"
 #include "config/config.h"
@@ -200,6 +201,8 @@ void Report(const Figure& g) {
 }
 
 int Main(int argc, char** argv) {
+  // As rmarl-replay, rmarl-learner and rmarl-actor do: message buffers stay in the heap.
+  TuneMallocForTensors();
   Flags f;
   if (!ParseFlags(argc, argv,
                   {{"--transitions", &f.transitions},
