@@ -86,6 +86,10 @@ std::string TrainingLines(const rmarl::v1::TrainingStatus& s) {
   if (s.bad_updates() > 0) {
     absl::StrAppendFormat(&out, "non-finite updates  %d (never published)\n", s.bad_updates());
   }
+  if (s.unauthenticated_calls() > 0 || s.permission_denied_calls() > 0) {
+    absl::StrAppendFormat(&out, "refused calls  %d unauthenticated, %d permission denied\n",
+                          s.unauthenticated_calls(), s.permission_denied_calls());
+  }
   absl::StrAppendFormat(
       &out, "health  %s\n",
       s.healthy() ? "ok" : absl::StrCat("FAILING: ", Printable(s.health_reason())));
@@ -104,6 +108,10 @@ std::string ReplayLines(const rmarl::v1::TrainingStatus& s, const rmarl::v1::Rep
                           r.size(), r.capacity(), r.total_inserts(), r.total_sampled(),
                           l.samples_per_insert(), l.current_diff(), l.min_diff(), l.max_diff(),
                           l.inserts_waiting(), l.samples_waiting());
+    if (r.unauthenticated_calls() > 0 || r.permission_denied_calls() > 0) {
+      absl::StrAppendFormat(&out, "  refused calls %d unauthenticated, %d permission denied\n",
+                            r.unauthenticated_calls(), r.permission_denied_calls());
+    }
   } else if (!s.replay_error().empty()) {
     absl::StrAppendFormat(&out, "  not answering: %s\n", Printable(s.replay_error()));
   }
