@@ -29,7 +29,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
-#include "base/malloc_tuning.h"
 #include "bench/bench_util.h"
 #include "codec/columnar.h"
 #include "config/config.h"
@@ -201,8 +200,6 @@ void Report(const Figure& g) {
 }
 
 int Main(int argc, char** argv) {
-  // As rmarl-replay, rmarl-learner and rmarl-actor do: message buffers stay in the heap.
-  TuneMallocForTensors();
   Flags f;
   if (!ParseFlags(argc, argv,
                   {{"--transitions", &f.transitions},
