@@ -24,9 +24,7 @@ namespace {
 absl::StatusOr<Caller> Authorize(const Authorizer& auth, const grpc::ServerContext* context,
                                  RoleSet allowed, absl::string_view method,
                                  std::optional<uint64_t> actor_id = std::nullopt) {
-  if (auth.open()) return Caller{};
-  if (context == nullptr) return absl::UnauthenticatedError(absl::StrCat(method, ": no caller"));
-  absl::StatusOr<Caller> caller = auth.Check(*context, allowed, method);
+  absl::StatusOr<Caller> caller = auth.Check(context, allowed, method);
   if (caller.ok() && actor_id) {
     if (absl::Status s = auth.CheckActorId(*caller, *actor_id); !s.ok()) return s;
   }

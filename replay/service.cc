@@ -36,13 +36,6 @@ ReplayServiceImpl::ReplayServiceImpl(Table* table, absl::Duration default_timeou
       idle_(limits.stream_idle_timeout),
       auth_(auth != nullptr ? auth : &open_auth_) {}
 
-absl::StatusOr<Caller> ReplayServiceImpl::Authorize(const grpc::ServerContext* context,
-                                                    RoleSet allowed,
-                                                    absl::string_view method) const {
-  if (auth_->open()) return Caller{};
-  if (context == nullptr) return absl::UnauthenticatedError(absl::StrCat(method, ": no caller"));
-  return auth_->Check(*context, allowed, method);
-}
 
 absl::Status ReplayServiceImpl::CheckSampleRequest(const v1::SampleRequest& r) const {
   const int64_t capacity = table_->options().capacity;
@@ -159,7 +152,7 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
 grpc::Status ReplayServiceImpl::Insert(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
-  absl::StatusOr<Caller> caller = Authorize(context, Roles(Role::kActor), "Insert");
+  absl::StatusOr<Caller> caller = auth_->Check(context, Roles(Role::kActor), "Insert");
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = insert_streams_.Acquire();
   if (!slot.ok()) return ToGrpcStatus(slot.status());
@@ -182,7 +175,7 @@ grpc::Status ReplayServiceImpl::Insert(
 grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                                        const v1::SampleRequest* request,
                                        grpc::ServerWriter<v1::SampleBatch>* writer) {
-  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kLearner), "Sample"); !c.ok()) {
+  if (absl::StatusOr<Caller> c = auth_->Check(context, Roles(Role::kLearner), "Sample"); !c.ok()) {
     return ToGrpcStatus(c.status());
   }
   if (absl::Status s = CheckSampleRequest(*request); !s.ok()) return ToGrpcStatus(s);
@@ -208,7 +201,7 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
 
 grpc::Status ReplayServiceImpl::Info(grpc::ServerContext* context, const v1::InfoRequest*,
                                      v1::ReplayInfo* response) {
-  absl::StatusOr<Caller> caller = Authorize(context, Roles(Role::kActor, Role::kLearner), "Info");
+  absl::StatusOr<Caller> caller = auth_->Check(context, Roles(Role::kActor, Role::kLearner), "Info");
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   if (caller->role == Role::kActor) {  // What an actor needs to write the right columns.
     *response->mutable_schema() = table_->options().schema;
@@ -224,7 +217,7 @@ grpc::Status ReplayServiceImpl::Info(grpc::ServerContext* context, const v1::Inf
 grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext* context,
                                                  const v1::UpdatePrioritiesRequest* request,
                                                  v1::UpdatePrioritiesResponse* response) {
-  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kLearner), "UpdatePriorities");
+  if (absl::StatusOr<Caller> c = auth_->Check(context, Roles(Role::kLearner), "UpdatePriorities");
       !c.ok()) {
     return ToGrpcStatus(c.status());
   }
@@ -240,7 +233,7 @@ grpc::Status ReplayServiceImpl::UpdatePriorities(grpc::ServerContext* context,
 grpc::Status ReplayServiceImpl::Checkpoint(grpc::ServerContext* context,
                                            const v1::CheckpointRequest*,
                                            v1::CheckpointInfo* response) {
-  if (absl::StatusOr<Caller> c = Authorize(context, Roles(Role::kAdmin), "Checkpoint"); !c.ok()) {
+  if (absl::StatusOr<Caller> c = auth_->Check(context, Roles(Role::kAdmin), "Checkpoint"); !c.ok()) {
     return ToGrpcStatus(c.status());
   }
   absl::StatusOr<v1::CheckpointInfo> info = checkpoint_();

@@ -70,9 +70,6 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
 
  private:
   absl::Time Deadline(const grpc::ServerContext* context, int64_t timeout_ms) const;
-  // The caller if its role may call `method`, else the refusal.
-  absl::StatusOr<Caller> Authorize(const grpc::ServerContext* context, RoleSet allowed,
-                                   absl::string_view method) const;
   // InvalidArgument naming the limit or field when a SampleRequest asks too much.
   absl::Status CheckSampleRequest(const v1::SampleRequest& request) const;
   // Every value finite and within +-max_abs_value; done and time_limit 0 or 1.

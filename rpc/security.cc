@@ -354,6 +354,13 @@ absl::Status Authorizer::Deny(absl::StatusCode code, std::string message,
   return absl::Status(code, std::move(message));
 }
 
+absl::StatusOr<Caller> Authorizer::Check(const grpc::ServerContext* context, RoleSet allowed,
+                                         absl::string_view method) const {
+  if (open()) return Caller{};
+  if (context == nullptr) return absl::UnauthenticatedError(absl::StrCat(method, ": no caller"));
+  return Check(*context, allowed, method);
+}
+
 absl::StatusOr<Caller> Authorizer::Check(const grpc::ServerContext& context, RoleSet allowed,
                                          absl::string_view method) const {
   if (open()) return Caller{};

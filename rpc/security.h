@@ -115,6 +115,10 @@ class Authorizer {
   // and logged with the method, peer and credential name, never the token.
   absl::StatusOr<Caller> Check(const grpc::ServerContext& context, RoleSet allowed,
                                absl::string_view method) const;
+  // Same, for handlers that may be called directly (no context): open mode lets a null
+  // context through, otherwise it is UNAUTHENTICATED.
+  absl::StatusOr<Caller> Check(const grpc::ServerContext* context, RoleSet allowed,
+                               absl::string_view method) const;
   // Same, from the raw header and certificate name (for direct handler calls and tests).
   absl::StatusOr<Caller> CheckCredentials(absl::string_view authorization,
                                           absl::string_view cert_common_name, RoleSet allowed,
