@@ -4,7 +4,7 @@
 add_library(rmarl_learner_service weight_board.cc status_board.cc learner_service.cc
             round_prefetcher.cc checkpointer.cc progress_meter.cc)
 target_link_libraries(rmarl_learner_service
-  PUBLIC rmarl_replay_rpc rmarl_rpc rmarl_base rmarl_grpc
+  PUBLIC rmarl_replay_rpc rmarl_rpc rmarl_base rmarl_grpc rmarl_obs
   PRIVATE ZLIB::ZLIB rmarl_warnings)
 
 if(NOT RMARL_WITH_TORCH)

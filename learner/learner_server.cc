@@ -1,5 +1,6 @@
 #include "learner/learner_server.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -57,6 +58,8 @@ struct LearnerServer::State {
   ProgressMeter meter;
   WeightBoard weights;
   std::unique_ptr<StatusBoard> board;
+  std::vector<std::string> metric_names;      // The scenario's episode metrics.
+  std::unique_ptr<obs::MetricsLog> metrics;   // run_dir/metrics.csv, .jsonl, TensorBoard events.
   std::unique_ptr<Authorizer> auth;  // Outlives the service and the server.
   std::unique_ptr<LearnerServiceImpl> service;
   std::unique_ptr<grpc::Server> server;
@@ -292,10 +295,15 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
         return static_cast<uint64_t>(algo->updates());
       });
   s->board = std::make_unique<StatusBoard>(c, adversary, info.metric_names);
+  s->metric_names = info.metric_names;
   s->replay = std::make_unique<replay::ReplayClient>(s->replay_address, s->client_rpc);
   RMARL_RETURN_IF_ERROR(s->WaitForReplay());
   RMARL_RETURN_IF_ERROR(s->Resume());
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(s->run_dir + "/config.textproto", ConfigToText(c)));
+  // A resumed learner continues its curve in metrics.csv (same columns); events go to a new file.
+  RMARL_ASSIGN_OR_RETURN(s->metrics, obs::MetricsLog::Open(s->run_dir,
+                                                          TrainingMetricColumns(info.metric_names),
+                                                          /*append=*/s->resumed));
   if (!s->Publish()) {
     return absl::DataLossError(absl::StrCat("the policies resumed from ", s->run_dir,
                                             " hold a non-finite weight"));
@@ -323,6 +331,16 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   s.prefetcher->Start();
   absl::Time last_log = absl::Now();
   uint64_t last_log_updates = s.updates.load(), last_log_steps = s.env_steps.load();
+  // A metrics row per progress line and one at the end (a failed write is logged, not fatal).
+  auto write_metrics = [&s, &log](v1::TrainingStatus& board, const Rates& rates) {
+    board.set_updates(s.updates.load());
+    board.set_env_steps(s.env_steps.load());
+    const absl::Status m = s.metrics->Append(
+        static_cast<int64_t>(s.env_steps.load()),
+        TrainingMetricRow(board, absl::ToDoubleSeconds(absl::Now() - s.started), rates,
+                          s.metric_names));
+    if (!m.ok()) log->warn("metrics not written: {}", m.ToString());
+  };
   absl::Status error;
   while (!s.stop_requested()) {
     if (s.env_steps.load() >= max_steps) {
@@ -337,6 +355,7 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
                         (s.env_steps.load() - last_log_steps) / dt};
       log->info("{}", ProgressLine(s.updates.load(), s.env_steps.load(), max_steps,
                                    s.version.load(), since, board));
+      write_metrics(board, since);
       last_log = absl::Now();
       last_log_updates = s.updates.load();
       last_log_steps = s.env_steps.load();
@@ -347,6 +366,13 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
     if (error = s.Train(*round); !error.ok()) break;
   }
   s.prefetcher->Stop();
+  {
+    v1::TrainingStatus board;
+    s.board->Fill(s.version.load(), &board);
+    const double dt = std::max(1e-9, absl::ToDoubleSeconds(absl::Now() - last_log));
+    write_metrics(board, Rates{(s.updates.load() - last_log_updates) / dt,
+                               (s.env_steps.load() - last_log_steps) / dt});
+  }
   RMARL_RETURN_IF_ERROR(error);
   RMARL_RETURN_IF_ERROR(s.Checkpoint());
   LearnerRunResult r;

@@ -1,6 +1,7 @@
 #include "learner/progress_meter.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "absl/strings/str_format.h"
 
@@ -39,6 +40,45 @@ std::string ProgressLine(uint64_t updates, uint64_t env_steps, uint64_t max_env_
                           t.mean_noisy_return());
   }
   return line;
+}
+
+std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names) {
+  std::vector<obs::MetricColumn> columns = {
+      {"episodes", -1},           {"env_steps", -1},
+      {"updates", -1},            {"wall_s", 3},
+      {"env_steps_per_s", 1},     {"updates_per_s", 3},
+      {"agents_true_return", 6},  {"agents_noisy_return", 6},
+      {"adversaries_true_return", 6}, {"adversaries_noisy_return", 6}};
+  for (const std::string& m : metric_names) columns.push_back({m, 6});
+  return columns;
+}
+
+std::vector<double> TrainingMetricRow(const v1::TrainingStatus& board, double wall_s,
+                                      const Rates& rates,
+                                      const std::vector<std::string>& metric_names) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  uint64_t episodes = 0;
+  for (const v1::ActorStatus& a : board.actors()) episodes += a.episodes();
+  std::vector<double> row = {static_cast<double>(episodes), static_cast<double>(board.env_steps()),
+                             static_cast<double>(board.updates()), wall_s, rates.env_steps_per_s,
+                             rates.updates_per_s, nan, nan, nan, nan};
+  const v1::TeamStatus* agents = nullptr;
+  for (const v1::TeamStatus& t : board.teams()) {
+    if (t.episodes() == 0) continue;
+    const int k = t.team() == "adversaries" ? 8 : 6;
+    row[k] = t.mean_true_return();
+    row[k + 1] = t.mean_noisy_return();
+    if (t.team() == "agents") agents = &t;
+  }
+  for (const std::string& m : metric_names) {
+    double v = nan;
+    if (agents != nullptr) {
+      const auto it = agents->metrics().find(m);
+      if (it != agents->metrics().end()) v = it->second;
+    }
+    row.push_back(v);
+  }
+  return row;
 }
 
 }  // namespace rmarl::learner

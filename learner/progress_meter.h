@@ -8,10 +8,12 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "obs/metrics_log.h"
 #include "rmarl/v1/learner.pb.h"
 
 namespace rmarl::learner {
@@ -47,6 +49,18 @@ class ProgressMeter {
 // from the status board's view in `board`.
 std::string ProgressLine(uint64_t updates, uint64_t env_steps, uint64_t max_env_steps,
                          uint64_t version, const Rates& rates, const v1::TrainingStatus& board);
+
+// The columns of a run's metrics.csv (and its TensorBoard scalars), the same for rmarl-train
+// and rmarl-learner: counters, wall seconds, rates, each team's true and noisy return, then
+// the scenario's episode metrics (mean over the logging window).
+std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names);
+
+// One row of those columns from the learner's status (`board` filled by the StatusBoard):
+// episodes the actors reported, the learner's env steps and updates, the team "agents"'
+// metrics. NaN where a team has no episode in the window (or the scenario has no such team).
+std::vector<double> TrainingMetricRow(const v1::TrainingStatus& board, double wall_s,
+                                      const Rates& rates,
+                                      const std::vector<std::string>& metric_names);
 
 }  // namespace rmarl::learner
 

@@ -10,11 +10,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_join.h"
 #include "base/file_util.h"
 #include "codec/chunk_builder.h"
 #include "codec/columnar.h"
 #include "config/config.h"
+#include "learner/progress_meter.h"
 #include "base/logging.h"
 #include "base/status_macros.h"
 #include "replay/server.h"
@@ -44,10 +44,7 @@ Trainer::Trainer(TrainerOptions options)
   act_noise_ = models::UniformNoise(act_generator_);
 }
 
-Trainer::~Trainer() {
-  if (csv_ != nullptr) std::fclose(csv_);
-  if (jsonl_ != nullptr) std::fclose(jsonl_);
-}
+Trainer::~Trainer() = default;
 
 absl::Status Trainer::Init() {
   const v1::ExperimentConfig& c = options_.config;
@@ -95,24 +92,8 @@ absl::Status Trainer::OpenRunDir() {
     return absl::InternalError(absl::StrCat("--run_dir: ", options_.run_dir, ": ", ec.message()));
   RMARL_RETURN_IF_ERROR(
       WriteFileAtomically(options_.run_dir + "/config.textproto", ConfigToText(c)));
-  csv_ = std::fopen((options_.run_dir + "/metrics.csv").c_str(), "w");
-  jsonl_ = std::fopen((options_.run_dir + "/metrics.jsonl").c_str(), "w");
-  if (csv_ == nullptr || jsonl_ == nullptr) {
-    return absl::InternalError(
-        absl::StrCat("--run_dir: cannot write metrics in ", options_.run_dir));
-  }
-  std::vector<std::string> header = {"episodes",
-                                     "env_steps",
-                                     "updates",
-                                     "wall_s",
-                                     "env_steps_per_s",
-                                     "updates_per_s",
-                                     "agents_true_return",
-                                     "agents_noisy_return",
-                                     "adversaries_true_return",
-                                     "adversaries_noisy_return"};
-  for (const std::string& m : vec_->info().metric_names) header.push_back(m);
-  std::fprintf(csv_, "%s\n", absl::StrJoin(header, ",").c_str());
+  RMARL_ASSIGN_OR_RETURN(metrics_, obs::MetricsLog::Open(options_.run_dir,
+                                                       TrainingMetricColumns(vec_->info().metric_names)));
   return absl::OkStatus();
 }
 
@@ -190,26 +171,13 @@ absl::Status Trainer::Log(const Window& w, const TrainerResult& r, double elapse
   absl::StrAppendFormat(&line, " | ETA %dm%02ds", static_cast<int64_t>(eta) / 60,
                         static_cast<int64_t>(eta) % 60);
   GetLogger("learner")->info("{}", line);
-  if (csv_ == nullptr) return absl::OkStatus();
-  std::string row =
-      absl::StrFormat("%d,%d,%d,%.3f,%.1f,%.3f,%.6f,%.6f,%.6f,%.6f", r.episodes, r.env_steps,
-                      r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
-                      w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
-  std::string json = absl::StrFormat(
-      "{\"episodes\":%d,\"env_steps\":%d,\"updates\":%d,\"wall_s\":%.3f,\"env_steps_per_s\":%.1f,"
-      "\"updates_per_s\":%.3f,\"agents_true_return\":%.6f,\"agents_noisy_return\":%.6f,"
-      "\"adversaries_true_return\":%.6f,\"adversaries_noisy_return\":%.6f",
-      r.episodes, r.env_steps, r.updates, elapsed, steps_per_s, updates_per_s, w.agents_true / n,
-      w.agents_noisy / n, w.adversaries_true / n, w.adversaries_noisy / n);
-  for (size_t m = 0; m < w.metrics.size(); ++m) {
-    absl::StrAppendFormat(&row, ",%.6f", w.metrics[m] / n);
-    absl::StrAppendFormat(&json, ",\"%s\":%.6f", vec_->info().metric_names[m], w.metrics[m] / n);
-  }
-  std::fprintf(csv_, "%s\n", row.c_str());
-  std::fprintf(jsonl_, "%s}\n", json.c_str());
-  std::fflush(csv_);
-  std::fflush(jsonl_);
-  return absl::OkStatus();
+  if (metrics_ == nullptr) return absl::OkStatus();
+  std::vector<double> row = {static_cast<double>(r.episodes), static_cast<double>(r.env_steps),
+                             static_cast<double>(r.updates), elapsed, steps_per_s, updates_per_s,
+                             w.agents_true / n, w.agents_noisy / n, w.adversaries_true / n,
+                             w.adversaries_noisy / n};
+  for (double m : w.metrics) row.push_back(m / n);
+  return metrics_->Append(r.env_steps, row);
 }
 
 absl::StatusOr<TrainerResult> Trainer::Run() {

@@ -4,12 +4,11 @@
 // table holds `learning_starts` transitions, each agent with its own uniformly drawn batch.
 // With one env this is openai/maddpg's train.py loop; the distributed service must
 // reproduce it. Progress goes to stderr and a row per `log_every_episodes` episodes to
-// metrics.csv and metrics.jsonl in the run directory. Not thread-safe.
+// metrics.csv, metrics.jsonl and a TensorBoard event file in the run directory. Not thread-safe.
 #ifndef RMARL_LEARNER_TRAINER_H_
 #define RMARL_LEARNER_TRAINER_H_
 
 #include <atomic>
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "envs/vector_env.h"
 #include "learner/multi_agent_ddpg.h"
+#include "obs/metrics_log.h"
 #include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
 
@@ -68,8 +68,7 @@ class Trainer {
   int64_t update_ticks_ = 0;
   at::Generator act_generator_;
   models::NoiseSource act_noise_;
-  FILE* csv_ = nullptr;
-  FILE* jsonl_ = nullptr;
+  std::unique_ptr<obs::MetricsLog> metrics_;  // metrics.csv, metrics.jsonl, TensorBoard events.
 };
 
 }  // namespace rmarl::learner

@@ -20,18 +20,19 @@ ALLOWED = {
     "codec": {"codec", "base", "proto"},
     "config": {"config", "base", "proto", "envs", "codec"},
     "rpc": {"rpc", "base", "proto"},
+    "obs": {"obs", "base", "proto"},
     "replay_core": {"replay_core", "base", "codec", "proto"},
     "replay": {"replay", "replay_core", "base", "codec", "proto", "rpc", "config"},
     "models": {"models", "base", "proto", "codec"},
     "tabular": {"tabular", "base", "proto"},
     "learner": {"learner", "models", "replay", "replay_core", "rpc", "config", "codec", "base",
-                "proto", "envs"},
+                "proto", "envs", "obs"},
     "actor": {"actor", "models", "replay", "replay_core", "rpc", "config", "codec", "base",
-              "proto", "envs"},
+              "proto", "envs", "obs"},
 }
 # Layers that must not see LibTorch or gRPC headers.
-NO_TORCH = {"base", "envs", "codec", "config", "rpc", "replay_core", "replay", "tabular"}
-NO_GRPC = {"base", "envs", "codec", "config", "replay_core", "models", "tabular"}
+NO_TORCH = {"base", "envs", "codec", "config", "rpc", "replay_core", "replay", "tabular", "obs"}
+NO_GRPC = {"base", "envs", "codec", "config", "replay_core", "models", "tabular", "obs"}
 REPLAY_CORE = {"table", "sampler", "rate_limiter", "checkpoint", "batch_prefetcher"}
 SOURCE = re.compile(r"\.(cc|h)$")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')

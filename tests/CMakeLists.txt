@@ -67,6 +67,9 @@ rmarl_gtest(replay_test
 add_dependencies(replay_test rmarl-replay)
 
 # The retry classification and the writer's ack policy (no server, no LibTorch).
+# TensorBoard event files: CRC-32C against published check values, the framing, the writer.
+rmarl_gtest(obs_test SOURCES obs/event_file_test.cc LIBS rmarl_obs)
+
 rmarl_gtest(rpc_test
   SOURCES rpc/retry_test.cc actor/ack_policy_test.cc
   LIBS rmarl_actor_rpc)
@@ -133,6 +136,8 @@ if(RMARL_WITH_TORCH)
   # The paper reproduction and the nature study in --quick mode: train, evaluate, report.
   rmarl_script_test(reproduce_paper.quick reproduce_quick_test.sh 900 SERIAL)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)
+  # TensorBoard event files of rmarl-train, read back by an independent reader.
+  rmarl_script_test(tfevents.train tfevents_test.sh 180)
 endif()
 
 # Finite robust Markov games (tabular/): LP, stage games, robust VI, robust Nash-Q, files.

@@ -1,6 +1,8 @@
 // The learner's rate window and progress line, with explicit times.
 #include "learner/progress_meter.h"
 
+#include <cmath>
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -54,6 +56,46 @@ TEST(ProgressLineTest, NamesCountersRatesActorsAndTeams) {
   EXPECT_EQ(ProgressLine(120, 3000, 10000, 4, {12.5, 300.4}, board),
             "120 updates | 3000/10000 env steps | 12.5 upd/s | 300 steps/s | version 4 | actors 2 "
             "live of 3 | agents true -12.35 noisy -13.00");
+}
+
+TEST(TrainingMetricRowTest, FollowsTheColumnsAndMarksMissingTeamsNaN) {
+  const std::vector<std::string> names = {"agent_success", "agent_min_dist_non_target"};
+  const std::vector<obs::MetricColumn> columns = TrainingMetricColumns(names);
+  ASSERT_EQ(columns.size(), 12u);
+  EXPECT_EQ(columns[0].name, "episodes");
+  EXPECT_EQ(columns[6].name, "agents_true_return");
+  EXPECT_EQ(columns[9].name, "adversaries_noisy_return");
+  EXPECT_EQ(columns[11].name, "agent_min_dist_non_target");
+
+  v1::TrainingStatus board;
+  board.set_env_steps(5000);
+  board.set_updates(40);
+  board.add_actors()->set_episodes(120);
+  board.add_actors()->set_episodes(80);
+  v1::TeamStatus* agents = board.add_teams();
+  agents->set_team("agents");
+  agents->set_episodes(10);
+  agents->set_mean_true_return(-3.5);
+  agents->set_mean_noisy_return(-4.0);
+  (*agents->mutable_metrics())["agent_success"] = 0.25;
+  v1::TeamStatus* adversaries = board.add_teams();
+  adversaries->set_team("adversaries");
+  adversaries->set_episodes(0);  // Nothing reported in the window yet.
+  adversaries->set_mean_true_return(7.0);
+  const std::vector<double> row = TrainingMetricRow(board, 12.5, {3.0, 400.0}, names);
+  ASSERT_EQ(row.size(), columns.size());
+  EXPECT_EQ(row[0], 200);
+  EXPECT_EQ(row[1], 5000);
+  EXPECT_EQ(row[2], 40);
+  EXPECT_EQ(row[3], 12.5);
+  EXPECT_EQ(row[4], 400.0);
+  EXPECT_EQ(row[5], 3.0);
+  EXPECT_EQ(row[6], -3.5);
+  EXPECT_EQ(row[7], -4.0);
+  EXPECT_TRUE(std::isnan(row[8]));
+  EXPECT_TRUE(std::isnan(row[9]));
+  EXPECT_EQ(row[10], 0.25);
+  EXPECT_TRUE(std::isnan(row[11]));  // A metric the team did not report.
 }
 
 }  // namespace

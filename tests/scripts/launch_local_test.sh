@@ -22,6 +22,8 @@ for f in replay.log learner.log actor-1.log actor-2.log learner/algorithm.ckpt \
   [[ -s "$RUN/run/$f" ]] || fail "missing $f in the run directory"
 done
 grep -q "transitions) acked" "$RUN/run/actor-1.log" || fail "actor 1 did not exit cleanly"
+# The learner's curve: metrics.csv and a TensorBoard event file with the same scalars.
+python3 tests/scripts/tfevents_reader.py "$RUN/run/learner" || fail "learner event file"
 # Secure by default: mutual TLS and tokens, each actor under the id of its token's name.
 grep -q "mutual TLS and per-role tokens on" "$RUN/out.txt" || fail "no security line"
 grep -q "mutual TLS .*roles by token" "$RUN/run/replay.log" || fail "the replay server was not secured"
