@@ -16,6 +16,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "base/cli_help.h"
 #include "absl/flags/usage.h"
 #include "actor/actor.h"
 #include "config/config.h"
@@ -38,6 +39,13 @@ ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off"
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
   absl::SetProgramUsageMessage("rmarl rollout worker");
+  rmarl::ExitWithHelpIfRequested(
+      argc, argv,
+      "rmarl-actor: a rollout worker.\n"
+      "usage: rmarl-actor [--config=FILE] [--set=field.path=value,...] [--replay=HOST:PORT]\n"
+      "       [--learner=HOST:PORT] [--actor_id=N] [--envs=K] [--seed=S]\n"
+      "       [--max_env_steps=N] [--log_level=info]\n",
+      rmarl::FlagsDefinedIn({"actor/main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("actor");
   absl::StatusOr<rmarl::v1::ExperimentConfig> config = rmarl::InitLoggingAndLoadConfig(

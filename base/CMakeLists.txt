@@ -1,10 +1,10 @@
 # rmarl_base: status macros, logging, backoff, stop signal, text-format parsing, the seedable
-# Rng, durable file writes, malloc tuning. Depends on Abseil, spdlog and protobuf only.
-add_library(rmarl_base logging.cc text_proto.cc rng.cc file_util.cc malloc_tuning.cc)
+# Rng, durable file writes, malloc tuning, --help. Depends on Abseil, spdlog and protobuf only.
+add_library(rmarl_base logging.cc text_proto.cc rng.cc file_util.cc malloc_tuning.cc cli_help.cc)
 target_link_libraries(rmarl_base
   PUBLIC absl::status absl::statusor absl::strings absl::time absl::random_random spdlog::spdlog
          protobuf::libprotobuf
-  PRIVATE rmarl_warnings)
+  PRIVATE absl::flags absl::flags_reflection rmarl_warnings)
 target_compile_definitions(rmarl_base PUBLIC SPDLOG_ACTIVE_LEVEL=SPDLOG_LEVEL_DEBUG)
 # The engine's reward noise draws from Rng::Normal: keep its arithmetic exactly as the envs'.
 set_source_files_properties(rng.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-fast-math")

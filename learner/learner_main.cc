@@ -15,6 +15,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "base/cli_help.h"
 #include "absl/flags/usage.h"
 #include "config/config.h"
 #include "rpc/security_flags.h"
@@ -38,6 +39,13 @@ ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off"
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
   absl::SetProgramUsageMessage("rmarl central learner");
+  rmarl::ExitWithHelpIfRequested(
+      argc, argv,
+      "rmarl-learner: the central learner.\n"
+      "usage: rmarl-learner [--config=FILE] [--set=field.path=value,...] [--listen=127.0.0.1:50052]\n"
+      "       [--replay=HOST:PORT] [--run_dir=DIR] [--port_file=FILE] [--threads=1]\n"
+      "       [--log_every_s=10] [--log_level=info]\n",
+      rmarl::FlagsDefinedIn({"learner/learner_main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("learner");
   absl::StatusOr<rmarl::v1::ExperimentConfig> config = rmarl::InitLoggingAndLoadConfig(

@@ -9,6 +9,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "base/cli_help.h"
 #include "absl/flags/usage.h"
 #include "config/config.h"
 #include "base/logging.h"
@@ -28,6 +29,12 @@ ABSL_FLAG(int32_t, threads, 1, "LibTorch intra-op threads (1 is fastest at these
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
   absl::SetProgramUsageMessage("rmarl single-process trainer");
+  rmarl::ExitWithHelpIfRequested(
+      argc, argv,
+      "rmarl-train: single-process training (VectorEnv + replay Table + algorithm, no network).\n"
+      "usage: rmarl-train [--config=FILE] [--set=field.path=value,...] [--run_dir=runs/train]\n"
+      "       [--episodes=60000] [--envs=1] [--log_every=1000] [--threads=1]\n",
+      rmarl::FlagsDefinedIn({"learner/train_main.cc"}));
   absl::ParseCommandLine(argc, argv);
   (void)rmarl::InitLogging("info");
   const std::string path = absl::GetFlag(FLAGS_config);

@@ -10,6 +10,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
+#include "base/cli_help.h"
 #include "absl/flags/usage.h"
 #include "config/config.h"
 #include "rpc/security_flags.h"
@@ -38,6 +39,12 @@ int Fail(const absl::Status& status) {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rmarl replay server");
+  rmarl::ExitWithHelpIfRequested(
+      argc, argv,
+      "rmarl-replay: the replay server.\n"
+      "usage: rmarl-replay [--config=FILE] [--listen=127.0.0.1:50051] [--checkpoint_dir=DIR] [--fresh]\n"
+      "       [--set=field.path=value,...] [--port_file=FILE] [--log_level=info]\n",
+      rmarl::FlagsDefinedIn({"replay/main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) return Fail(s);
   // Block the stop signals before any thread starts; main waits for them below.

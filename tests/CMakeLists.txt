@@ -138,6 +138,8 @@ if(RMARL_WITH_TORCH)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)
   # TensorBoard event files of rmarl-train, read back by an independent reader.
   rmarl_script_test(tfevents.train tfevents_test.sh 180)
+  # --help of every binary and rmarlctl subcommand: usage and its own flags, exit 0.
+  rmarl_script_test(cli.help cli_help_test.sh 120)
 endif()
 
 # Finite robust Markov games (tabular/): LP, stage games, robust VI, robust Nash-Q, files.

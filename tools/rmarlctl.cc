@@ -23,6 +23,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
+#include "base/cli_help.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/client_context.h"
 #include "replay/client.h"
@@ -38,6 +39,70 @@ ABSL_FLAG(bool, json, false, "Print JSON (one object per refresh) instead of a t
 ABSL_FLAG(uint64_t, seed, 1, "eval and robust-game learn: seed (same seed, same episodes)");
 ABSL_FLAG(bool, progress, true, "eval and robust-game: progress on stderr");
 
+namespace {
+
+// `rmarlctl --help` lists the subcommands; `rmarlctl SUB --help` that subcommand's usage and
+// flags. Both exit 0.
+void HelpForSubcommand(int argc, char** argv) {
+  if (!rmarl::HelpRequested(argc, argv)) return;
+  std::string sub;
+  for (int i = 1; i < argc && sub.empty(); ++i) {
+    if (argv[i][0] != '-') sub = argv[i];
+  }
+  const std::vector<std::string> security = {"tls_cert", "tls_key", "tls_ca", "token_file"};
+  auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  };
+  if (sub == "status") {
+    rmarl::ExitWithHelpIfRequested(
+        argc, argv,
+        "rmarlctl status: the learner's training status (and the replay server's Info) as a "
+        "table or JSON.\nusage: rmarlctl status [--learner=HOST:PORT] [--replay=HOST:PORT] "
+        "[--watch] [--interval_s=2] [--json]\n",
+        with({"learner", "replay", "watch", "interval_s", "timeout_s", "json"}, security));
+  }
+  if (sub == "health") {
+    rmarl::ExitWithHelpIfRequested(
+        argc, argv,
+        "rmarlctl health: exit 0 when the learner reports healthy, 1 when not (a probe).\n"
+        "usage: rmarlctl health [--learner=HOST:PORT] [--timeout_s=5]\n",
+        with({"learner", "timeout_s"}, security));
+  }
+  if (sub == "eval") {
+    rmarl::ExitWithHelpIfRequested(
+        argc, argv,
+        "rmarlctl eval: cross-play of trained teams (the paper's tables).\n"
+        "usage: rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] "
+        "[--episodes=1000] [--seed=1] [--sample] [--envs=100] [--json]\n",
+        rmarl::FlagsDefinedIn({"tools/ctl_eval.cc"}));
+  }
+  if (sub == "robust-game") {
+    std::vector<std::string> flags = rmarl::FlagsDefinedIn({"tools/ctl_robust_game.cc"});
+    flags.push_back("seed");
+    flags.push_back("json");
+    flags.push_back("progress");
+    rmarl::ExitWithHelpIfRequested(
+        argc, argv,
+        "rmarlctl robust-game: finite robust Markov games.\n"
+        "usage: rmarlctl robust-game solve FILE [--tolerance=1e-10] [--json]\n"
+        "       rmarlctl robust-game learn FILE [--steps=100000] "
+        "[--schedule=visit|constant|harmonic] [--seed=1] [--json]\n",
+        flags);
+  }
+  rmarl::ExitWithHelpIfRequested(
+      argc, argv,
+      "rmarlctl: the operator's command line.\n"
+      "usage: rmarlctl status  [--learner=HOST:PORT] [--watch] [--json]   training status\n"
+      "       rmarlctl health  [--learner=HOST:PORT]                      health probe\n"
+      "       rmarlctl eval    --agents=RUN_DIR [--adversaries=RUN_DIR]   cross-play\n"
+      "       rmarlctl robust-game solve|learn FILE                      finite robust games\n"
+      "'rmarlctl SUBCOMMAND --help' lists that subcommand's flags.\n",
+      {});
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]\n"
@@ -45,6 +110,7 @@ int main(int argc, char** argv) {
       "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]\n"
       "rmarlctl robust-game solve FILE [--json]\n"
       "rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit] [--seed=S] [--json]");
+  HelpForSubcommand(argc, argv);
   std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
   if (rest.size() == 2 && std::string(rest[1]) == "eval") return rmarl::tools::EvalCommand();
   if (rest.size() == 2 && std::string(rest[1]) == "health") return rmarl::tools::HealthCommand();
