@@ -36,6 +36,8 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # /metrics and the dashboard.
 find_package(OpenSSL REQUIRED)  # SHA-256 of bearer tokens (gRPC links it anyway).
 if(RMARL_WITH_TORCH)
   find_package(Torch REQUIRED)

@@ -6,16 +6,18 @@
 # single-process trainer (rmarl-train) on the same config, 1 env and 64 envs.
 #
 #   bench/e2e_bench.sh [--actors "1 2 4"] [--warmup_s 10] [--window_s 30] [--set a=b,...]
-#                      [--json_out FILE] [--tls] [--no_trainer]
+#                      [--json_out FILE] [--tls] [--no_trainer] [--scrape]
 #
 # --tls: the cluster with mutual TLS and per-actor tokens (scripts/make-certs.sh), as
-# scripts/launch-local.sh runs it. --no_trainer: skip the rmarl-train figures.
+# scripts/launch-local.sh runs it. --no_trainer: skip the rmarl-train figures. --scrape: the
+# learner and replay serve HTTP (--http_listen) and a scraper reads the learner's /metrics,
+# its /api/status and the replay's /metrics once a second through the window (issue 15's cost).
 # Default config: the embedded default (simple_spread, R-MADDPG both teams, lambda 1,
 # batch 1024, 64 envs per actor). BUILD_DIR (default build) picks the binaries, e.g. a
 # pre-change build for side-by-side runs. Table on stderr, JSON on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT="" TLS=0 TRAINER=1
+ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT="" TLS=0 TRAINER=1 SCRAPE=0
 while (($#)); do
   case "$1" in
     --actors) ACTORS=$2; shift 2 ;;
@@ -25,6 +27,7 @@ while (($#)); do
     --json_out) JSON_OUT=$2; shift 2 ;;
     --tls) TLS=1; shift ;;
     --no_trainer) TRAINER=0; shift ;;
+    --scrape) SCRAPE=1; shift ;;
     *) echo "e2e_bench: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -64,10 +67,15 @@ for n in $ACTORS; do
   OV="--set=checkpoint.dir=$D/ckpt,replay.checkpoint_interval_s=0,learner.checkpoint_every_updates=1000000"
   [[ -n $SET ]] && OV="$OV,$SET"
   PIDS=()
-  $B/replay/rmarl-replay "$OV" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
+  HTTP_R=() HTTP_L=()
+  if ((SCRAPE)); then
+    HTTP_R=(--http_listen=127.0.0.1:0 --http_port_file="$D/rhttp")
+    HTTP_L=(--http_listen=127.0.0.1:0 --http_port_file="$D/lhttp")
+  fi
+  $B/replay/rmarl-replay "$OV" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} ${HTTP_R[@]+"${HTTP_R[@]}"} --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
   for _ in $(seq 100); do [[ -s $D/rport ]] && break; sleep 0.1; done
   R=127.0.0.1:$(cat "$D/rport")
-  $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
+  $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} ${HTTP_L[@]+"${HTTP_L[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
     --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
   for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
   L=127.0.0.1:$(cat "$D/lport")
@@ -81,17 +89,34 @@ for n in $ACTORS; do
     [[ -s $D/s.json ]] && (( $(field "$D/s.json" "s['status']['updates']") > 0 )) && break
     sleep 1
   done
+  if ((SCRAPE)); then  # One scrape of each endpoint per second, as Prometheus and the page would.
+    AUTH=""; ((TLS)) && AUTH="$(cat "$C/admin.token")"
+    python3 - "$(cat "$D/lhttp")" "$(cat "$D/rhttp")" "$AUTH" >"$D/scrapes.txt" 2>&1 <<'PY' & PIDS+=($!)
+import sys, time, urllib.request
+lp, rp, token = sys.argv[1:4]
+h = {"Authorization": "Bearer " + token} if token else {}
+n = 0
+while True:
+    t = time.time()
+    for u in (f"http://127.0.0.1:{lp}/metrics", f"http://127.0.0.1:{lp}/api/status", f"http://127.0.0.1:{rp}/metrics"):
+        urllib.request.urlopen(urllib.request.Request(u, headers=h), timeout=5).read()
+    n += 1
+    print(n, flush=True)
+    time.sleep(max(0.0, 1.0 - (time.time() - t)))
+PY
+  fi
   sleep "$WARMUP"
   status_json "$L" > "$D/a.json"; T0=$(date +%s.%N)
   sleep "$WINDOW"
   status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
-  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" <<'PY'
+  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" <<'PY'
 import json, sys
 a = json.load(open(sys.argv[1]))["status"]; b = json.load(open(sys.argv[2]))["status"]
 dt = float(sys.argv[4]) - float(sys.argv[3]); n = int(sys.argv[5])
 steps = (int(b["env_steps"]) - int(a["env_steps"])) / dt
 upd = (int(b["updates"]) - int(a["updates"])) / dt
-print(json.dumps({"mode": "cluster", "tls": bool(int(sys.argv[6])), "actors": n, "env_steps_per_s": round(steps, 1),
+print(json.dumps({"mode": "cluster", "tls": bool(int(sys.argv[6])), "scrape": bool(int(sys.argv[7])),
+                  "actors": n, "env_steps_per_s": round(steps, 1),
                   "updates_per_s": round(upd, 2),
                   "env_steps_per_update": round(steps / upd, 1) if upd else None,
                   "weight_swap_p50_ms": int(b["weight_swap_latency_p50_us"]) / 1000,

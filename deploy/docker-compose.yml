@@ -51,12 +51,14 @@ services:
       - --tls_key=/run/secrets/rmarl_replay_key
       - --tls_ca=/run/secrets/rmarl_ca
       - --tokens_file=/run/secrets/rmarl_tokens
+      - --http_listen=0.0.0.0:50061      # Prometheus /metrics (HTTPS, admin token or cert)
     secrets: [rmarl_ca, rmarl_tokens, rmarl_replay_cert, rmarl_replay_key]
     volumes:
       - ./configs:/etc/rmarl:ro
       - replay-data:/data
     ports:
       - "127.0.0.1:50051:50051"   # For rmarlctl on the host; actors use the compose network.
+      - "127.0.0.1:50061:50061"   # /metrics
 
   # Central learner: samples from the replay server, trains, publishes weights to the actors.
   learner:
@@ -72,12 +74,14 @@ services:
       - --tls_ca=/run/secrets/rmarl_ca
       - --tokens_file=/run/secrets/rmarl_tokens
       - --token_file=/run/secrets/rmarl_learner_token
+      - --http_listen=0.0.0.0:50062      # /metrics, the dashboard (/), /api/status (HTTPS)
     secrets: [rmarl_ca, rmarl_tokens, rmarl_learner_cert, rmarl_learner_key, rmarl_learner_token]
     volumes:
       - ./configs:/etc/rmarl:ro
       - learner-data:/data
     ports:
       - "127.0.0.1:50052:50052"
+      - "127.0.0.1:50062:50062"   # https://127.0.0.1:50062/ (the dashboard; admin token)
     # Unhealthy when training stalls while data is ready, or after divergence.
     healthcheck:
       # With the learner's own credential: GetStatus is open to admin and to the learner.

@@ -1,7 +1,8 @@
 // rmarl-learner: the central learner.
 //   rmarl-learner [--config=FILE] [--set=field.path=value,...] [--listen=127.0.0.1:50052]
 //                 [--replay=HOST:PORT] [--run_dir=DIR] [--port_file=FILE] [--threads=1]
-//                 [--log_every_s=10] [--log_level=info]
+//                 [--log_every_s=10] [--log_level=info] [--http_listen=HOST:PORT]
+//                 [--http_port_file=FILE]
 // Resumes from DIR (default <checkpoint.dir>/learner) when it holds a checkpoint. SIGTERM /
 // SIGINT: final checkpoint, exit 0. Exit codes: 0 finished or stopped, 1 runtime error, 2 bad
 // flags or config or a replay server of another scenario (the message names the field).
@@ -32,6 +33,10 @@ ABSL_FLAG(std::string, listen, "127.0.0.1:50052", "Address to serve on (port 0: 
 ABSL_FLAG(std::string, replay, "", "Replay server (default: config addresses.replay)");
 ABSL_FLAG(std::string, run_dir, "", "Checkpoints and config (default: <checkpoint.dir>/learner)");
 ABSL_FLAG(std::string, port_file, "", "Write the port actually bound to this file");
+ABSL_FLAG(std::string, http_listen, "",
+          "Serve /metrics, the dashboard (/) and /api/status here, e.g. 127.0.0.1:50062 "
+          "(empty: not served; off loopback it needs TLS, security.tls_cert)");
+ABSL_FLAG(std::string, http_port_file, "", "Write the HTTP port actually bound to this file");
 ABSL_FLAG(double, log_every_s, 10, "Seconds between progress lines");
 ABSL_FLAG(int32_t, threads, 1, "LibTorch intra-op threads (1 is fastest on 2 cores)");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
@@ -44,7 +49,8 @@ int main(int argc, char** argv) {
       "rmarl-learner: the central learner.\n"
       "usage: rmarl-learner [--config=FILE] [--set=field.path=value,...] [--listen=127.0.0.1:50052]\n"
       "       [--replay=HOST:PORT] [--run_dir=DIR] [--port_file=FILE] [--threads=1]\n"
-      "       [--log_every_s=10] [--log_level=info]\n",
+      "       [--log_every_s=10] [--log_level=info] [--http_listen=HOST:PORT]\n"
+      "       [--http_port_file=FILE]\n",
       rmarl::FlagsDefinedIn({"learner/learner_main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("learner");
@@ -71,6 +77,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.log_every = absl::Seconds(absl::GetFlag(FLAGS_log_every_s));
+  o.http_listen = absl::GetFlag(FLAGS_http_listen);
   auto server = rmarl::learner::LearnerServer::Start(o);
   if (!server.ok()) {
     log->error("{}", server.status().ToString());
@@ -82,6 +89,13 @@ int main(int argc, char** argv) {
     if (absl::Status s = rmarl::WriteFileAtomically(pf, absl::StrCat((*server)->port(), "\n"));
         !s.ok()) {
       log->error("--port_file: {}", s.ToString());
+      return 1;
+    }
+  }
+  if (const std::string pf = absl::GetFlag(FLAGS_http_port_file); !pf.empty()) {
+    if (absl::Status s = rmarl::WriteFileAtomically(pf, absl::StrCat((*server)->http_port(), "\n"));
+        !s.ok()) {
+      log->error("--http_port_file: {}", s.ToString());
       return 1;
     }
   }

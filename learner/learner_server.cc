@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -18,13 +21,17 @@
 #include "grpcpp/server_builder.h"
 #include "learner/batch.h"
 #include "learner/checkpointer.h"
+#include "learner/dashboard.h"
+#include "learner/learner_metrics.h"
 #include "learner/learner_service.h"
 #include "learner/multi_agent_ddpg.h"
 #include "learner/progress_meter.h"
 #include "learner/round_prefetcher.h"
 #include "models/weights.h"
+#include "obs/http_server.h"
 #include "replay/client.h"
 #include "rpc/channel.h"
+#include "rpc/http_security.h"
 
 namespace rmarl::learner {
 namespace {
@@ -39,6 +46,12 @@ std::string NonFinite(const UpdateStats& s) {
     }
   }
   return "";
+}
+
+// "HOST" of "HOST:PORT" (brackets kept for IPv6).
+std::string HostOf(const std::string& address) {
+  const size_t colon = address.rfind(':');
+  return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
 }  // namespace
@@ -60,6 +73,10 @@ struct LearnerServer::State {
   std::unique_ptr<StatusBoard> board;
   std::vector<std::string> metric_names;      // The scenario's episode metrics.
   std::unique_ptr<obs::MetricsLog> metrics;   // run_dir/metrics.csv, .jsonl, TensorBoard events.
+  LearnerHistograms histograms;
+  StatusHistory history;
+  std::string chart_js;                        // Debian's Chart.js, read once at start.
+  std::unique_ptr<obs::HttpServer> http;
   std::unique_ptr<Authorizer> auth;  // Outlives the service and the server.
   std::unique_ptr<LearnerServiceImpl> service;
   std::unique_ptr<grpc::Server> server;
@@ -142,10 +159,55 @@ struct LearnerServer::State {
     builder.AddListeningPort(options.listen, credentials, &port);
     ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
     builder.RegisterService(service.get());
+    service->set_swap_latency_histogram(&histograms.weight_swap_seconds);
     server = builder.BuildAndStart();
     if (server == nullptr || port == 0) {
       return absl::UnavailableError(absl::StrCat("--listen ", options.listen, ": cannot bind"));
     }
+    return ServeHttp();
+  }
+
+  // The status GetStatus answers, for /metrics and /api/status.
+  v1::TrainingStatus FullStatus() {
+    v1::TrainingStatus st;
+    FillStatus(&st);
+    board->Fill(st.weights_version(), &st);
+    st.set_unauthenticated_calls(auth->unauthenticated());
+    st.set_permission_denied_calls(auth->permission_denied());
+    return st;
+  }
+
+  absl::Status ServeHttp() {
+    if (options.http_listen.empty()) return absl::OkStatus();
+    // The page and its library hold no data: served without a credential (the page asks
+    // for the token, which then goes with each /api/status request).
+    RMARL_ASSIGN_OR_RETURN(obs::HttpServerOptions o,
+                           HttpServerOptionsFor(options.config.security(), options.http_listen,
+                                                "--http_listen", auth.get(),
+                                                {"/", "/static/chart.js"}));
+    std::ifstream in(kChartJsPath, std::ios::binary);
+    if (in) chart_js.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::map<std::string, obs::HttpHandler> routes;
+    routes["/metrics"] = [this](const obs::HttpRequestInfo&) {
+      return obs::HttpResponse{200, obs::Exposition::kContentType,
+                               LearnerMetricsText(FullStatus(), histograms)};
+    };
+    routes["/api/status"] = [this](const obs::HttpRequestInfo&) {
+      return obs::HttpResponse{200, "application/json", history.Json(FullStatus())};
+    };
+    routes["/"] = [](const obs::HttpRequestInfo&) {
+      return obs::HttpResponse{200, "text/html; charset=utf-8", kDashboardHtml};
+    };
+    routes["/static/chart.js"] = [this](const obs::HttpRequestInfo&) {
+      if (chart_js.empty()) {
+        return obs::HttpResponse{404, "text/plain",
+                                 absl::StrCat(kChartJsPath, " is missing: install libjs-chart.js\n")};
+      }
+      return obs::HttpResponse{200, "application/javascript", chart_js};
+    };
+    RMARL_ASSIGN_OR_RETURN(http, obs::HttpServer::Start(o, std::move(routes)));
+    GetLogger("learner")->info("dashboard and /metrics on {}://{}:{}/", http->tls() ? "https" : "http",
+                               HostOf(options.http_listen), http->port());
     return absl::OkStatus();
   }
 
@@ -251,6 +313,7 @@ LearnerServer::~LearnerServer() {
 }
 
 int LearnerServer::port() const { return s_->port; }
+int LearnerServer::http_port() const { return s_->http ? s_->http->port() : 0; }
 bool LearnerServer::resumed() const { return s_->resumed; }
 
 absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
@@ -326,10 +389,11 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   feed.call_timeout = absl::Milliseconds(EffectiveRateLimiter(c).timeout_ms() +
                                          c.limits().rpc_deadline_ms());
   feed.rpc = s.client_rpc;
+  feed.sample_seconds = &s.histograms.sample_seconds;
   s.prefetcher = std::make_unique<RoundPrefetcher>(
       feed, [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
   s.prefetcher->Start();
-  absl::Time last_log = absl::Now();
+  absl::Time last_log = absl::Now(), last_history = absl::InfinitePast();
   uint64_t last_log_updates = s.updates.load(), last_log_steps = s.env_steps.load();
   // A metrics row per progress line and one at the end (a failed write is logged, not fatal).
   auto write_metrics = [&s, &log](v1::TrainingStatus& board, const Rates& rates) {
@@ -361,6 +425,10 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
       last_log_steps = s.env_steps.load();
     }
     s.meter.Sample(absl::Now(), s.updates.load(), s.env_steps.load());
+    if (s.http != nullptr && absl::Now() - last_history >= absl::Seconds(2)) {
+      s.history.Record(s.FullStatus());  // The dashboard's curves.
+      last_history = absl::Now();
+    }
     std::shared_ptr<v1::SampleBatch> round = s.prefetcher->Pop(absl::Milliseconds(200));
     if (round == nullptr) continue;
     if (error = s.Train(*round); !error.ok()) break;

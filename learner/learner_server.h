@@ -30,6 +30,10 @@ struct LearnerServerOptions {
   std::string run_dir;                     // Empty: config.checkpoint.dir + "/learner".
   absl::Duration startup_timeout = absl::Seconds(120);  // For the replay server.
   absl::Duration log_every = absl::Seconds(10);
+  // HOST:PORT of /metrics, the dashboard (/) and /api/status; empty: not served. Plaintext on
+  // loopback; elsewhere HTTPS with the config's certificate (client certificate or bearer
+  // token, role admin, as the RPC ports check them).
+  std::string http_listen;
   const std::atomic<bool>* stop = nullptr;
 };
 
@@ -46,6 +50,7 @@ class LearnerServer {
   ~LearnerServer();
 
   int port() const;
+  int http_port() const;  // 0 when not served.
   bool resumed() const;
   absl::StatusOr<LearnerRunResult> Run();
 

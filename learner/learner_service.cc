@@ -84,6 +84,9 @@ grpc::Status LearnerServiceImpl::ReportEpisodes(grpc::ServerContext* context,
     return ToGrpcStatus(c.status());
   }
   if (absl::Status s = board_->Report(*request); !s.ok()) return ToGrpcStatus(s);
+  if (swap_seconds_ != nullptr) {
+    for (int64_t us : request->weight_swap_latency_us()) swap_seconds_->Observe(us / 1e6);
+  }
   response->set_accepted(request->episodes_size());
   return grpc::Status::OK;
 }

@@ -8,6 +8,7 @@
 
 #include "learner/status_board.h"
 #include "learner/weight_board.h"
+#include "obs/prometheus.h"
 #include "rpc/security.h"
 #include "rpc/stream_guard.h"
 #include "rmarl/v1/learner.grpc.pb.h"
@@ -32,6 +33,9 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   grpc::Status ReportEpisodes(grpc::ServerContext* context, const v1::EpisodeReport* request,
                               v1::EpisodeReportAck* response) override;
 
+  // When set (before serving): every reported weight-swap latency, in seconds.
+  void set_swap_latency_histogram(obs::Histogram* h) { swap_seconds_ = h; }
+
  private:
   WeightBoard* weights_;
   StatusBoard* board_;
@@ -39,6 +43,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   StreamLimiter watch_streams_;
   const Authorizer open_auth_;
   const Authorizer* auth_;
+  obs::Histogram* swap_seconds_ = nullptr;
 };
 
 }  // namespace rmarl::learner

@@ -43,10 +43,13 @@ void RoundPrefetcher::Run() {
     v1::SampleRequest request;
     request.set_batch_size(static_cast<int32_t>(options_.rows_per_round));
     request.set_num_batches(1);
+    const absl::Time call_start = absl::Now();
     std::unique_ptr<grpc::ClientReader<v1::SampleBatch>> reader = stub->Sample(&context, request);
     auto batch = std::make_shared<v1::SampleBatch>();
     while (reader->Read(batch.get())) {
       backoff.Reset();
+      if (options_.sample_seconds != nullptr)
+        options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - call_start));
       if (on_round_) on_round_(batch->table_inserts());
       absl::MutexLock lock(&mu_);
       mu_.Await(absl::Condition(&room));

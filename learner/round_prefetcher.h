@@ -21,6 +21,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "obs/prometheus.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/replay.pb.h"
 #include "rpc/channel.h"
@@ -37,6 +38,8 @@ struct RoundPrefetcherOptions {
   // channel's keepalive, a half-open connection ends the call instead of hanging it.
   absl::Duration call_timeout = absl::Seconds(40);
   RpcOptions rpc{};
+  // When set: each call's latency, from the call to its round (the limiter's wait included).
+  obs::Histogram* sample_seconds = nullptr;
 };
 
 class RoundPrefetcher {

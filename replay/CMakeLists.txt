@@ -6,9 +6,9 @@ target_link_libraries(rmarl_replay
   PUBLIC rmarl_base rmarl_codec rmarl_proto absl::synchronization absl::flat_hash_map absl::time
   PRIVATE ZLIB::ZLIB rmarl_warnings)
 
-add_library(rmarl_replay_rpc service.cc server.cc client.cc)
+add_library(rmarl_replay_rpc service.cc server.cc client.cc metrics.cc)
 target_link_libraries(rmarl_replay_rpc
-  PUBLIC rmarl_replay rmarl_rpc rmarl_config rmarl_grpc
+  PUBLIC rmarl_replay rmarl_rpc rmarl_config rmarl_grpc rmarl_obs
   PRIVATE rmarl_warnings)
 
 add_executable(rmarl-replay main.cc)

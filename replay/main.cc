@@ -1,6 +1,7 @@
 // rmarl-replay: the replay server.
 //   rmarl-replay [--config=FILE] [--listen=127.0.0.1:50051] [--checkpoint_dir=DIR] [--fresh]
 //                [--set=field.path=value,...] [--port_file=FILE] [--log_level=info]
+//                [--http_listen=HOST:PORT] [--http_port_file=FILE]
 // SIGTERM / SIGINT: graceful shutdown with a final checkpoint, exit 0.
 #include <csignal>
 #include <cstdio>
@@ -27,6 +28,10 @@ ABSL_FLAG(bool, fresh, false, "Start empty even if a checkpoint exists (it is mo
 ABSL_FLAG(std::vector<std::string>, set, {}, "Config overrides, field.path=value, comma-separated");
 ABSL_FLAG(std::string, port_file, "", "Write the port actually bound to this file");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
+ABSL_FLAG(std::string, http_listen, "",
+          "Serve Prometheus /metrics here, e.g. 127.0.0.1:50061 (empty: not served; off "
+          "loopback it needs TLS, security.tls_cert)");
+ABSL_FLAG(std::string, http_port_file, "", "Write the HTTP port actually bound to this file");
 
 namespace {
 
@@ -43,7 +48,8 @@ int main(int argc, char** argv) {
       argc, argv,
       "rmarl-replay: the replay server.\n"
       "usage: rmarl-replay [--config=FILE] [--listen=127.0.0.1:50051] [--checkpoint_dir=DIR] [--fresh]\n"
-      "       [--set=field.path=value,...] [--port_file=FILE] [--log_level=info]\n",
+      "       [--set=field.path=value,...] [--port_file=FILE] [--log_level=info]\n"
+      "       [--http_listen=HOST:PORT] [--http_port_file=FILE]\n",
       rmarl::FlagsDefinedIn({"replay/main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   if (absl::Status s = rmarl::InitLogging(absl::GetFlag(FLAGS_log_level)); !s.ok()) return Fail(s);
@@ -66,12 +72,19 @@ int main(int argc, char** argv) {
   options.listen = absl::GetFlag(FLAGS_listen);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
   options.fresh = absl::GetFlag(FLAGS_fresh);
+  options.http_listen = absl::GetFlag(FLAGS_http_listen);
   absl::StatusOr<std::unique_ptr<rmarl::replay::ReplayServer>> server =
       rmarl::replay::ReplayServer::Start(options);
   if (!server.ok()) return Fail(server.status());
   if (const std::string port_file = absl::GetFlag(FLAGS_port_file); !port_file.empty()) {
     if (absl::Status s =
             rmarl::WriteFileAtomically(port_file, absl::StrCat((*server)->port(), "\n"));
+        !s.ok()) {
+      return Fail(s);
+    }
+  }
+  if (const std::string pf = absl::GetFlag(FLAGS_http_port_file); !pf.empty()) {
+    if (absl::Status s = rmarl::WriteFileAtomically(pf, absl::StrCat((*server)->http_port(), "\n"));
         !s.ok()) {
       return Fail(s);
     }

@@ -1,6 +1,7 @@
 #include "replay/server.h"
 
 #include <filesystem>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "codec/columnar.h"
@@ -10,7 +11,9 @@
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "replay/checkpoint.h"
+#include "replay/metrics.h"
 #include "rpc/channel.h"
+#include "rpc/http_security.h"
 
 namespace rmarl::replay {
 
@@ -88,6 +91,28 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
   if (server->server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(
         absl::StrCat("--listen: cannot listen on '", options.listen, "'"));
+  }
+  if (!options.http_listen.empty()) {
+    RMARL_ASSIGN_OR_RETURN(obs::HttpServerOptions http,
+                           HttpServerOptionsFor(options.config.security(), options.http_listen,
+                                                "--http_listen", server->auth_.get()));
+    std::map<std::string, obs::HttpHandler> routes;
+    routes["/metrics"] = [self](const obs::HttpRequestInfo&) {
+      v1::ReplayInfo info;
+      self->table_->FillInfo(&info);
+      {
+        absl::MutexLock lock(&self->info_mu_);
+        *info.mutable_last_checkpoint() = self->last_checkpoint_;
+      }
+      info.set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - self->started_));
+      info.set_unauthenticated_calls(self->auth_->unauthenticated());
+      info.set_permission_denied_calls(self->auth_->permission_denied());
+      return obs::HttpResponse{200, obs::Exposition::kContentType,
+                               ReplayMetricsText(info, *self->service_)};
+    };
+    RMARL_ASSIGN_OR_RETURN(server->http_, obs::HttpServer::Start(http, std::move(routes)));
+    GetLogger("replay")->info("/metrics on {}://{}/metrics (port {})", server->http_->tls() ? "https" : "http",
+                              options.http_listen, server->http_->port());
   }
   server->serving_ = true;
   const int64_t interval = options.config.replay().checkpoint_interval_s();
@@ -196,6 +221,7 @@ absl::Status ReplayServer::Shutdown() {
   // A server that never started serving (e.g. its checkpoint did not restore) must not
   // overwrite the checkpoint on disk with its empty table.
   if (!serving_) return absl::OkStatus();
+  http_.reset();  // No scrape reads the table while it closes.
   stop_.Notify();
   if (checkpointer_.joinable()) checkpointer_.join();
   table_->Close();  // Releases every handler blocked in the rate limiter.

@@ -17,6 +17,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "grpcpp/server.h"
+#include "obs/http_server.h"
 #include "replay/service.h"
 #include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
@@ -28,6 +29,9 @@ struct ReplayServerOptions {
   std::string listen = "127.0.0.1:50051";  // Port 0 picks a free port (see port()).
   std::string checkpoint_dir;              // Empty: config.checkpoint.dir + "/replay".
   bool fresh = false;
+  // HOST:PORT of /metrics (Prometheus); empty: not served. Plaintext on loopback, else HTTPS
+  // with the config's certificate; callers need role admin (rpc/http_security.h).
+  std::string http_listen;
   // Tests only: runs inside every checkpoint write, before the table is read.
   std::function<void()> checkpoint_hook;
 };
@@ -41,6 +45,7 @@ class ReplayServer {
   ~ReplayServer();
 
   int port() const { return port_; }
+  int http_port() const { return http_ ? http_->port() : 0; }
   bool restored() const { return restored_; }
   Table& table() { return *table_; }
   ReplayServiceImpl& service() { return *service_; }
@@ -70,6 +75,7 @@ class ReplayServer {
   std::unique_ptr<Authorizer> auth_;
   std::unique_ptr<ReplayServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<obs::HttpServer> http_;
   int port_ = 0;
   bool restored_ = false;
   bool serving_ = false;  // Start completed: Shutdown may checkpoint.

@@ -135,6 +135,7 @@ v1::InsertAck ReplayServiceImpl::HandleInsert(const v1::InsertRequest& request,
     absl::StatusOr<InsertResult> result =
         table_->Insert(key, request.accept_gap(), *view, deadline);
     if (result.ok()) {
+      if (!result->duplicate) chunk_transitions_.Observe(static_cast<double>(view->rows));
       ack.set_duplicate(result->duplicate);
       ack.set_next_expected_sequence(result->next_expected_sequence);
     } else {
@@ -191,9 +192,11 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                              [this, context, timeout_ms] { return Deadline(context, timeout_ms); });
   for (int64_t sent = 0; request->num_batches() == 0 || sent < request->num_batches(); ++sent) {
     if (context->IsCancelled()) return grpc::Status::CANCELLED;
+    const absl::Time wait_start = absl::Now();
     absl::StatusOr<const v1::SampleBatch*> batch =
         prefetcher.Next([context] { return context->IsCancelled(); });
     if (!batch.ok()) return ToGrpcStatus(batch.status());
+    sample_batch_seconds_.Observe(absl::ToDoubleSeconds(absl::Now() - wait_start));
     if (!writer->Write(**batch)) return grpc::Status::CANCELLED;
   }
   return grpc::Status::OK;

@@ -13,6 +13,7 @@
 #include "absl/time/time.h"
 #include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
+#include "obs/prometheus.h"
 #include "rpc/security.h"
 #include "rpc/stream_guard.h"
 #include "rmarl/v1/replay.grpc.pb.h"
@@ -63,6 +64,11 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   v1::InsertAck HandleInsert(const v1::InsertRequest& request, absl::Time deadline,
                              const Caller& caller = Caller{});
 
+  // Observed as the service runs, for /metrics: the wait for each batch a Sample stream
+  // sends (the limiter's wait included), and the transitions of each inserted chunk.
+  const obs::Histogram& sample_batch_seconds() const { return sample_batch_seconds_; }
+  const obs::Histogram& chunk_transitions() const { return chunk_transitions_; }
+
   int open_sample_streams() const { return sample_streams_.open(); }
   int open_insert_streams() const { return insert_streams_.open(); }
   // Streams ended for idleness (limits.stream_idle_timeout_s), for tests and Info.
@@ -76,6 +82,8 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   absl::Status CheckValues(const ColumnsView& chunk) const;
 
   Table* table_;
+  obs::Histogram sample_batch_seconds_{obs::Histogram::Exponential(0.0001, 2, 16)};
+  obs::Histogram chunk_transitions_{obs::Histogram::Exponential(1, 2, 14)};
   absl::Duration default_timeout_;
   CheckpointFn checkpoint_;
   InfoFn extra_info_;

@@ -382,9 +382,28 @@ absl::StatusOr<Caller> Authorizer::CheckCredentials(absl::string_view authorizat
                                                     absl::string_view cert_common_name,
                                                     RoleSet allowed,
                                                     absl::string_view method) const {
+  return Decide(authorization, cert_common_name, mutual_tls_, allowed, method);
+}
+
+absl::StatusOr<Caller> Authorizer::CheckOptionalCertificate(absl::string_view authorization,
+                                                            absl::string_view cert_common_name,
+                                                            RoleSet allowed,
+                                                            absl::string_view method) const {
+  const bool cert = mutual_tls_ && !cert_common_name.empty();
+  if (!open() && !cert && tokens_.empty()) {
+    return Deny(absl::StatusCode::kUnauthenticated,
+                "no client certificate, and this server has no tokens to check instead", method);
+  }
+  return Decide(authorization, cert_common_name, cert, allowed, method);
+}
+
+absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
+                                          absl::string_view cert_common_name,
+                                          bool use_certificate, RoleSet allowed,
+                                          absl::string_view method) const {
   if (open()) return Caller{};
   std::optional<Caller> by_cert;
-  if (mutual_tls_) {
+  if (use_certificate) {
     // The handshake verified the certificate against the CA; its name says the role.
     const absl::string_view role_part = cert_common_name.substr(0, cert_common_name.find('-'));
     absl::StatusOr<Role> role = ParseRole(role_part);

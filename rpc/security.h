@@ -123,6 +123,13 @@ class Authorizer {
   absl::StatusOr<Caller> CheckCredentials(absl::string_view authorization,
                                           absl::string_view cert_common_name, RoleSet allowed,
                                           absl::string_view method) const;
+  // For a transport that may carry no client certificate (the HTTP port: plaintext on
+  // loopback, or HTTPS where the certificate is optional): a presented certificate is
+  // checked as above; without one the bearer token alone decides (UNAUTHENTICATED when no
+  // tokens are configured but mutual TLS is).
+  absl::StatusOr<Caller> CheckOptionalCertificate(absl::string_view authorization,
+                                                  absl::string_view cert_common_name,
+                                                  RoleSet allowed, absl::string_view method) const;
   // PERMISSION_DENIED when `caller` is an actor bound to a name whose id is not `actor_id`.
   absl::Status CheckActorId(const Caller& caller, uint64_t actor_id) const;
 
@@ -137,6 +144,9 @@ class Authorizer {
     std::string digest;  // Lowercase hex SHA-256 of the token.
   };
   absl::Status Deny(absl::StatusCode code, std::string message, absl::string_view method) const;
+  absl::StatusOr<Caller> Decide(absl::string_view authorization, absl::string_view cert_common_name,
+                                bool use_certificate, RoleSet allowed,
+                                absl::string_view method) const;
 
   std::vector<Entry> tokens_;
   bool mutual_tls_ = false;

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The robustness verdicts of a reproduce-paper grid, next to the paper's numbers.
 
-  scripts/grid_report.py OUT [--lambdas "0 2"] [--seeds "201 202 203"] > OUT/verdicts.md
+  scripts/grid_report.py OUT [--lambdas "0 2"] [--seeds "201 202 203"]
+      [--algorithms "MADDPG M3DDPG RMADDPG"] > OUT/verdicts.md
 
 Reads OUT/eval (the cross-play JSONs of scripts/paper-tables.sh) and writes, per scenario:
 - our cross-play cells in the layout of the paper's Tables 1-3 with the paper's value beside
@@ -24,6 +25,7 @@ import sys
 T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306}
 ALGOS = ["MADDPG", "M3DDPG", "RMADDPG"]
 SHORT = {"MADDPG": "MA", "M3DDPG": "M3", "RMADDPG": "RM"}
+SHORT_LONG = {"MADDPG": "MADDPG", "M3DDPG": "M3DDPG", "RMADDPG": "R-MADDPG"}
 
 # The paper's Tables 1-3 at the lambdas the grid trains (keys: (agents, adversaries)).
 PAPER = {
@@ -148,7 +150,12 @@ def main():
     p.add_argument("--scenarios", default="simple_spread simple_push simple_adversary simple_tag")
     p.add_argument("--lambdas", default="0 2")
     p.add_argument("--seeds", default="201 202 203")
+    p.add_argument("--algorithms", default=" ".join(ALGOS))
     args = p.parse_args()
+    ALGOS[:] = args.algorithms.split()
+    if "MADDPG" not in ALGOS or "RMADDPG" not in ALGOS:
+        sys.exit("grid_report: --algorithms must include MADDPG and RMADDPG (the verdict compares them)")
+    order = ["RMADDPG", "MADDPG"] + [a for a in ALGOS if a not in ("RMADDPG", "MADDPG")]
     lambdas = [int(x) if float(x).is_integer() else float(x) for x in args.lambdas.split()]
     seeds = args.seeds.split()
     report, lines = {}, []
@@ -188,8 +195,9 @@ def main():
             # The verdicts, training seed as the unit.
             lines.append(f"### λ = {lam}: R-MADDPG against MADDPG, per side (training seed "
                          f"as the unit, n = {len(seeds)}, mean ± Student-t 95%)\n")
-            lines.append("| side | metric | better | R-MADDPG | MADDPG | M3DDPG | verdict |")
-            lines.append("|---|---|---|---|---|---|---|")
+            lines.append("| side | metric | better | " + " | ".join(SHORT_LONG[a] for a in order)
+                         + " | verdict |")
+            lines.append("|---|---|---|" + "---|" * len(order) + "---|")
             for side, metrics in lay["sides"].items():
                 label = SIDE_NAMES[sc][0 if side == "agents" else 1]
                 for metric, sign in metrics:
@@ -201,7 +209,7 @@ def main():
                         **{al: list(st[al]) for al in ALGOS}}
                     lines.append(f"| {label} | {metric} | {'larger' if sign > 0 else 'smaller'} | "
                                  + " | ".join(f"{st[al][0]:.3f} ± {st[al][1]:.3f}"
-                                              for al in ("RMADDPG", "MADDPG", "M3DDPG"))
+                                              for al in order)
                                  + f" | {v} |")
             lines.append("")
     print("\n".join(lines))

@@ -113,15 +113,20 @@ wait_port() {  # file pid name
 
 rm -f "$RUN_DIR"/*.port
 "${BINS[0]}" "${COMMON[@]}" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
-  2>"$RUN_DIR/replay.log" &
+  --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/replay.http_port" 2>"$RUN_DIR/replay.log" &
 REPLAY_PID=$!
 REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$REPLAY_PID" replay) || { stop_all; exit 1; }
 REPLAY="127.0.0.1:$REPLAY_PORT"
+REPLAY_METRICS="http://127.0.0.1:$(wait_port "$RUN_DIR/replay.http_port" "$REPLAY_PID" replay)/metrics" \
+  || { stop_all; exit 1; }
 "${BINS[1]}" "${COMMON[@]}" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
-  --replay="$REPLAY" --run_dir="$RUN_DIR/learner" 2>"$RUN_DIR/learner.log" &
+  --replay="$REPLAY" --run_dir="$RUN_DIR/learner" \
+  --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/learner.http_port" 2>"$RUN_DIR/learner.log" &
 LEARNER_PID=$!
 LEARNER_PORT=$(wait_port "$RUN_DIR/learner.port" "$LEARNER_PID" learner) || { stop_all; exit 1; }
 LEARNER="127.0.0.1:$LEARNER_PORT"
+DASHBOARD="http://127.0.0.1:$(wait_port "$RUN_DIR/learner.http_port" "$LEARNER_PID" learner)/" \
+  || { stop_all; exit 1; }
 
 for i in $(seq 1 "$ACTORS"); do
   ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER")
@@ -135,8 +140,27 @@ for i in $(seq 1 "$ACTORS"); do
   "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
   PIDS+=($!)
 done
+# Run discovery: `rmarlctl status --run_dir=RUN_DIR` (or, from this directory, no flag at all
+# for the newest run under runs/) reads the addresses and the admin credential from here.
+EP_CRED=""
+((SECURE)) && EP_CRED=$CRED
+python3 - "$RUN_DIR" "$REPLAY" "$LEARNER" "$EP_CRED" "$DASHBOARD" "$REPLAY_METRICS" \
+  > "$RUN_DIR/endpoints.json.tmp" <<'PY'
+import json, sys
+run_dir, replay, learner, cred, dashboard, replay_metrics = sys.argv[1:7]
+e = {"run_dir": run_dir, "replay": replay, "learner": learner, "dashboard": dashboard,
+     "replay_metrics": replay_metrics}
+if cred:
+    e.update(tls_cert=f"{cred}/admin.pem", tls_key=f"{cred}/admin.key", tls_ca=f"{cred}/ca.pem",
+             token_file=f"{cred}/admin.token")
+print(json.dumps(e, indent=2))
+PY
+mv "$RUN_DIR/endpoints.json.tmp" "$RUN_DIR/endpoints.json"
 echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
-echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --learner=$LEARNER --watch${SEC_ADMIN[*]:+ ${SEC_ADMIN[*]}}"
+echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --run_dir=$RUN_DIR --watch"
+TOKEN_NOTE=""
+((SECURE)) && TOKEN_NOTE="; the page asks for the admin token, in $CRED/admin.token"
+echo "launch-local: dashboard $DASHBOARD; Prometheus: ${DASHBOARD}metrics, $REPLAY_METRICS$TOKEN_NOTE"
 
 while kill -0 "$LEARNER_PID" 2>/dev/null; do
   for _ in $(seq 1 "$STATUS_EVERY"); do
@@ -144,8 +168,15 @@ while kill -0 "$LEARNER_PID" 2>/dev/null; do
     sleep 1
   done
   kill -0 "$LEARNER_PID" 2>/dev/null || break
-  echo "---- $(date -u +%H:%M:%S)"
-  "${BINS[3]}" status ${SEC_ADMIN[@]+"${SEC_ADMIN[@]}"} --learner="$LEARNER" --replay="$REPLAY" --timeout_s=3 || true
+  # The learner may finish between the check above and the call: an error from a learner
+  # that has exited since is the clean end of the run, not worth a line.
+  if table=$("${BINS[3]}" status --run_dir="$RUN_DIR" --timeout_s=3 2>"$RUN_DIR/.status.err"); then
+    echo "---- $(date -u +%H:%M:%S)"
+    printf '%s\n' "$table"
+  elif kill -0 "$LEARNER_PID" 2>/dev/null; then
+    echo "---- $(date -u +%H:%M:%S)"
+    cat "$RUN_DIR/.status.err" >&2
+  fi
   if ! kill -0 "$REPLAY_PID" 2>/dev/null; then
     echo "launch-local: the replay server exited; see $RUN_DIR/replay.log" >&2
   fi

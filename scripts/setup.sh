@@ -15,6 +15,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.
   python3 gnuplot-nox          # reproduce-paper.sh: tables and plots.
+  libcpp-httplib-dev libjs-chart.js  # /metrics and the dashboard (Chart.js served from its path).
+  prometheus chromium  # Tests: a real Prometheus scrape and a headless browser on the dashboard.
 )
 
 missing=()
@@ -28,7 +30,16 @@ if ((${#missing[@]})); then
   SUDO=""
   if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
   $SUDO apt-get update -qq
+  # The tests start their own Prometheus on loopback: the package's system service must not
+  # start (it would listen on every interface). policy-rc.d 101 = "do not start services".
+  guard=0
+  if [[ ! -e /usr/sbin/policy-rc.d ]]; then
+    printf '#!/bin/sh\nexit 101\n' | $SUDO tee /usr/sbin/policy-rc.d >/dev/null
+    $SUDO chmod +x /usr/sbin/policy-rc.d
+    guard=1
+  fi
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  ((guard)) && $SUDO rm -f /usr/sbin/policy-rc.d
 else
   echo "setup: all ${#PACKAGES[@]} packages present"
 fi

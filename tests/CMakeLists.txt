@@ -67,8 +67,12 @@ rmarl_gtest(replay_test
 add_dependencies(replay_test rmarl-replay)
 
 # The retry classification and the writer's ack policy (no server, no LibTorch).
-# TensorBoard event files: CRC-32C against published check values, the framing, the writer.
-rmarl_gtest(obs_test SOURCES obs/event_file_test.cc LIBS rmarl_obs)
+# Observability: CRC-32C against published check values, event-file framing and writer, the
+# Prometheus exposition and histograms, the HTTP(S) server (loopback, test-made certificates).
+rmarl_gtest(obs_test
+  SOURCES obs/event_file_test.cc obs/prometheus_test.cc obs/http_server_test.cc rpc/test_certs.cc
+  LIBS rmarl_obs PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto
+  TEST_PROPERTIES TIMEOUT 60)
 
 rmarl_gtest(rpc_test
   SOURCES rpc/retry_test.cc actor/ack_policy_test.cc
@@ -138,6 +142,9 @@ if(RMARL_WITH_TORCH)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)
   # TensorBoard event files of rmarl-train, read back by an independent reader.
   rmarl_script_test(tfevents.train tfevents_test.sh 180)
+  # A real Prometheus scraping a tiny secured cluster; a headless chromium on the dashboard.
+  rmarl_script_test(prometheus.scrape prometheus_test.sh 300 SERIAL)
+  rmarl_script_test(dashboard.browser dashboard_test.sh 300 SERIAL)
   # --help of every binary and rmarlctl subcommand: usage and its own flags, exit 0.
   rmarl_script_test(cli.help cli_help_test.sh 120)
 endif()

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +14,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
@@ -28,11 +32,16 @@
 #include "tools/robust_game_report.h"
 #include "tools/ctl.h"
 
-ABSL_FLAG(std::string, learner, "127.0.0.1:50052", "Learner address");
+ABSL_FLAG(std::string, learner, "",
+          "Learner address (default: the --run_dir's, else the newest run's, else "
+          "127.0.0.1:50052)");
 ABSL_FLAG(std::string, replay, "", "Replay server address (optional: queried directly)");
 ABSL_FLAG(bool, watch, false, "Refresh every --interval_s until interrupted");
 ABSL_FLAG(double, interval_s, 2.0, "Refresh interval for --watch");
 ABSL_FLAG(double, timeout_s, 5.0, "Deadline of each RPC");
+ABSL_FLAG(std::string, run_dir, "",
+          "A launch-local run directory: its endpoints.json gives the addresses and the admin "
+          "credential (default without --learner: the newest run under ./runs)");
 
 namespace rmarl::tools {
 namespace {
@@ -149,12 +158,76 @@ std::string Table(const rmarl::v1::TrainingStatus& s, const rmarl::v1::ReplayInf
   return TrainingLines(s) + ReplayLines(s, r, replay_note) + TeamAndActorLines(s);
 }
 
-// The channel settings of rmarlctl's calls: default limits, and TLS and the token from the
-// security flags (an admin credential where the servers check roles). Empty, with the
-// error printed after `who`, when a flag names a bad file.
-std::optional<rmarl::RpcOptions> CtlRpcOptions(const char* who) {
+// Where rmarlctl connects: --learner/--replay and the security flags, filled from a run's
+// endpoints.json (--run_dir, or without --learner the newest runs/*/endpoints.json) where
+// the flags are not given.
+struct Target {
+  std::string learner, replay;
   rmarl::v1::SecurityConfig security;
-  rmarl::ApplySecurityFlags(&security);
+};
+
+absl::StatusOr<rmarl::v1::RunEndpoints> ReadEndpoints(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read (not a launch-local run?)"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  rmarl::v1::RunEndpoints e;
+  const auto parsed = google::protobuf::util::JsonStringToMessage(ss.str(), &e);
+  if (!parsed.ok())
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", parsed.ToString()));
+  if (e.learner().empty()) return absl::InvalidArgumentError(absl::StrCat(path, ": no learner"));
+  return e;
+}
+
+// The newest runs/*/endpoints.json under the working directory, if any.
+std::string NewestEndpoints() {
+  std::error_code ec;
+  std::string best;
+  std::filesystem::file_time_type best_time;
+  for (const auto& d : std::filesystem::directory_iterator("runs", ec)) {
+    const std::filesystem::path p = d.path() / "endpoints.json";
+    const auto t = std::filesystem::last_write_time(p, ec);
+    if (ec) continue;
+    if (best.empty() || t > best_time) {
+      best = p.string();
+      best_time = t;
+    }
+  }
+  return best;
+}
+
+absl::StatusOr<Target> ResolveTarget() {
+  Target t;
+  t.learner = absl::GetFlag(FLAGS_learner);
+  t.replay = absl::GetFlag(FLAGS_replay);
+  std::string path;
+  if (!absl::GetFlag(FLAGS_run_dir).empty()) {
+    path = absl::GetFlag(FLAGS_run_dir) + "/endpoints.json";
+  } else if (t.learner.empty()) {
+    path = NewestEndpoints();
+  }
+  if (!path.empty()) {
+    absl::StatusOr<rmarl::v1::RunEndpoints> e = ReadEndpoints(path);
+    if (!e.ok()) return absl::Status(e.status().code(), absl::StrCat("--run_dir: ", e.status().message()));
+    if (t.learner.empty()) t.learner = e->learner();
+    if (t.replay.empty()) t.replay = e->replay();
+    t.security.set_tls_cert(e->tls_cert());
+    t.security.set_tls_key(e->tls_key());
+    t.security.set_tls_ca(e->tls_ca());
+    t.security.set_token_file(e->token_file());
+    if (absl::GetFlag(FLAGS_run_dir).empty())
+      std::fprintf(stderr, "rmarlctl: the newest run, %s\n", path.c_str());
+  }
+  rmarl::ApplySecurityFlags(&t.security);  // Flags given win over the file.
+  if (t.learner.empty()) t.learner = "127.0.0.1:50052";
+  return t;
+}
+
+// The channel settings of rmarlctl's calls: default limits, and TLS and the token from the
+// target's security (an admin credential where the servers check roles). Empty, with the
+// error printed after `who`, when a flag names a bad file.
+std::optional<rmarl::RpcOptions> CtlRpcOptions(const char* who, const Target& target) {
+  const rmarl::v1::SecurityConfig& security = target.security;
   absl::StatusOr<rmarl::ClientSecurity> client = rmarl::ClientSecurityFrom(security);
   if (!client.ok()) {
     std::fprintf(stderr, "%s: %s\n", who, client.status().ToString().c_str());
@@ -165,9 +238,19 @@ std::optional<rmarl::RpcOptions> CtlRpcOptions(const char* who) {
   return options;
 }
 
-std::unique_ptr<rmarl::v1::LearnerService::Stub> LearnerStub(const rmarl::RpcOptions& options) {
-  return rmarl::v1::LearnerService::NewStub(
-      rmarl::MakeChannel(absl::GetFlag(FLAGS_learner), options));
+std::unique_ptr<rmarl::v1::LearnerService::Stub> LearnerStub(const Target& target,
+                                                             const rmarl::RpcOptions& options) {
+  return rmarl::v1::LearnerService::NewStub(rmarl::MakeChannel(target.learner, options));
+}
+
+// The target, or nullopt with the error printed after `who`.
+std::optional<Target> TargetOrReport(const char* who) {
+  absl::StatusOr<Target> t = ResolveTarget();
+  if (!t.ok()) {
+    std::fprintf(stderr, "%s: %s\n", who, std::string(t.status().message()).c_str());
+    return std::nullopt;
+  }
+  return *std::move(t);
 }
 
 // A failed call's message, with the transport hint (plaintext against TLS and so on).
@@ -183,9 +266,11 @@ int HealthCommand() {
     std::fprintf(stderr, "rmarlctl health: --timeout_s must be > 0\n");
     return 2;
   }
-  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl health");
+  const std::optional<Target> target = TargetOrReport("rmarlctl health");
+  if (!target) return 2;
+  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl health", *target);
   if (!rpc_options) return 2;
-  auto stub = LearnerStub(*rpc_options);
+  auto stub = LearnerStub(*target, *rpc_options);
   grpc::ClientContext context;
   context.set_deadline(
       absl::ToChronoTime(absl::Now() + absl::Seconds(absl::GetFlag(FLAGS_timeout_s))));
@@ -193,7 +278,7 @@ int HealthCommand() {
   const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
   if (!rpc.ok()) {
     std::fprintf(stderr, "rmarlctl health: the learner at %s did not answer: %s\n",
-                 absl::GetFlag(FLAGS_learner).c_str(),
+                 target->learner.c_str(),
                  Printable(Explained(rpc, *rpc_options)).c_str());
     return 1;
   }
@@ -212,10 +297,12 @@ int StatusCommand() {
     std::fprintf(stderr, "rmarlctl: --interval_s and --timeout_s must be > 0\n");
     return 2;
   }
-  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl");
+  const std::optional<Target> target = TargetOrReport("rmarlctl");
+  if (!target) return 2;
+  const std::optional<rmarl::RpcOptions> rpc_options = CtlRpcOptions("rmarlctl", *target);
   if (!rpc_options) return 2;
-  auto stub = LearnerStub(*rpc_options);
-  const std::string replay_address = absl::GetFlag(FLAGS_replay);
+  auto stub = LearnerStub(*target, *rpc_options);
+  const std::string replay_address = target->replay;
   std::unique_ptr<rmarl::replay::ReplayClient> replay;
   if (!replay_address.empty())
     replay = std::make_unique<rmarl::replay::ReplayClient>(replay_address, *rpc_options);
@@ -227,7 +314,7 @@ int StatusCommand() {
     const grpc::Status rpc = stub->GetStatus(&context, rmarl::v1::StatusRequest(), &status);
     if (!rpc.ok()) {
       std::fprintf(stderr, "rmarlctl: the learner at %s did not answer: %s\n",
-                   absl::GetFlag(FLAGS_learner).c_str(), Explained(rpc, *rpc_options).c_str());
+                   target->learner.c_str(), Explained(rpc, *rpc_options).c_str());
       return 1;
     }
     rmarl::v1::ReplayInfo info = status.replay();

@@ -58,16 +58,18 @@ void HelpForSubcommand(int argc, char** argv) {
     rmarl::ExitWithHelpIfRequested(
         argc, argv,
         "rmarlctl status: the learner's training status (and the replay server's Info) as a "
-        "table or JSON.\nusage: rmarlctl status [--learner=HOST:PORT] [--replay=HOST:PORT] "
-        "[--watch] [--interval_s=2] [--json]\n",
-        with({"learner", "replay", "watch", "interval_s", "timeout_s", "json"}, security));
+        "table or JSON.\nusage: rmarlctl status [--run_dir=DIR | --learner=HOST:PORT] "
+        "[--replay=HOST:PORT] [--watch] [--interval_s=2] [--json]\n"
+        "Without --run_dir and --learner: the newest launch-local run under ./runs.\n",
+        with({"run_dir", "learner", "replay", "watch", "interval_s", "timeout_s", "json"},
+             security));
   }
   if (sub == "health") {
     rmarl::ExitWithHelpIfRequested(
         argc, argv,
         "rmarlctl health: exit 0 when the learner reports healthy, 1 when not (a probe).\n"
-        "usage: rmarlctl health [--learner=HOST:PORT] [--timeout_s=5]\n",
-        with({"learner", "timeout_s"}, security));
+        "usage: rmarlctl health [--run_dir=DIR | --learner=HOST:PORT] [--timeout_s=5]\n",
+        with({"run_dir", "learner", "timeout_s"}, security));
   }
   if (sub == "eval") {
     rmarl::ExitWithHelpIfRequested(

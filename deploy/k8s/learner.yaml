@@ -31,6 +31,9 @@ spec:
     - name: grpc
       port: 50052
       targetPort: grpc
+    - name: http
+      port: 50062
+      targetPort: http
 ---
 apiVersion: apps/v1
 kind: Deployment
@@ -49,6 +52,11 @@ spec:
       app.kubernetes.io/component: learner
   template:
     metadata:
+      annotations:  # The usual scrape annotations (the scraper needs the admin token: README).
+        prometheus.io/scrape: "true"
+        prometheus.io/scheme: "https"
+        prometheus.io/port: "50062"
+        prometheus.io/path: "/metrics"
       labels:
         app.kubernetes.io/name: rmarl
         app.kubernetes.io/component: learner
@@ -73,11 +81,14 @@ spec:
             - --tls_key=/run/secrets/rmarl/rmarl_learner_key
             - --tls_ca=/run/secrets/rmarl/rmarl_ca
             - --tokens_file=/run/secrets/rmarl/rmarl_tokens
+            - --http_listen=0.0.0.0:50062  # /metrics (HTTPS; admin token or certificate)
             - --token_file=/run/secrets/rmarl/rmarl_learner_token
             - --threads=2  # Matches the CPU request below.
           ports:
             - name: grpc
               containerPort: 50052
+            - name: http
+              containerPort: 50062
           readinessProbe:
             tcpSocket:
               port: grpc

@@ -1,7 +1,7 @@
 # Who may connect to whom (enforced by a CNI that implements NetworkPolicy). mTLS and tokens
 # decide what a caller may do; these decide who can open a connection at all.
 # The replay server: actors (Insert, the schema) and the learner (Sample, UpdatePriorities,
-# Info) only.
+# Info) only; admin pods reach its /metrics port alone.
 apiVersion: networking.k8s.io/v1
 kind: NetworkPolicy
 metadata:
@@ -27,6 +27,14 @@ spec:
       ports:
         - protocol: TCP
           port: 50051
+    # /metrics: admin pods (label rmarl.io/role: admin: Prometheus with the admin token).
+    - from:
+        - podSelector:
+            matchLabels:
+              rmarl.io/role: admin
+      ports:
+        - protocol: TCP
+          port: 50061
 ---
 # The learner: actors (weights, episode reports) and admin pods (label
 # rmarl.io/role: admin, for rmarlctl status) only. Its own liveness probe runs inside the pod.
@@ -54,6 +62,14 @@ spec:
       ports:
         - protocol: TCP
           port: 50052
+    # /metrics and the dashboard: admin pods only.
+    - from:
+        - podSelector:
+            matchLabels:
+              rmarl.io/role: admin
+      ports:
+        - protocol: TCP
+          port: 50062
 ---
 # Actors accept no connections.
 apiVersion: networking.k8s.io/v1

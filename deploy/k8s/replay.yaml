@@ -18,6 +18,9 @@ spec:
     - name: grpc
       port: 50051
       targetPort: grpc
+    - name: http
+      port: 50061
+      targetPort: http
 ---
 # ClusterIP Service the learner and the actors dial: rmarl-replay:50051.
 apiVersion: v1
@@ -53,6 +56,11 @@ spec:
       app.kubernetes.io/component: replay
   template:
     metadata:
+      annotations:  # The usual scrape annotations (the scraper needs the admin token: README).
+        prometheus.io/scrape: "true"
+        prometheus.io/scheme: "https"
+        prometheus.io/port: "50061"
+        prometheus.io/path: "/metrics"
       labels:
         app.kubernetes.io/name: rmarl
         app.kubernetes.io/component: replay
@@ -76,9 +84,12 @@ spec:
             - --tls_key=/run/secrets/rmarl/rmarl_replay_key
             - --tls_ca=/run/secrets/rmarl/rmarl_ca
             - --tokens_file=/run/secrets/rmarl/rmarl_tokens
+            - --http_listen=0.0.0.0:50061  # /metrics (HTTPS; admin token or certificate)
           ports:
             - name: grpc
               containerPort: 50051
+            - name: http
+              containerPort: 50061
           # Ready once it accepts connections (a large checkpoint may take a while to restore;
           # no liveness probe, so a long checkpoint write is never killed).
           readinessProbe:

@@ -247,6 +247,8 @@ def selects(selector, component):
     labels = (selector or {}).get("matchLabels") or {}
     return labels.get("app.kubernetes.io/component") == component
 policies = [d for _, d in objects if d.get("kind") == "NetworkPolicy"]
+# Per target: who may reach the gRPC port, and who the /metrics port (admin only).
+HTTP_PORT = {"replay": 50061, "learner": 50062}
 for target, allowed in (("replay", {"actor", "learner"}), ("learner", {"actor", "admin"})):
     mine = [p for p in policies if selects(p.get("spec", {}).get("podSelector"), target)]
     if not mine:
@@ -258,6 +260,16 @@ for target, allowed in (("replay", {"actor", "learner"}), ("learner", {"actor", 
             errors.append("NetworkPolicy %s does not restrict Ingress" % p["metadata"]["name"])
         for rule in spec.get("ingress") or []:
             peers = rule.get("from")
+            ports = {q.get("port") for q in rule.get("ports") or []}
+            if ports == {HTTP_PORT[target]}:  # The metrics port: admin pods only.
+                for peer in peers or []:
+                    labels = ((peer.get("podSelector") or {}).get("matchLabels") or {})
+                    if labels != {"rmarl.io/role": "admin"} or set(peer) - {"podSelector"}:
+                        errors.append("NetworkPolicy %s admits %s to the %s's /metrics port "
+                                      "(admin pods only)" % (p["metadata"]["name"], peer, target))
+                if not peers:
+                    errors.append("NetworkPolicy %s admits every source" % p["metadata"]["name"])
+                continue
             if not peers:
                 errors.append("NetworkPolicy %s admits every source" % p["metadata"]["name"])
             for peer in peers or []:

@@ -131,6 +131,39 @@ TEST_F(AuthorizerTest, TheMessageNamesTheHolderButNeverTheToken) {
   EXPECT_THAT(c.status().message(), Not(HasSubstr(Secret('a'))));
 }
 
+// The HTTP port: under mutual TLS a request may come without a certificate (plaintext
+// loopback, or HTTPS with optional client certificates); then the token alone decides.
+TEST_F(AuthorizerTest, OptionalCertificateLetsTheTokenDecide) {
+  v1::SecurityConfig config;
+  config.set_tokens_file(TokensFile(dir_, {admin_, actor_}));
+  config.set_tls_cert("unused.pem");
+  config.set_tls_ca("unused-ca.pem");
+  std::unique_ptr<Authorizer> mtls = *Authorizer::Create(config);
+  // CheckCredentials insists on the certificate under mutual TLS...
+  EXPECT_EQ(mtls->CheckCredentials("Bearer " + admin_, "", Roles(Role::kAdmin), "/metrics")
+                .status().code(), absl::StatusCode::kUnauthenticated);
+  // ...CheckOptionalCertificate takes the token when there is none.
+  EXPECT_TRUE(mtls->CheckOptionalCertificate("Bearer " + admin_, "", Roles(Role::kAdmin),
+                                             "/metrics").ok());
+  EXPECT_EQ(mtls->CheckOptionalCertificate("Bearer " + actor_, "", Roles(Role::kAdmin),
+                                           "/metrics").status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(mtls->CheckOptionalCertificate("", "", Roles(Role::kAdmin), "/metrics").status().code(),
+            absl::StatusCode::kUnauthenticated);
+  // A presented certificate still counts, and must agree with the token.
+  EXPECT_EQ(mtls->CheckOptionalCertificate("Bearer " + admin_, "actor", Roles(Role::kAdmin),
+                                           "/metrics").status().code(),
+            absl::StatusCode::kPermissionDenied);
+  // Mutual TLS without tokens: nothing can stand in for the certificate.
+  v1::SecurityConfig certs_only;
+  certs_only.set_tls_cert("unused.pem");
+  certs_only.set_tls_ca("unused-ca.pem");
+  std::unique_ptr<Authorizer> only = *Authorizer::Create(certs_only);
+  EXPECT_EQ(only->CheckOptionalCertificate("", "", Roles(Role::kAdmin), "/metrics").status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_TRUE(only->CheckOptionalCertificate("", "admin", Roles(Role::kAdmin), "/metrics").ok());
+}
+
 TEST_F(AuthorizerTest, AnActorMayUseOnlyTheIdOfItsName) {
   absl::StatusOr<Caller> c =
       auth_->CheckCredentials("Bearer " + actor_, "", Roles(Role::kActor), "Insert");

@@ -30,6 +30,14 @@ head -n1 "$R/table_simple_push.csv" | grep -q "agent_on_target_steps,agent_on_ta
   || fail "table_simple_push.csv header: $(head -n1 "$R/table_simple_push.csv")"
 [[ $(($(wc -l < "$R/table_simple_push.csv"))) -eq 5 ]] || fail "keep-away: expected 4 cross-play rows (2 x 2)"
 [[ $(ls "$R"/eval/simple_push/lambda0/*/*.json | wc -l) -eq 4 ]] || fail "keep-away: expected 4 evaluations"
+# The verdict report on the quick grid (one seed: every interval is undefined, so every
+# verdict must read "overlapping").
+python3 scripts/grid_report.py "$R" --scenarios "simple_spread simple_push" --lambdas 0 --seeds 1 \
+  --algorithms "MADDPG RMADDPG" > "$OUT/verdicts.md" || fail "grid_report.py failed"
+grep -q "^| agent | agent_on_target_steps | larger | " "$OUT/verdicts.md" || fail "verdicts: no keep-away row"
+grep -q "| 1.00 |\|paper" "$OUT/verdicts.md" || fail "verdicts: no paper column"
+if grep -q "R-MADDPG above\|R-MADDPG below" "$OUT/verdicts.md"; then fail "verdicts: a verdict from one seed"; fi
+[[ -s $R/verdicts.json ]] || fail "no verdicts.json"
 python3 - "$R" <<'PY' || fail "eval JSON schema"
 import json, glob, sys
 for f in glob.glob(sys.argv[1] + "/eval/*/*/*/*.json") + glob.glob(sys.argv[1] + "/eval/*/*/*.json"):

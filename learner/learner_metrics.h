@@ -1,0 +1,48 @@
+// The learner's Prometheus metrics and the dashboard's JSON, both rendered from the same
+// TrainingStatus that GetStatus answers (plus the learner's histograms), so the three views
+// (rmarlctl status, /metrics, the dashboard) cannot disagree. No LibTorch.
+#ifndef RMARL_LEARNER_LEARNER_METRICS_H_
+#define RMARL_LEARNER_LEARNER_METRICS_H_
+
+#include <cstdint>
+#include <deque>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "obs/prometheus.h"
+#include "rmarl/v1/learner.pb.h"
+
+namespace rmarl::learner {
+
+// Histograms the learner observes as it runs. Thread-safe (obs::Histogram).
+struct LearnerHistograms {
+  obs::Histogram sample_seconds{obs::Histogram::Exponential(0.0005, 2, 14)};  // Sample RPC, a round.
+  obs::Histogram weight_swap_seconds{obs::Histogram::Exponential(0.0001, 2, 16)};  // Publish -> swap.
+};
+
+// At most this many actors get their own labelled series; the rest are counted in
+// rmarl_actors and rmarl_actors_live only (bounded cardinality).
+inline constexpr int kMaxActorSeries = 64;
+
+// The text exposition of `s` (filled as GetStatus fills it) and `h`.
+std::string LearnerMetricsText(const v1::TrainingStatus& s, const LearnerHistograms& h);
+
+// The dashboard's history: one point per Record (the training loop calls it every couple of
+// seconds), the newest `capacity` kept. Thread-safe.
+class StatusHistory {
+ public:
+  explicit StatusHistory(size_t capacity = 1800) : capacity_(capacity) {}
+  void Record(const v1::TrainingStatus& s) ABSL_LOCKS_EXCLUDED(mu_);
+  // {"status": <s in protobuf's JSON mapping>, "history": [{"t":unix_s,"updates":..,...}, ...]}.
+  std::string Json(const v1::TrainingStatus& s) const ABSL_LOCKS_EXCLUDED(mu_);
+
+ private:
+  const size_t capacity_;
+  mutable absl::Mutex mu_;
+  std::deque<std::string> points_ ABSL_GUARDED_BY(mu_);  // Each a JSON object.
+};
+
+}  // namespace rmarl::learner
+
+#endif  // RMARL_LEARNER_LEARNER_METRICS_H_

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# A real browser (Debian's chromium, headless) loads the learner's dashboard from a running
+# tiny cluster: Chart.js must load from the learner (offline: Debian's libjs-chart.js), and
+# after the page's refreshes every chart must hold data points (the page writes each chart's
+# point count, read from the Chart objects, into <body data-points>). Saves a screenshot to
+# $BUILD/test-artifacts/dashboard.png. Loopback only, bounded, its own temp dir.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BUILD=$(cd "${BUILD_DIR:-build}" && pwd)
+CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
+[[ -x $CHROMIUM ]] || { echo "dashboard_test: $CHROMIUM missing (scripts/setup.sh installs Debian's chromium)" >&2; exit 1; }
+T=$(mktemp -d /tmp/rmarl_dashboard_test.XXXXXX)
+LAUNCH=""
+cleanup() {
+  [[ -n "$LAUNCH" ]] && kill -TERM "$LAUNCH" 2>/dev/null && { wait "$LAUNCH" 2>/dev/null || true; }
+  LAUNCH="" PROM_PID=""
+  rm -rf "$T"
+}
+trap cleanup EXIT
+fail() { echo "dashboard_test: $*" >&2; tail -n 20 "$T/out.txt" >&2 2>/dev/null || true; exit 1; }
+
+BUILD_DIR=$BUILD timeout 300 scripts/launch-local.sh --insecure --run_dir "$T/run" --actors 1 --envs 16 \
+  --status_every 60 --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
+LAUNCH=$!
+for _ in $(seq 1 1200); do [[ -s "$T/run/endpoints.json" ]] && break; sleep 0.1; done
+[[ -s "$T/run/endpoints.json" ]] || fail "the cluster did not start"
+URL=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dashboard"])' "$T/run/endpoints.json")
+grep -q "launch-local: dashboard $URL" "$T/out.txt" || fail "the launch output does not print the dashboard URL"
+# Let the learner train and record some history (a point every 2 s) before the page loads.
+sleep 15
+B=("$CHROMIUM" --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --no-first-run
+   --user-data-dir="$T/profile" --window-size=1400,1100 --virtual-time-budget=6000)
+timeout 120 "${B[@]}" --dump-dom "$URL" >"$T/dom.html" 2>"$T/chromium.log" || fail "chromium --dump-dom failed: $(tail -3 "$T/chromium.log")"
+python3 - "$T/dom.html" <<'PY' || fail "the charts hold no data"
+import html, json, re, sys
+dom = open(sys.argv[1]).read()
+m = re.search(r'data-points="([^"]*)"', dom)
+assert m, "no data-points on <body>: the page did not refresh (Chart.js missing?)"
+points = json.loads(html.unescape(m.group(1)))
+print("dashboard_test: points per chart", points)
+for chart in ("returns", "metrics", "rates", "replay"):
+    assert points.get(chart, 0) > 0, f"chart {chart} has no points"
+err = re.search(r'<div id="error">([^<]*)</div>', dom)
+assert err is not None and err.group(1).strip() == "", f"the page shows an error: {err and err.group(1)}"
+assert re.search(r"<td>\d+</td><td>yes</td>", dom), "the actor table shows no live actor"
+PY
+mkdir -p "$BUILD/test-artifacts"
+timeout 120 "${B[@]}" --screenshot="$BUILD/test-artifacts/dashboard.png" "$URL" >/dev/null 2>>"$T/chromium.log" \
+  || fail "chromium --screenshot failed"
+[[ -s "$BUILD/test-artifacts/dashboard.png" ]] || fail "no screenshot"
+trap - EXIT
+cleanup
+echo "dashboard_test: ok (screenshot $BUILD/test-artifacts/dashboard.png)"
+exit 0

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# A real Prometheus (Debian's package) scrapes a tiny secured cluster on loopback: the learner's
+# and the replay server's /metrics, with the admin token. Its HTTP API must then return
+# rmarl_learner_updates_total > 0, rmarl_replay_size > 0, and a rate of updates that agrees
+# with the status RPC's updates_per_s within 10%. Also: /metrics without the token is 401.
+# Everything in its own temp dir, bounded; Prometheus listens on 127.0.0.1 only.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BUILD=$(cd "${BUILD_DIR:-build}" && pwd)
+PROM=${PROMETHEUS:-/usr/bin/prometheus}
+[[ -x $PROM ]] || { echo "prometheus_test: $PROM missing (scripts/setup.sh installs Debian's prometheus)" >&2; exit 1; }
+T=$(mktemp -d /tmp/rmarl_prom_test.XXXXXX)
+LAUNCH="" PROM_PID=""
+cleanup() {
+  [[ -n "$PROM_PID" ]] && kill "$PROM_PID" 2>/dev/null && { wait "$PROM_PID" 2>/dev/null || true; }
+  true
+  [[ -n "$LAUNCH" ]] && kill -TERM "$LAUNCH" 2>/dev/null && { wait "$LAUNCH" 2>/dev/null || true; }
+  LAUNCH="" PROM_PID=""
+  rm -rf "$T"
+}
+trap cleanup EXIT
+fail() { echo "prometheus_test: $*" >&2; tail -n 20 "$T/prom.log" "$T/out.txt" >&2 2>/dev/null || true; exit 1; }
+
+BUILD_DIR=$BUILD timeout 300 scripts/launch-local.sh --run_dir "$T/run" --actors 1 --envs 16 --status_every 60 \
+  --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
+LAUNCH=$!
+for _ in $(seq 1 1200); do [[ -s "$T/run/endpoints.json" ]] && break; sleep 0.1; done
+[[ -s "$T/run/endpoints.json" ]] || fail "the cluster did not start"
+read -r LM RM TOKEN < <(python3 -c '
+import json,sys; e=json.load(open(sys.argv[1]))
+print(e["dashboard"].split("//")[1].rstrip("/"), e["replay_metrics"].split("//")[1].split("/")[0], e["token_file"])' "$T/run/endpoints.json")
+
+code=$(python3 -c '
+import sys, urllib.request, urllib.error
+try: print(urllib.request.urlopen(sys.argv[1], timeout=5).status)
+except urllib.error.HTTPError as e: print(e.code)' "http://$LM/metrics")
+[[ $code == 401 ]] || fail "/metrics without a token answered $code, expected 401"
+
+PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+cat > "$T/prometheus.yml" <<YML
+global: {scrape_interval: 1s, evaluation_interval: 1s}
+scrape_configs:
+  - job_name: rmarl-learner
+    authorization: {type: Bearer, credentials_file: $TOKEN}
+    static_configs: [{targets: ['$LM']}]
+  - job_name: rmarl-replay
+    authorization: {type: Bearer, credentials_file: $TOKEN}
+    static_configs: [{targets: ['$RM']}]
+YML
+"$PROM" --config.file="$T/prometheus.yml" --storage.tsdb.path="$T/data" \
+  --web.listen-address="127.0.0.1:$PORT" >"$T/prom.log" 2>&1 &
+PROM_PID=$!
+query() { python3 -c '
+import json, sys, urllib.parse, urllib.request
+u = sys.argv[1] + "/api/v1/query?" + urllib.parse.urlencode({"query": sys.argv[2]})
+r = json.load(urllib.request.urlopen(u, timeout=5))["data"]["result"]
+print(r[0]["value"][1] if r else "")' "http://127.0.0.1:$PORT" "$1"; }
+ok=0
+for _ in $(seq 1 90); do
+  sleep 1
+  u=$(query rmarl_learner_updates_total 2>/dev/null || true)
+  if [[ -n $u ]] && python3 -c "import sys; sys.exit(0 if float('$u') > 0 else 1)"; then ok=1; break; fi
+done
+((ok)) || fail "Prometheus never saw rmarl_learner_updates_total > 0"
+size=$(query rmarl_replay_size)
+python3 -c "import sys; sys.exit(0 if float('${size:-0}') > 0 else 1)" || fail "rmarl_replay_size = '$size'"
+
+# The rate: Prometheus over the last 10 s against the learner's own 10 s window, read at the
+# same moment; a few tries (each 2 s apart) for a steady stretch of the run.
+agreed=0
+for _ in $(seq 1 20); do
+  sleep 2
+  prom=$(query 'rate(rmarl_learner_updates_total[10s])')
+  rpc=$("$BUILD/tools/rmarlctl" status --run_dir="$T/run" --json 2>/dev/null \
+        | python3 -c 'import json,sys; print(json.loads(sys.stdin.readline())["status"]["updates_per_s"])')
+  if [[ -n $prom && -n $rpc ]] && python3 -c "
+import sys; p, r = float('$prom'), float('$rpc')
+print(f'prometheus {p:.3f} upd/s, status RPC {r:.3f} upd/s')
+sys.exit(0 if r > 0 and abs(p - r) <= 0.1 * r else 1)"; then agreed=1; break; fi
+done
+((agreed)) || fail "Prometheus's rate never agreed with the status RPC within 10%"
+trap - EXIT
+cleanup
+echo "prometheus_test: ok"
+exit 0
