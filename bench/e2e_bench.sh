@@ -109,13 +109,15 @@ PY
   status_json "$L" > "$D/a.json"; T0=$(date +%s.%N)
   sleep "$WINDOW"
   status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
-  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" <<'PY'
+  SCRAPES=0; ((SCRAPE)) && SCRAPES=$(tail -n1 "$D/scrapes.txt" 2>/dev/null | grep -Eo '^[0-9]+$' || echo 0)
+  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" "$SCRAPES" <<'PY'
 import json, sys
 a = json.load(open(sys.argv[1]))["status"]; b = json.load(open(sys.argv[2]))["status"]
 dt = float(sys.argv[4]) - float(sys.argv[3]); n = int(sys.argv[5])
 steps = (int(b["env_steps"]) - int(a["env_steps"])) / dt
 upd = (int(b["updates"]) - int(a["updates"])) / dt
 print(json.dumps({"mode": "cluster", "tls": bool(int(sys.argv[6])), "scrape": bool(int(sys.argv[7])),
+                  "scrape_rounds": int(sys.argv[8]),
                   "actors": n, "env_steps_per_s": round(steps, 1),
                   "updates_per_s": round(upd, 2),
                   "env_steps_per_update": round(steps / upd, 1) if upd else None,
