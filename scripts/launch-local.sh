@@ -169,11 +169,12 @@ while kill -0 "$LEARNER_PID" 2>/dev/null; do
   done
   kill -0 "$LEARNER_PID" 2>/dev/null || break
   # The learner may finish between the check above and the call: an error from a learner
-  # that has exited since is the clean end of the run, not worth a line.
+  # that has logged its end (or exited) since is the clean end of the run, not worth a line.
   if table=$("${BINS[3]}" status --run_dir="$RUN_DIR" --timeout_s=3 2>"$RUN_DIR/.status.err"); then
     echo "---- $(date -u +%H:%M:%S)"
     printf '%s\n' "$table"
-  elif kill -0 "$LEARNER_PID" 2>/dev/null; then
+  elif kill -0 "$LEARNER_PID" 2>/dev/null &&
+       ! grep -qE ": (finished|stopped) at [0-9]+ updates" "$RUN_DIR/learner.log"; then
     echo "---- $(date -u +%H:%M:%S)"
     cat "$RUN_DIR/.status.err" >&2
   fi
