@@ -6,9 +6,11 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/synchronization/notification.h"
 #include "base/atomic_max.h"
 #include "base/backoff.h"
 #include "base/file_util.h"
@@ -75,6 +77,10 @@ struct LearnerServer::State {
   std::unique_ptr<obs::MetricsLog> metrics;   // run_dir/metrics.csv, .jsonl, TensorBoard events.
   LearnerHistograms histograms;
   StatusHistory history;
+  // Records the dashboard's history every 2 s off the training thread (FullStatus calls the
+  // replay server's Info, which must not stall updates).
+  std::thread history_thread;
+  absl::Notification history_stop;
   std::string chart_js;                        // Debian's Chart.js, read once at start.
   std::unique_ptr<obs::HttpServer> http;
   std::unique_ptr<Authorizer> auth;  // Outlives the service and the server.
@@ -308,6 +314,8 @@ LearnerServer::LearnerServer(std::unique_ptr<State> state) : s_(std::move(state)
 
 LearnerServer::~LearnerServer() {
   if (s_->prefetcher) s_->prefetcher->Stop();
+  if (!s_->history_stop.HasBeenNotified()) s_->history_stop.Notify();
+  if (s_->history_thread.joinable()) s_->history_thread.join();
   s_->weights.Close();
   if (s_->server) s_->server->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(2)));
 }
@@ -393,7 +401,14 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   s.prefetcher = std::make_unique<RoundPrefetcher>(
       feed, [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
   s.prefetcher->Start();
-  absl::Time last_log = absl::Now(), last_history = absl::InfinitePast();
+  absl::Time last_log = absl::Now();
+  if (s.http != nullptr) {
+    s.history_thread = std::thread([&s] {
+      do {
+        s.history.Record(s.FullStatus());
+      } while (!s.history_stop.WaitForNotificationWithTimeout(absl::Seconds(2)));
+    });
+  }
   uint64_t last_log_updates = s.updates.load(), last_log_steps = s.env_steps.load();
   // A metrics row per progress line and one at the end (a failed write is logged, not fatal).
   auto write_metrics = [&s, &log](v1::TrainingStatus& board, const Rates& rates) {
@@ -425,15 +440,13 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
       last_log_steps = s.env_steps.load();
     }
     s.meter.Sample(absl::Now(), s.updates.load(), s.env_steps.load());
-    if (s.http != nullptr && absl::Now() - last_history >= absl::Seconds(2)) {
-      s.history.Record(s.FullStatus());  // The dashboard's curves.
-      last_history = absl::Now();
-    }
     std::shared_ptr<v1::SampleBatch> round = s.prefetcher->Pop(absl::Milliseconds(200));
     if (round == nullptr) continue;
     if (error = s.Train(*round); !error.ok()) break;
   }
   s.prefetcher->Stop();
+  s.history_stop.Notify();
+  if (s.history_thread.joinable()) s.history_thread.join();
   {
     v1::TrainingStatus board;
     s.board->Fill(s.version.load(), &board);
