@@ -1,9 +1,10 @@
 # rmarl_actor_rpc: the actor's network side without LibTorch (so the clang thread-safety
 # build checks it): the replay writer and its ack policy, the weight subscriber and the
-# episode reporter.
-add_library(rmarl_actor_rpc ack_policy.cc writer.cc weight_subscriber.cc episode_reporter.cc)
+# episode reporter, the /metrics text.
+add_library(rmarl_actor_rpc ack_policy.cc writer.cc weight_subscriber.cc episode_reporter.cc
+            actor_metrics.cc)
 target_link_libraries(rmarl_actor_rpc PUBLIC rmarl_replay_rpc rmarl_rpc rmarl_base rmarl_grpc
-                      PRIVATE rmarl_warnings)
+                      rmarl_obs PRIVATE rmarl_warnings)
 
 if(NOT RMARL_WITH_TORCH)
   return()

@@ -6,10 +6,12 @@
 
 #include "absl/random/random.h"
 #include "absl/strings/str_cat.h"
+#include "actor/actor_metrics.h"
 #include "actor/episode_reporter.h"
 #include "actor/policy.h"
 #include "actor/weight_subscriber.h"
 #include "base/backoff.h"
+#include "base/file_util.h"
 #include "codec/chunk_builder.h"
 #include "codec/columnar.h"
 #include "config/config.h"
@@ -17,7 +19,9 @@
 #include "base/status_macros.h"
 #include "base/rng.h"
 #include "envs/vector_env.h"
+#include "obs/http_server.h"
 #include "replay/client.h"
+#include "rpc/http_security.h"
 
 namespace rmarl::actor {
 namespace {
@@ -55,6 +59,7 @@ class ActorLoop {
 
   bool stopping() const { return o_.stop != nullptr && o_.stop->load(); }
   absl::Status Init();
+  absl::Status StartHttp();
   void TakeFirstWeights();
   void Swap(const std::shared_ptr<const v1::Weights>& w, bool measure);
   absl::Status Step();
@@ -81,6 +86,9 @@ class ActorLoop {
   std::vector<float> done_, time_limit_;
   absl::Time last_backpressure_log_ = absl::InfinitePast();
   ActorResult r_;
+  ActorCounters counters_;  // r_'s figures for the HTTP threads, and the histograms.
+  std::unique_ptr<Authorizer> http_auth_;
+  std::unique_ptr<obs::HttpServer> http_;  // Last: stopped before anything it reads goes.
 };
 
 ActorLoop::ActorLoop(const ActorOptions& o, int k, uint64_t seed,
@@ -146,10 +154,46 @@ absl::Status ActorLoop::Init() {
   reporter_ = std::make_unique<EpisodeReporter>(
       o_.learner_address, o_.actor_id, incarnation_, absl::Seconds(1), 10'000,
       static_cast<size_t>(std::max(1, c.limits().max_episodes_per_report())), rpc);
+  if (!o_.http_listen.empty()) RMARL_RETURN_IF_ERROR(StartHttp());
   TakeFirstWeights();
   log_->info("actor {} (incarnation {:x}): {} x {} on replay {} / learner {}, policy version {}",
              o_.actor_id, incarnation_, k_, info_.name, o_.replay_address, o_.learner_address,
              policy_->version());
+  return absl::OkStatus();
+}
+
+absl::Status ActorLoop::StartHttp() {
+  const v1::SecurityConfig& sec = o_.config.security();
+  // An actor holds no tokens file as a rule: off loopback the admin role must be checkable
+  // (tokens_file, or client certificates against tls_ca), else anyone could scrape.
+  if (!IsLoopbackAddress(o_.http_listen) && !sec.allow_insecure_remote() &&
+      sec.tokens_file().empty() && (sec.tls_cert().empty() || sec.tls_ca().empty())) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "--http_listen ", o_.http_listen, ": not a loopback address, and this actor cannot "
+        "check the admin role (no security.tokens_file, no tls_cert with tls_ca)"));
+  }
+  RMARL_ASSIGN_OR_RETURN(http_auth_, Authorizer::Create(sec));
+  RMARL_ASSIGN_OR_RETURN(obs::HttpServerOptions http,
+                         HttpServerOptionsFor(sec, o_.http_listen, "--http_listen",
+                                              http_auth_.get()));
+  std::map<std::string, obs::HttpHandler> routes;
+  routes["/metrics"] = [this](const obs::HttpRequestInfo&) {
+    ActorSnapshot snap;
+    snap.actor_id = o_.actor_id;
+    snap.num_envs = k_;
+    snap.writer = writer_->stats();
+    snap.latest_version = weights_->latest_version();
+    snap.weights_connected = weights_->connected();
+    return obs::HttpResponse{200, obs::Exposition::kContentType,
+                             ActorMetricsText(counters_, snap)};
+  };
+  RMARL_ASSIGN_OR_RETURN(http_, obs::HttpServer::Start(http, std::move(routes)));
+  log_->info("actor {}: /metrics on {}://{}/metrics (port {})", o_.actor_id,
+             http_->tls() ? "https" : "http", o_.http_listen, http_->port());
+  if (!o_.http_port_file.empty()) {
+    RMARL_RETURN_IF_ERROR(
+        WriteFileAtomically(o_.http_port_file, absl::StrCat(http_->port(), "\n")));
+  }
   return absl::OkStatus();
 }
 
@@ -173,6 +217,8 @@ void ActorLoop::Swap(const std::shared_ptr<const v1::Weights>& w, bool measure) 
     return;
   }
   ++r_.weight_swaps;
+  counters_.weight_swaps = r_.weight_swaps;
+  counters_.policy_version = policy_->version();
   if (measure && w->published_unix_us() > 0) {
     const int64_t latency = NowMicros() - w->published_unix_us();
     reporter_->AddSwapLatency(latency);
@@ -184,6 +230,7 @@ void ActorLoop::Swap(const std::shared_ptr<const v1::Weights>& w, bool measure) 
 }
 
 absl::Status ActorLoop::Step() {
+  const absl::Time start = absl::Now();
   std::vector<absl::Span<const float>> obs_spans;
   for (int i = 0; i < n_; ++i) {
     obs_[i].assign(vec_->obs(i).begin(), vec_->obs(i).end());
@@ -192,6 +239,7 @@ absl::Status ActorLoop::Step() {
   policy_->Act(obs_spans, k_, &actions_);
   std::vector<absl::Span<const float>> action_spans(actions_.begin(), actions_.end());
   RMARL_RETURN_IF_ERROR(vec_->Step(action_spans));
+  counters_.step_seconds.Observe(absl::ToDoubleSeconds(absl::Now() - start));
   // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
   const bool oracle = o_.config.algorithm().oracle_true_reward();
   StepColumns step(n_);
@@ -227,13 +275,17 @@ void ActorLoop::ReportEpisodes() {
     ++r_.episodes;
   }
   reporter_->SetProgress(r_.env_steps, policy_->version());
+  counters_.env_steps = r_.env_steps;
+  counters_.episodes = r_.episodes;
 }
 
 absl::Status ActorLoop::WriteChunk() {
+  counters_.chunk_transitions.Observe(static_cast<double>(chunk_.rows()));
   v1::TransitionChunk ch = chunk_.Take(policy_->version());
-  for (;;) {
+  for (bool waited = false;; waited = true) {
     absl::Status s = writer_->Write(&ch, absl::Now() + absl::Milliseconds(2));
     if (s.ok() || !absl::IsDeadlineExceeded(s)) return s;
+    if (!waited) ++counters_.backpressure_waits;
     if (stopping()) return absl::CancelledError("stopping");
     // Waiting for the replay server is between steps too: take new weights now.
     if (std::shared_ptr<const v1::Weights> w = weights_->Newer(policy_->version())) {

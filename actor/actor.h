@@ -30,6 +30,10 @@ struct ActorOptions {
   absl::Duration flush_timeout = absl::Seconds(10);  // On stop: for unacked chunks.
   const std::atomic<bool>* stop = nullptr;
   ClientSecurity security;  // TLS and the actor's token on every channel.
+  // Prometheus /metrics on this address (empty: none), secured by config.security as the
+  // servers' HTTP ports are; the bound port is written to http_port_file when set.
+  std::string http_listen;
+  std::string http_port_file;
 };
 
 struct ActorResult {

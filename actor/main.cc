@@ -1,7 +1,8 @@
 // rmarl-actor: a rollout worker.
 //   rmarl-actor [--config=FILE] [--set=field.path=value,...] [--replay=HOST:PORT]
 //               [--learner=HOST:PORT] [--actor_id=N] [--envs=K] [--seed=S]
-//               [--max_env_steps=N] [--log_level=info]
+//               [--max_env_steps=N] [--log_level=info] [--http_listen=HOST:PORT]
+//               [--http_port_file=FILE]
 // Addresses default to the config's. --actor_id 0 derives a stable id from the host name (one
 // per container or pod replica), or, with --token_file, from the token's name (the only id
 // the servers then accept from it). SIGTERM / SIGINT: flush unacked chunks (bounded), exit 0.
@@ -35,6 +36,9 @@ ABSL_FLAG(int32_t, envs, 0, "Games stepped together (default: config actors.envs
 ABSL_FLAG(uint64_t, seed, 0, "Env and exploration seed (0: derived from config seed and id)");
 ABSL_FLAG(int64_t, max_env_steps, 0, "Stop after this many env steps (0: until SIGTERM)");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error, off");
+ABSL_FLAG(std::string, http_listen, "",
+          "Serve Prometheus /metrics on HOST:PORT (empty: off; plaintext only on loopback)");
+ABSL_FLAG(std::string, http_port_file, "", "Write the HTTP port actually bound to this file");
 
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
@@ -44,7 +48,8 @@ int main(int argc, char** argv) {
       "rmarl-actor: a rollout worker.\n"
       "usage: rmarl-actor [--config=FILE] [--set=field.path=value,...] [--replay=HOST:PORT]\n"
       "       [--learner=HOST:PORT] [--actor_id=N] [--envs=K] [--seed=S]\n"
-      "       [--max_env_steps=N] [--log_level=info]\n",
+      "       [--max_env_steps=N] [--log_level=info]\n"
+      "       [--http_listen=HOST:PORT] [--http_port_file=FILE]\n",
       rmarl::FlagsDefinedIn({"actor/main.cc", "rpc/security_flags.cc"}));
   absl::ParseCommandLine(argc, argv);
   auto log = rmarl::GetLogger("actor");
@@ -90,6 +95,8 @@ int main(int argc, char** argv) {
   o.num_envs = absl::GetFlag(FLAGS_envs);
   o.seed = absl::GetFlag(FLAGS_seed);
   o.max_env_steps = absl::GetFlag(FLAGS_max_env_steps);
+  o.http_listen = absl::GetFlag(FLAGS_http_listen);
+  o.http_port_file = absl::GetFlag(FLAGS_http_port_file);
   o.stop = rmarl::StopOnSignals();
   absl::StatusOr<rmarl::actor::ActorResult> r = rmarl::actor::RunActor(o);
   if (!r.ok()) {

@@ -11,15 +11,9 @@
 #include "absl/types/span.h"
 #include "models/weights.h"
 #include "learner/batch.h"
+#include "learner/update_stats.h"
 
 namespace rmarl::learner {
-
-struct UpdateStats {
-  std::vector<double> critic_loss;  // Per agent.
-  std::vector<double> actor_loss;   // Including the logits regularizer.
-  std::vector<double> q_mean;       // Mean Q(x, a) over the batch before the critic step.
-  std::vector<double> nature_loss;  // R-MADDPG agents' adversarial-head loss (0 for others).
-};
 
 class Algorithm {
  public:

@@ -21,6 +21,7 @@ const char* const kDashboardHtml = R"HTML(<!doctype html>
  <div class="card"><h2>Scenario metrics (agents)</h2><canvas id="metrics"></canvas></div>
  <div class="card"><h2>Throughput</h2><canvas id="rates"></canvas></div>
  <div class="card"><h2>Replay size and rate limiter</h2><canvas id="replay"></canvas></div>
+ <div class="card"><h2>Losses (mean over the recent updates)</h2><canvas id="losses"></canvas></div>
  <div class="card"><h2>Actors</h2><table id="actors"><thead><tr><th>actor</th><th>alive</th><th>version</th><th>lag</th><th>env steps</th><th>episodes</th><th>last seen</th></tr></thead><tbody></tbody></table></div>
 </div>
 <script src="/static/chart.js"></script>
@@ -28,6 +29,7 @@ const char* const kDashboardHtml = R"HTML(<!doctype html>
 "use strict";
 const colors = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#17becf", "#7f7f7f"];
 const charts = {};
+const hist = []; let next = 0;  // The history points so far, and the newest one's number.
 function chart(id, yTitle, y2Title) {
   const scales = { x: { type: "linear", title: { display: true, text: "env steps" } },
                    y: { title: { display: true, text: yTitle } } };
@@ -50,7 +52,7 @@ function token() { return sessionStorage.getItem("rmarl_token") || ""; }
 async function refresh() {
   const headers = token() ? { Authorization: "Bearer " + token() } : {};
   let r;
-  try { r = await fetch("/api/status", { headers: headers, cache: "no-store" }); }
+  try { r = await fetch("/api/status?after=" + next, { headers: headers, cache: "no-store" }); }
   catch (e) { document.getElementById("error").textContent = "the learner did not answer: " + e; return; }
   if (r.status === 401 || r.status === 403) {
     const t = prompt("The learner requires the admin token (credentials/admin.token):");
@@ -59,7 +61,13 @@ async function refresh() {
   }
   if (!r.ok) { document.getElementById("error").textContent = "HTTP " + r.status; return; }
   document.getElementById("error").textContent = "";
-  const j = await r.json(), s = j.status, h = j.history;
+  const j = await r.json(), s = j.status;
+  // Only the points after `next` come each time; a restarted learner numbers from 1 again.
+  if (j.history_next < next) { hist.length = 0; next = 0; return refresh(); }
+  for (const p of j.history) if (p.n > next) hist.push(p);
+  if (hist.length > 1800) hist.splice(0, hist.length - 1800);
+  next = j.history_next;
+  const h = hist;
   window.rmarlLast = j;
   document.getElementById("run").textContent = s.run_id + " (" + s.config.env.scenario + ")";
   document.getElementById("summary").textContent =
@@ -73,6 +81,8 @@ async function refresh() {
   setSeries(charts.returns, teams);
   const mkeys = new Set(); h.forEach(p => Object.keys(p).forEach(k => { if (k.startsWith("metric:")) mkeys.add(k); }));
   setSeries(charts.metrics, [...mkeys].map(k => ({ label: k.slice(7), points: pts(k) })));
+  const lkeys = new Set(); h.forEach(p => Object.keys(p).forEach(k => { if (k.startsWith("loss:")) lkeys.add(k); }));
+  setSeries(charts.losses, [...lkeys].sort().map(k => ({ label: k.slice(5), points: pts(k) })));
   setSeries(charts.rates, [{ label: "updates/s", points: pts("updates_per_s") },
                            { label: "env steps/s", points: pts("env_steps_per_s"), axis: "y2" }]);
   setSeries(charts.replay, [{ label: "replay size", points: pts("replay_size") },
@@ -82,6 +92,7 @@ async function refresh() {
   for (const [id, c] of Object.entries(charts)) counts[id] = c.data.datasets.reduce((n, d) => n + d.data.length, 0);
   document.body.dataset.points = JSON.stringify(counts);
   document.body.dataset.refreshes = String(Number(document.body.dataset.refreshes || 0) + 1);
+  document.body.dataset.history = JSON.stringify({ points: h.length, distinct: new Set(h.map(p => p.n)).size });
   const body = document.querySelector("#actors tbody"); body.innerHTML = "";
   for (const a of s.actors) {
     const tr = document.createElement("tr"); if (!a.alive) tr.className = "dead";
@@ -95,7 +106,7 @@ if (typeof Chart === "undefined") {
   document.getElementById("error").textContent = "Chart.js did not load (install libjs-chart.js)";
 } else {
   chart("returns", "return"); chart("metrics", "value"); chart("rates", "updates/s", "env steps/s");
-  chart("replay", "transitions", "inserts x spi - samples");
+  chart("replay", "transitions", "inserts x spi - samples"); chart("losses", "loss");
   refresh(); setInterval(refresh, 2000);
 }
 </script></body></html>

@@ -52,19 +52,30 @@ std::string LearnerMetricsText(const v1::TrainingStatus& s, const LearnerHistogr
               value, {{"team", t.team()}, {"metric", metric}});
     }
   }
-  e.Gauge("rmarl_actors", "Actors the learner has heard from", s.actors_size());
-  e.Gauge("rmarl_actors_live", "Actors with a recent heartbeat", s.live_actors());
+  for (const v1::AgentLosses& l : s.losses()) {
+    const obs::Labels agent = {{"agent", absl::StrCat(l.agent())}};
+    e.Gauge("rmarl_agent_critic_loss", "Critic loss (mean squared TD error), mean over the "
+            "recent updates", l.critic_loss(), agent);
+    e.Gauge("rmarl_agent_actor_loss", "Actor loss with the logits regularizer, mean over the "
+            "recent updates", l.actor_loss(), agent);
+    e.Gauge("rmarl_agent_q_mean", "Mean Q(x, a) over the batch, mean over the recent updates",
+            l.q_mean(), agent);
+    e.Gauge("rmarl_agent_nature_loss", "R-MADDPG nature-head loss (0 for other algorithms), "
+            "mean over the recent updates", l.nature_loss(), agent);
+  }
+  e.Gauge("rmarl_learner_actors", "Actors the learner has heard from", s.actors_size());
+  e.Gauge("rmarl_learner_actors_live", "Actors with a recent heartbeat", s.live_actors());
   const int64_t now_ms = absl::ToUnixMillis(absl::Now());
   int n = 0;
   for (const v1::ActorStatus& a : s.actors()) {
     if (n++ >= kMaxActorSeries) break;
     const obs::Labels actor = {{"actor", absl::StrCat(a.actor_id())}};
-    e.Gauge("rmarl_actor_alive", "1 while the actor's heartbeat is recent", a.alive(), actor);
-    e.Gauge("rmarl_actor_policy_lag", "Weights versions the actor is behind", a.policy_lag(),
+    e.Gauge("rmarl_learner_actor_alive", "1 while the actor's heartbeat is recent", a.alive(), actor);
+    e.Gauge("rmarl_learner_actor_policy_lag", "Weights versions the actor is behind", a.policy_lag(),
             actor);
-    e.Counter("rmarl_actor_env_steps_total", "The actor's env steps", a.env_steps(), actor);
-    e.Counter("rmarl_actor_episodes_total", "The actor's finished episodes", a.episodes(), actor);
-    e.Gauge("rmarl_actor_last_seen_seconds", "Seconds since the actor's last report",
+    e.Counter("rmarl_learner_actor_env_steps_total", "The actor's env steps", a.env_steps(), actor);
+    e.Counter("rmarl_learner_actor_episodes_total", "The actor's finished episodes", a.episodes(), actor);
+    e.Gauge("rmarl_learner_actor_last_seen_seconds", "Seconds since the actor's last report",
             a.last_seen_unix_ms() > 0 ? (now_ms - a.last_seen_unix_ms()) / 1e3 : std::nan(""),
             actor);
   }
@@ -81,11 +92,18 @@ std::string LearnerMetricsText(const v1::TrainingStatus& s, const LearnerHistogr
 
 void StatusHistory::Record(const v1::TrainingStatus& s) {
   std::string p = absl::StrFormat(
-      "{\"t\":%.3f,\"updates\":%d,\"env_steps\":%d,\"updates_per_s\":%s,\"env_steps_per_s\":%s,"
+      "\"t\":%.3f,\"updates\":%d,\"env_steps\":%d,\"updates_per_s\":%s,\"env_steps_per_s\":%s,"
       "\"replay_size\":%d,\"limiter_diff\":%s,\"live_actors\":%d",
       absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()), s.updates(), s.env_steps(),
       Num(s.updates_per_s()), Num(s.env_steps_per_s()), s.replay().size(),
       Num(s.replay().rate_limiter().current_diff()), s.live_actors());
+  for (const v1::AgentLosses& l : s.losses()) {
+    absl::StrAppend(&p, ",\"loss:agent", l.agent(), " critic\":", Num(l.critic_loss()),
+                    ",\"loss:agent", l.agent(), " actor\":", Num(l.actor_loss()));
+    if (l.nature_loss() != 0) {
+      absl::StrAppend(&p, ",\"loss:agent", l.agent(), " nature\":", Num(l.nature_loss()));
+    }
+  }
   for (const v1::TeamStatus& t : s.teams()) {
     const bool any = t.episodes() > 0;
     absl::StrAppend(&p, ",\"", t.team(), "_true\":", any ? Num(t.mean_true_return()) : "null",
@@ -96,18 +114,28 @@ void StatusHistory::Record(const v1::TrainingStatus& s) {
   }
   p += "}";
   absl::MutexLock lock(&mu_);
-  points_.push_back(std::move(p));
+  ++recorded_;
+  points_.emplace_back(recorded_, absl::StrCat("{\"n\":", recorded_, ",", p));
   while (points_.size() > capacity_) points_.pop_front();
 }
 
-std::string StatusHistory::Json(const v1::TrainingStatus& s) const {
+std::string StatusHistory::Json(const v1::TrainingStatus& s, uint64_t after) const {
   google::protobuf::util::JsonPrintOptions o;
   o.preserve_proto_field_names = true;
   o.always_print_primitive_fields = true;
   std::string status;
   (void)google::protobuf::util::MessageToJsonString(s, &status, o);
+  std::string out = absl::StrCat("{\"status\":", status, ",\"history\":[");
   absl::MutexLock lock(&mu_);
-  return absl::StrCat("{\"status\":", status, ",\"history\":[", absl::StrJoin(points_, ","), "]}");
+  bool first = true;
+  for (const auto& [n, point] : points_) {
+    if (n <= after) continue;
+    if (!first) out += ",";
+    out += point;
+    first = false;
+  }
+  absl::StrAppend(&out, "],\"history_next\":", recorded_, "}");
+  return out;
 }
 
 }  // namespace rmarl::learner

@@ -22,25 +22,30 @@ struct LearnerHistograms {
 };
 
 // At most this many actors get their own labelled series; the rest are counted in
-// rmarl_actors and rmarl_actors_live only (bounded cardinality).
+// rmarl_learner_actors and rmarl_learner_actors_live only (bounded cardinality).
 inline constexpr int kMaxActorSeries = 64;
 
 // The text exposition of `s` (filled as GetStatus fills it) and `h`.
 std::string LearnerMetricsText(const v1::TrainingStatus& s, const LearnerHistograms& h);
 
-// The dashboard's history: one point per Record (the training loop calls it every couple of
-// seconds), the newest `capacity` kept. Thread-safe.
+// The dashboard's history: one point per Record (a thread of the learner calls it every 2 s),
+// the newest `capacity` kept, each numbered from 1 in recording order. Thread-safe.
 class StatusHistory {
  public:
   explicit StatusHistory(size_t capacity = 1800) : capacity_(capacity) {}
   void Record(const v1::TrainingStatus& s) ABSL_LOCKS_EXCLUDED(mu_);
-  // {"status": <s in protobuf's JSON mapping>, "history": [{"t":unix_s,"updates":..,...}, ...]}.
-  std::string Json(const v1::TrainingStatus& s) const ABSL_LOCKS_EXCLUDED(mu_);
+  // {"status": <s in protobuf's JSON mapping>, "history": [{"n":1,"t":unix_s,"updates":..},
+  // ...], "history_next": N}: the kept points numbered above `after` (all with 0), and the
+  // number of the newest point recorded (0 before any). A page asks with after = the
+  // history_next it last saw and appends, so each refresh carries only the new points.
+  std::string Json(const v1::TrainingStatus& s, uint64_t after = 0) const
+      ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   const size_t capacity_;
   mutable absl::Mutex mu_;
-  std::deque<std::string> points_ ABSL_GUARDED_BY(mu_);  // Each a JSON object.
+  uint64_t recorded_ ABSL_GUARDED_BY(mu_) = 0;
+  std::deque<std::pair<uint64_t, std::string>> points_ ABSL_GUARDED_BY(mu_);  // n, JSON object.
 };
 
 }  // namespace rmarl::learner

@@ -8,6 +8,7 @@
 #include <map>
 #include <thread>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/notification.h"
@@ -98,6 +99,7 @@ struct LearnerServer::State {
   // nothing is published or checkpointed; max_bad_updates in a row stop the learner.
   std::atomic<uint64_t> bad_updates{0};
   int consecutive_bad = 0;  // Training thread only.
+  std::unique_ptr<LossWindow> losses;  // The good updates' statistics, for status and metrics.
   std::atomic<bool> diverged{false};
   std::atomic<int64_t> last_update_us{absl::ToUnixMicros(absl::Now())};
 
@@ -198,8 +200,14 @@ struct LearnerServer::State {
       return obs::HttpResponse{200, obs::Exposition::kContentType,
                                LearnerMetricsText(FullStatus(), histograms)};
     };
-    routes["/api/status"] = [this](const obs::HttpRequestInfo&) {
-      return obs::HttpResponse{200, "application/json", history.Json(FullStatus())};
+    routes["/api/status"] = [this](const obs::HttpRequestInfo& r) {
+      uint64_t after = 0;
+      if (const auto it = r.params.find("after"); it != r.params.end() &&
+                                                  !absl::SimpleAtoi(it->second, &after)) {
+        return obs::HttpResponse{400, "text/plain; charset=utf-8",
+                                 "after: want the number of a history point (history_next)\n"};
+      }
+      return obs::HttpResponse{200, "application/json", history.Json(FullStatus(), after)};
     };
     routes["/"] = [](const obs::HttpRequestInfo&) {
       return obs::HttpResponse{200, "text/html; charset=utf-8", kDashboardHtml};
@@ -235,6 +243,7 @@ struct LearnerServer::State {
     last_update_us = absl::ToUnixMicros(absl::Now());
     if (std::string bad = NonFinite(stats); !bad.empty()) return OnBadUpdate(u, bad);
     consecutive_bad = 0;
+    losses->Add(stats);
     const v1::LearnerConfig& l = options.config.learner();
     if (u % static_cast<uint64_t>(l.publish_every_updates()) == 0 && !Publish()) {
       return OnBadUpdate(u, "a policy weight");
@@ -302,6 +311,7 @@ struct LearnerServer::State {
     s->set_last_checkpoint_error(checkpointer->last_error());
     s->set_checkpoint_failures(checkpointer->failures());
     s->set_bad_updates(bad_updates.load());
+    losses->Fill(s->mutable_losses());
     SetHealth(info.ok() ? &*info : nullptr, s);
     if (std::optional<Rates> r = meter.rates(); r.has_value()) {
       s->set_updates_per_s(r->updates_per_s);
@@ -349,6 +359,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   s->schema = SchemaOf(info);
   s->specs = ColumnsOf(s->schema);
   s->num_agents = info.num_agents();
+  s->losses = std::make_unique<LossWindow>(s->num_agents);
   s->batch_size = c.algorithm().batch_size();
   std::vector<int64_t> dims;
   std::vector<bool> adversary;
@@ -373,7 +384,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(s->run_dir + "/config.textproto", ConfigToText(c)));
   // A resumed learner continues its curve in metrics.csv (same columns); events go to a new file.
   RMARL_ASSIGN_OR_RETURN(s->metrics, obs::MetricsLog::Open(s->run_dir,
-                                                          TrainingMetricColumns(info.metric_names),
+                                                          TrainingMetricColumns(info.metric_names, s->num_agents),
                                                           /*append=*/s->resumed));
   if (!s->Publish()) {
     return absl::DataLossError(absl::StrCat("the policies resumed from ", s->run_dir,
@@ -414,10 +425,11 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   auto write_metrics = [&s, &log](v1::TrainingStatus& board, const Rates& rates) {
     board.set_updates(s.updates.load());
     board.set_env_steps(s.env_steps.load());
+    s.losses->Fill(board.mutable_losses());
     const absl::Status m = s.metrics->Append(
         static_cast<int64_t>(s.env_steps.load()),
         TrainingMetricRow(board, absl::ToDoubleSeconds(absl::Now() - s.started), rates,
-                          s.metric_names));
+                          s.metric_names, s.num_agents));
     if (!m.ok()) log->warn("metrics not written: {}", m.ToString());
   };
   absl::Status error;

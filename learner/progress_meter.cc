@@ -1,5 +1,7 @@
 #include "learner/progress_meter.h"
 
+#include "learner/update_stats.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -42,7 +44,8 @@ std::string ProgressLine(uint64_t updates, uint64_t env_steps, uint64_t max_env_
   return line;
 }
 
-std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names) {
+std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names,
+                                                     int num_agents) {
   std::vector<obs::MetricColumn> columns = {
       {"episodes", -1},           {"env_steps", -1},
       {"updates", -1},            {"wall_s", 3},
@@ -50,12 +53,14 @@ std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::stri
       {"agents_true_return", 6},  {"agents_noisy_return", 6},
       {"adversaries_true_return", 6}, {"adversaries_noisy_return", 6}};
   for (const std::string& m : metric_names) columns.push_back({m, 6});
+  for (const std::string& l : LossColumnNames(num_agents)) columns.push_back({l, 6});
   return columns;
 }
 
 std::vector<double> TrainingMetricRow(const v1::TrainingStatus& board, double wall_s,
                                       const Rates& rates,
-                                      const std::vector<std::string>& metric_names) {
+                                      const std::vector<std::string>& metric_names,
+                                      int num_agents) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   uint64_t episodes = 0;
   for (const v1::ActorStatus& a : board.actors()) episodes += a.episodes();
@@ -78,6 +83,7 @@ std::vector<double> TrainingMetricRow(const v1::TrainingStatus& board, double wa
     }
     row.push_back(v);
   }
+  for (double l : LossColumnValues(board.losses(), num_agents)) row.push_back(l);
   return row;
 }
 

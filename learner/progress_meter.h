@@ -52,15 +52,19 @@ std::string ProgressLine(uint64_t updates, uint64_t env_steps, uint64_t max_env_
 
 // The columns of a run's metrics.csv (and its TensorBoard scalars), the same for rmarl-train
 // and rmarl-learner: counters, wall seconds, rates, each team's true and noisy return, then
-// the scenario's episode metrics (mean over the logging window).
-std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names);
+// the scenario's episode metrics (mean over the logging window), then each agent's update
+// statistics (LossColumnNames: means over the recent updates).
+std::vector<obs::MetricColumn> TrainingMetricColumns(const std::vector<std::string>& metric_names,
+                                                     int num_agents);
 
 // One row of those columns from the learner's status (`board` filled by the StatusBoard):
 // episodes the actors reported, the learner's env steps and updates, the team "agents"'
-// metrics. NaN where a team has no episode in the window (or the scenario has no such team).
+// metrics, the board's losses. NaN where a team has no episode in the window (or the scenario
+// has no such team) and where an agent has no update yet.
 std::vector<double> TrainingMetricRow(const v1::TrainingStatus& board, double wall_s,
                                       const Rates& rates,
-                                      const std::vector<std::string>& metric_names);
+                                      const std::vector<std::string>& metric_names,
+                                      int num_agents);
 
 }  // namespace rmarl::learner
 

@@ -66,6 +66,7 @@ absl::Status Trainer::Init() {
   }
   RMARL_ASSIGN_OR_RETURN(algo_,
                          MultiAgentDdpg::Create(DdpgOptions::FromConfig(c, dims, adversary)));
+  losses_ = std::make_unique<LossWindow>(vec_->num_agents());
   const int k = options_.num_envs;
   for (int64_t d : dims) {
     obs_.emplace_back(static_cast<size_t>(k) * d);
@@ -93,7 +94,8 @@ absl::Status Trainer::OpenRunDir() {
   RMARL_RETURN_IF_ERROR(
       WriteFileAtomically(options_.run_dir + "/config.textproto", ConfigToText(c)));
   RMARL_ASSIGN_OR_RETURN(metrics_, obs::MetricsLog::Open(options_.run_dir,
-                                                       TrainingMetricColumns(vec_->info().metric_names)));
+                                                       TrainingMetricColumns(vec_->info().metric_names,
+                                                                             vec_->num_agents())));
   return absl::OkStatus();
 }
 
@@ -150,7 +152,7 @@ absl::Status Trainer::UpdateRound() {
     RMARL_RETURN_IF_ERROR(table_->Sample(b, absl::Now() + absl::Seconds(10), dest).status());
     batches[k] = BatchFromColumns(cols, b, columns);
   }
-  algo_->Update(batches);
+  losses_->Add(algo_->Update(batches));
   return absl::OkStatus();
 }
 
@@ -177,6 +179,9 @@ absl::Status Trainer::Log(const Window& w, const TrainerResult& r, double elapse
                              w.agents_true / n, w.agents_noisy / n, w.adversaries_true / n,
                              w.adversaries_noisy / n};
   for (double m : w.metrics) row.push_back(m / n);
+  google::protobuf::RepeatedPtrField<v1::AgentLosses> losses;
+  losses_->Fill(&losses);
+  for (double l : LossColumnValues(losses, vec_->num_agents())) row.push_back(l);
   return metrics_->Append(r.env_steps, row);
 }
 

@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "envs/vector_env.h"
 #include "learner/multi_agent_ddpg.h"
+#include "learner/update_stats.h"
 #include "obs/metrics_log.h"
 #include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
@@ -68,6 +69,7 @@ class Trainer {
   int64_t update_ticks_ = 0;
   at::Generator act_generator_;
   models::NoiseSource act_noise_;
+  std::unique_ptr<LossWindow> losses_;        // The recent updates' statistics (metrics.csv).
   std::unique_ptr<obs::MetricsLog> metrics_;  // metrics.csv, metrics.jsonl, TensorBoard events.
 };
 

@@ -71,7 +71,9 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
   for (auto& [path, handler] : routes) {
     s->server_->Get(path, [authorize, h = handler](const httplib::Request& req,
                                                    httplib::Response& res) {
-      HttpRequestInfo info{req.path, req.get_header_value("Authorization"), PeerCommonName(req)};
+      HttpRequestInfo info{req.path, req.get_header_value("Authorization"), PeerCommonName(req),
+                           {}};
+      for (const auto& [key, value] : req.params) info.params[key] = value;
       if (authorize) {
         const int code = authorize(info);
         if (code != 200) {

@@ -25,6 +25,7 @@ struct HttpRequestInfo {
   std::string path;
   std::string authorization;  // The Authorization header ("" if none).
   std::string peer_common_name;  // The client certificate's CN under mutual TLS, else "".
+  std::map<std::string, std::string> params;  // The query string's parameters (the last of each).
 };
 
 struct HttpResponse {

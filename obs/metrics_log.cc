@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <utility>
 
@@ -10,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
+#include "base/status_macros.h"
 
 namespace rmarl::obs {
 namespace {
@@ -18,6 +20,28 @@ std::string Format(double v, int decimals) {
   if (!std::isfinite(v)) return "nan";  // Keeps the csv numeric for every reader.
   if (decimals < 0) return absl::StrFormat("%d", static_cast<int64_t>(std::llround(v)));
   return absl::StrFormat("%.*f", decimals, v);
+}
+
+// Renames metrics.csv and metrics.jsonl to metrics.prev<K>.* (the first free K), so that a
+// resumed run whose columns changed starts its files afresh without losing the old curve.
+absl::Status KeepAside(const std::string& dir) {
+  namespace fs = std::filesystem;
+  for (int k = 1; k < 10000; ++k) {
+    const std::string stem = absl::StrCat(dir, "/metrics.prev", k);
+    if (fs::exists(stem + ".csv") || fs::exists(stem + ".jsonl")) continue;
+    for (const char* ext : {".csv", ".jsonl"}) {
+      std::error_code ec;
+      const std::string from = absl::StrCat(dir, "/metrics", ext);
+      if (!fs::exists(from)) continue;
+      fs::rename(from, stem + ext, ec);
+      if (ec) {
+        return absl::InternalError(
+            absl::StrCat("cannot keep ", from, " aside as ", stem, ext, ": ", ec.message()));
+      }
+    }
+    return absl::OkStatus();
+  }
+  return absl::ResourceExhaustedError(absl::StrCat(dir, " holds 9999 metrics.prev files"));
 }
 
 }  // namespace
@@ -41,7 +65,9 @@ absl::StatusOr<std::unique_ptr<MetricsLog>> MetricsLog::Open(const std::string& 
   if (append) {
     std::ifstream in(csv_path);
     std::string first;
-    keep = in && std::getline(in, first) && first == header;
+    const bool exists = in && std::getline(in, first);
+    keep = exists && first == header;
+    if (exists && !keep) RMARL_RETURN_IF_ERROR(KeepAside(dir));
   }
   log->csv_ = std::fopen(csv_path.c_str(), keep ? "a" : "w");
   log->jsonl_ = std::fopen((dir + "/metrics.jsonl").c_str(), keep ? "a" : "w");

@@ -26,7 +26,8 @@ class MetricsLog {
  public:
   // Opens DIR/metrics.csv and DIR/metrics.jsonl and a new event file in DIR. With `append`,
   // a metrics.csv whose header equals `columns` is continued (a resumed run keeps its curve);
-  // otherwise both files start afresh.
+  // a metrics.csv with other columns (the code changed) is renamed to metrics.prev<K>.csv, with
+  // its jsonl, and both files start afresh; without `append` they are overwritten.
   static absl::StatusOr<std::unique_ptr<MetricsLog>> Open(const std::string& dir,
                                                           std::vector<MetricColumn> columns,
                                                           bool append = false);

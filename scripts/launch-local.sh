@@ -5,6 +5,7 @@
 #
 #   scripts/launch-local.sh [--config FILE] [--actors N] [--envs K] [--run_dir DIR]
 #                           [--set field.path=value,...] [--status_every S] [--insecure]
+#                           [--actor_metrics]
 #
 # Mutual TLS and per-role tokens are on by default: scripts/make-certs.sh writes a CA,
 # certificates and one token per process into RUN_DIR/credentials (kept on resume), and every
@@ -13,13 +14,15 @@
 # Installs and builds what is missing (scripts/setup.sh), writes every log and checkpoint to
 # the run directory (default runs/local-<UTC time>), prints `rmarlctl status` every S seconds
 # (default 10), and stops everything cleanly on Ctrl-C / SIGTERM (actors flush, the learner
-# and the replay server checkpoint) or when the learner finishes. Run it again with the same
+# and the replay server checkpoint) or when the learner finishes. The learner's dashboard and
+# the servers' Prometheus /metrics are on loopback ports; --actor_metrics serves each actor's
+# /metrics too (the actors then get the token digests, to check the admin role). Run it again with the same
 # --run_dir to resume from the checkpoints.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
-CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1
+CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1 ACTOR_METRICS=0
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 while (($#)); do
   case "$1" in
@@ -36,6 +39,7 @@ while (($#)); do
     --status_every) STATUS_EVERY=$2; shift 2 ;;
     --status_every=*) STATUS_EVERY=${1#*=}; shift ;;
     --insecure) SECURE=0; shift ;;
+    --actor_metrics) ACTOR_METRICS=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -137,19 +141,33 @@ for i in $(seq 1 "$ACTORS"); do
     ARGS+=("--actor_id=$i")
   fi
   [[ -n "$ENVS" ]] && ARGS+=("--envs=$ENVS")
+  if ((ACTOR_METRICS)); then
+    ARGS+=("--http_listen=127.0.0.1:0" "--http_port_file=$RUN_DIR/actor-$i.http_port")
+    ((SECURE)) && ARGS+=("--tokens_file=$CRED/tokens.txt")
+  fi
+  rm -f "$RUN_DIR/actor-$i.http_port"
   "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
   PIDS+=($!)
 done
+ACTOR_METRICS_URLS=""
+if ((ACTOR_METRICS)); then
+  for i in $(seq 1 "$ACTORS"); do
+    p=$(wait_port "$RUN_DIR/actor-$i.http_port" "${PIDS[$((i - 1))]}" "actor-$i") || { stop_all; exit 1; }
+    ACTOR_METRICS_URLS+="${ACTOR_METRICS_URLS:+,}http://127.0.0.1:$p/metrics"
+  done
+fi
 # Run discovery: `rmarlctl status --run_dir=RUN_DIR` (or, from this directory, no flag at all
 # for the newest run under runs/) reads the addresses and the admin credential from here.
 EP_CRED=""
 ((SECURE)) && EP_CRED=$CRED
 python3 - "$RUN_DIR" "$REPLAY" "$LEARNER" "$EP_CRED" "$DASHBOARD" "$REPLAY_METRICS" \
-  > "$RUN_DIR/endpoints.json.tmp" <<'PY'
+  "$ACTOR_METRICS_URLS" > "$RUN_DIR/endpoints.json.tmp" <<'PY'
 import json, sys
-run_dir, replay, learner, cred, dashboard, replay_metrics = sys.argv[1:7]
+run_dir, replay, learner, cred, dashboard, replay_metrics, actor_metrics = sys.argv[1:8]
 e = {"run_dir": run_dir, "replay": replay, "learner": learner, "dashboard": dashboard,
      "replay_metrics": replay_metrics}
+if actor_metrics:
+    e["actor_metrics"] = actor_metrics.split(",")
 if cred:
     e.update(tls_cert=f"{cred}/admin.pem", tls_key=f"{cred}/admin.key", tls_ca=f"{cred}/ca.pem",
              token_file=f"{cred}/admin.token")

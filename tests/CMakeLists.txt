@@ -106,7 +106,8 @@ set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
 # the progress meter.
 rmarl_gtest(learner_service_test
   SOURCES learner/service_test.cc learner/round_prefetcher_test.cc learner/checkpointer_test.cc
-          learner/progress_meter_test.cc
+          learner/progress_meter_test.cc learner/update_stats_test.cc
+          learner/learner_metrics_test.cc
   LIBS rmarl_learner_service rmarl_config
   TEST_PROPERTIES TIMEOUT 120)
 

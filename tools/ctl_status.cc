@@ -142,6 +142,15 @@ std::string TeamAndActorLines(const rmarl::v1::TrainingStatus& s) {
     if (!m.empty()) absl::StrAppend(&out, "   ", absl::StrJoin(m, "  "));
     out += "\n";
   }
+  if (s.losses_size() > 0) {
+    absl::StrAppendFormat(&out, "\nlosses (mean of the last %d updates)\n", s.losses(0).updates());
+    for (const rmarl::v1::AgentLosses& l : s.losses()) {
+      absl::StrAppendFormat(&out, "  agent %-6d critic %10.4f   actor %10.4f   Q %10.4f",
+                            l.agent(), l.critic_loss(), l.actor_loss(), l.q_mean());
+      if (l.nature_loss() != 0) absl::StrAppendFormat(&out, "   nature %10.4f", l.nature_loss());
+      out += "\n";
+    }
+  }
   absl::StrAppendFormat(&out, "\nactors  %d live of %d\n", s.live_actors(), s.actors_size());
   absl::StrAppendFormat(&out, "  %-20s %-6s %-12s %8s %5s %12s %9s\n", "id", "state", "last seen",
                         "version", "lag", "env steps", "episodes");

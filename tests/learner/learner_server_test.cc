@@ -1,10 +1,17 @@
 // The distributed learner in process against an in-process replay server: the divergence
-// guard and the health signal (issue 13).
+// guard, the health signal (issue 13) and the losses in the status and metrics.csv.
 #include "learner/learner_server.h"
 
-#include <filesystem>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <thread>
+
+#include "absl/strings/str_split.h"
 
 #include "config/config.h"
 #include "gmock/gmock.h"
@@ -105,6 +112,7 @@ TEST_F(LearnerServerTest, NonFiniteUpdatesAreNeverPublishedOrCheckpointedAndStop
   EXPECT_EQ(s.bad_updates(), 3u);
   EXPECT_FALSE(s.healthy());
   EXPECT_THAT(s.health_reason(), HasSubstr("diverged"));
+  EXPECT_EQ(s.losses_size(), 0);  // No good update: no losses to show.
 }
 
 TEST_F(LearnerServerTest, HealthFailsWhenUpdatesStallWhileDataIsReady) {
@@ -130,6 +138,57 @@ TEST_F(LearnerServerTest, FiniteTrainingPublishesAndCheckpoints) {
   EXPECT_TRUE(r->finished);
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
   EXPECT_EQ(Status(*learner).bad_updates(), 0u);
+}
+
+// The status, and the last metrics.csv row, carry each agent's losses over the recent updates.
+TEST_F(LearnerServerTest, StatusAndMetricsCarryEachAgentsLosses) {
+  Fill(64, 0.5f);
+  std::atomic<bool> stop{false};
+  LearnerServerOptions o;
+  std::unique_ptr<LearnerServer> learner;
+  {
+    o.config = config_;
+    o.listen = "127.0.0.1:0";
+    o.replay_address = "127.0.0.1:" + std::to_string(replay_->port());
+    o.run_dir = dir_ + "/learner";
+    o.stop = &stop;
+    absl::StatusOr<std::unique_ptr<LearnerServer>> l = LearnerServer::Start(o);
+    ASSERT_TRUE(l.ok()) << l.status();
+    learner = *std::move(l);
+  }
+  absl::StatusOr<LearnerRunResult> r;
+  std::thread run([&] { r = learner->Run(); });
+  v1::TrainingStatus s;
+  for (int i = 0; i < 300 && s.updates() < 5; ++i) {  // At most 30 s.
+    absl::SleepFor(absl::Milliseconds(100));
+    s = Status(*learner);
+  }
+  stop = true;
+  run.join();
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_GE(s.updates(), 5u);
+  ASSERT_EQ(s.losses_size(), 2);  // simple_push: the adversary and the agent.
+  for (int i = 0; i < 2; ++i) {
+    const v1::AgentLosses& l = s.losses(i);
+    EXPECT_EQ(l.agent(), i);
+    EXPECT_GE(l.updates(), 1);
+    EXPECT_LE(static_cast<uint64_t>(l.updates()), s.updates());
+    EXPECT_TRUE(std::isfinite(l.critic_loss()) && l.critic_loss() >= 0) << l.critic_loss();
+    EXPECT_TRUE(std::isfinite(l.actor_loss()));
+    EXPECT_NE(l.q_mean(), 0.0);  // A trained critic's mean Q over a batch.
+    EXPECT_EQ(l.nature_loss(), 0.0);  // MADDPG has no nature.
+  }
+  std::ifstream csv(dir_ + "/learner/metrics.csv");
+  std::string header, line, last;
+  ASSERT_TRUE(std::getline(csv, header));
+  while (std::getline(csv, line)) last = line;
+  const std::vector<std::string> names = absl::StrSplit(header, ',');
+  const std::vector<std::string> values = absl::StrSplit(last, ',');
+  ASSERT_EQ(names.size(), values.size());
+  const auto at = std::find(names.begin(), names.end(), "agent1_critic_loss");
+  ASSERT_NE(at, names.end()) << header;
+  const double critic = std::stod(values[at - names.begin()]);
+  EXPECT_TRUE(std::isfinite(critic) && critic >= 0) << last;
 }
 
 }  // namespace

@@ -60,12 +60,16 @@ TEST(ProgressLineTest, NamesCountersRatesActorsAndTeams) {
 
 TEST(TrainingMetricRowTest, FollowsTheColumnsAndMarksMissingTeamsNaN) {
   const std::vector<std::string> names = {"agent_success", "agent_min_dist_non_target"};
-  const std::vector<obs::MetricColumn> columns = TrainingMetricColumns(names);
-  ASSERT_EQ(columns.size(), 12u);
+  const std::vector<obs::MetricColumn> columns = TrainingMetricColumns(names, 2);
+  ASSERT_EQ(columns.size(), 20u);
   EXPECT_EQ(columns[0].name, "episodes");
   EXPECT_EQ(columns[6].name, "agents_true_return");
   EXPECT_EQ(columns[9].name, "adversaries_noisy_return");
   EXPECT_EQ(columns[11].name, "agent_min_dist_non_target");
+  EXPECT_EQ(columns[12].name, "agent0_critic_loss");
+  EXPECT_EQ(columns[15].name, "agent0_nature_loss");
+  EXPECT_EQ(columns[16].name, "agent1_critic_loss");
+  EXPECT_EQ(columns[18].name, "agent1_q_mean");
 
   v1::TrainingStatus board;
   board.set_env_steps(5000);
@@ -82,7 +86,13 @@ TEST(TrainingMetricRowTest, FollowsTheColumnsAndMarksMissingTeamsNaN) {
   adversaries->set_team("adversaries");
   adversaries->set_episodes(0);  // Nothing reported in the window yet.
   adversaries->set_mean_true_return(7.0);
-  const std::vector<double> row = TrainingMetricRow(board, 12.5, {3.0, 400.0}, names);
+  v1::AgentLosses* l = board.add_losses();  // Agent 1 only: agent 0's columns stay NaN.
+  l->set_agent(1);
+  l->set_critic_loss(0.5);
+  l->set_actor_loss(-2.0);
+  l->set_q_mean(2.25);
+  l->set_nature_loss(0.125);
+  const std::vector<double> row = TrainingMetricRow(board, 12.5, {3.0, 400.0}, names, 2);
   ASSERT_EQ(row.size(), columns.size());
   EXPECT_EQ(row[0], 200);
   EXPECT_EQ(row[1], 5000);
@@ -96,6 +106,11 @@ TEST(TrainingMetricRowTest, FollowsTheColumnsAndMarksMissingTeamsNaN) {
   EXPECT_TRUE(std::isnan(row[9]));
   EXPECT_EQ(row[10], 0.25);
   EXPECT_TRUE(std::isnan(row[11]));  // A metric the team did not report.
+  for (int k = 12; k < 16; ++k) EXPECT_TRUE(std::isnan(row[k])) << k;
+  EXPECT_EQ(row[16], 0.5);
+  EXPECT_EQ(row[17], -2.0);
+  EXPECT_EQ(row[18], 2.25);
+  EXPECT_EQ(row[19], 0.125);
 }
 
 }  // namespace

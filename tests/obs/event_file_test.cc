@@ -125,14 +125,22 @@ TEST(MetricsLog, WritesCsvJsonlAndEventsAndContinuesOnAppend) {
   EXPECT_EQ(ReadAll(dir + "/metrics.jsonl"),
             "{\"env_steps\":100,\"ret\":-1.23}\n{\"env_steps\":200,\"ret\":null}\n");
   {
-    auto log = MetricsLog::Open(dir, {{"other", 1}}, /*append=*/true);  // New columns: afresh.
+    auto log = MetricsLog::Open(dir, {{"other", 1}}, /*append=*/true);  // New columns: afresh,
     ASSERT_TRUE(log.ok()) << log.status();
   }
-  EXPECT_EQ(ReadAll(dir + "/metrics.csv"), "other\n");
+  EXPECT_EQ(ReadAll(dir + "/metrics.csv"), "other\n");  // the old curve kept aside.
+  EXPECT_EQ(ReadAll(dir + "/metrics.prev1.csv"), "env_steps,ret\n100,-1.23\n200,nan\n");
+  EXPECT_EQ(ReadAll(dir + "/metrics.prev1.jsonl"),
+            "{\"env_steps\":100,\"ret\":-1.23}\n{\"env_steps\":200,\"ret\":null}\n");
+  {
+    auto log = MetricsLog::Open(dir, cols, /*append=*/true);  // Changed again: prev2.
+    ASSERT_TRUE(log.ok()) << log.status();
+  }
+  EXPECT_EQ(ReadAll(dir + "/metrics.prev2.csv"), "other\n");
   int event_files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir))
     event_files += e.path().filename().string().rfind("events.out.tfevents.", 0) == 0;
-  EXPECT_EQ(event_files, 3);  // One per Open, never overwritten, even within one second.
+  EXPECT_EQ(event_files, 4);  // One per Open, never overwritten, even within one second.
 }
 
 }  // namespace

@@ -38,8 +38,15 @@ m = re.search(r'data-points="([^"]*)"', dom)
 assert m, "no data-points on <body>: the page did not refresh (Chart.js missing?)"
 points = json.loads(html.unescape(m.group(1)))
 print("dashboard_test: points per chart", points)
-for chart in ("returns", "metrics", "rates", "replay"):
+for chart in ("returns", "metrics", "rates", "replay", "losses"):
     assert points.get(chart, 0) > 0, f"chart {chart} has no points"
+# Each refresh after the first asks only for the new history points (?after=N): after
+# several refreshes every point is there once.
+refreshes = int(re.search(r'data-refreshes="(\d+)"', dom).group(1))
+hist = json.loads(html.unescape(re.search(r'data-history="([^"]*)"', dom).group(1)))
+print("dashboard_test: refreshes", refreshes, "history", hist)
+assert refreshes >= 2, f"the page refreshed {refreshes} times in its 6 s"
+assert hist["points"] > 0 and hist["points"] == hist["distinct"], f"history points repeated: {hist}"
 err = re.search(r'<div id="error">([^<]*)</div>', dom)
 assert err is not None and err.group(1).strip() == "", f"the page shows an error: {err and err.group(1)}"
 assert re.search(r"<td>\d+</td><td>yes</td>", dom), "the actor table shows no live actor"

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# A real Prometheus (Debian's package) scrapes a tiny secured cluster on loopback: the learner's
-# and the replay server's /metrics, with the admin token. Its HTTP API must then return
-# rmarl_learner_updates_total > 0, rmarl_replay_size > 0, and a rate of updates that agrees
-# with the status RPC's updates_per_s within 10%. Also: /metrics without the token is 401.
+# A real Prometheus (Debian's package) scrapes a tiny secured cluster on loopback: the learner's,
+# the replay server's and the actor's /metrics (launch-local --actor_metrics), with the admin
+# token. Its HTTP API must then return rmarl_learner_updates_total > 0, rmarl_replay_size > 0,
+# the actor's acked transitions > 0 and at most the replay's inserts, and a rate of updates
+# that agrees with the status RPC's updates_per_s within 10%. Also: /metrics without the token
+# is 401, on the learner and on the actor.
 # Everything in its own temp dir, bounded; Prometheus listens on 127.0.0.1 only.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -22,19 +24,22 @@ trap cleanup EXIT
 fail() { echo "prometheus_test: $*" >&2; tail -n 20 "$T/prom.log" "$T/out.txt" >&2 2>/dev/null || true; exit 1; }
 
 BUILD_DIR=$BUILD timeout 300 scripts/launch-local.sh --run_dir "$T/run" --actors 1 --envs 16 --status_every 60 \
-  --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
+  --actor_metrics --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
 LAUNCH=$!
 for _ in $(seq 1 1200); do [[ -s "$T/run/endpoints.json" ]] && break; sleep 0.1; done
 [[ -s "$T/run/endpoints.json" ]] || fail "the cluster did not start"
-read -r LM RM TOKEN < <(python3 -c '
+read -r LM RM AM TOKEN < <(python3 -c '
 import json,sys; e=json.load(open(sys.argv[1]))
-print(e["dashboard"].split("//")[1].rstrip("/"), e["replay_metrics"].split("//")[1].split("/")[0], e["token_file"])' "$T/run/endpoints.json")
+hp = lambda u: u.split("//")[1].split("/")[0]
+print(hp(e["dashboard"]), hp(e["replay_metrics"]), hp(e["actor_metrics"][0]), e["token_file"])' "$T/run/endpoints.json")
 
-code=$(python3 -c '
+for target in "$LM" "$AM"; do
+  code=$(python3 -c '
 import sys, urllib.request, urllib.error
 try: print(urllib.request.urlopen(sys.argv[1], timeout=5).status)
-except urllib.error.HTTPError as e: print(e.code)' "http://$LM/metrics")
-[[ $code == 401 ]] || fail "/metrics without a token answered $code, expected 401"
+except urllib.error.HTTPError as e: print(e.code)' "http://$target/metrics")
+  [[ $code == 401 ]] || fail "$target/metrics without a token answered $code, expected 401"
+done
 
 PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
 cat > "$T/prometheus.yml" <<YML
@@ -46,6 +51,9 @@ scrape_configs:
   - job_name: rmarl-replay
     authorization: {type: Bearer, credentials_file: $TOKEN}
     static_configs: [{targets: ['$RM']}]
+  - job_name: rmarl-actor
+    authorization: {type: Bearer, credentials_file: $TOKEN}
+    static_configs: [{targets: ['$AM']}]
 YML
 "$PROM" --config.file="$T/prometheus.yml" --storage.tsdb.path="$T/data" \
   --web.listen-address="127.0.0.1:$PORT" >"$T/prom.log" 2>&1 &
@@ -64,6 +72,21 @@ done
 ((ok)) || fail "Prometheus never saw rmarl_learner_updates_total > 0"
 size=$(query rmarl_replay_size)
 python3 -c "import sys; sys.exit(0 if float('${size:-0}') > 0 else 1)" || fail "rmarl_replay_size = '$size'"
+# The actor's series: acked transitions, scraped no later than the replay's inserts were
+# (queried in that order), can be no more than the inserts; both > 0.
+for _ in $(seq 1 30); do
+  acked=$(query 'rmarl_actor_transitions_acked_total')
+  [[ -n $acked ]] && python3 -c "import sys; sys.exit(0 if float('$acked') > 0 else 1)" && break
+  sleep 1
+done
+inserts=$(query rmarl_replay_inserts_total)
+python3 -c "
+import sys; a, i = float('${acked:-0}'), float('${inserts:-0}')
+print(f'actor acked {a:.0f} transitions, replay inserted {i:.0f}')
+sys.exit(0 if 0 < a <= i else 1)" || fail "actor acked '$acked' against replay inserts '$inserts'"
+steps=$(query 'rmarl_actor_env_steps_total')
+python3 -c "import sys; sys.exit(0 if float('${steps:-0}') >= float('$acked') else 1)" \
+  || fail "actor env steps '$steps' below its acked transitions '$acked'"
 
 # The rate: Prometheus over the last 10 s against the learner's own 10 s window, read at the
 # same moment; a few tries (each 2 s apart) for a steady stretch of the run.
