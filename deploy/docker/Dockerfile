@@ -12,7 +12,8 @@ RUN apt-get update \
       build-essential cmake pkg-config \
       libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc \
-      libtorch-dev libopenblas0-openmp \
+      libssl-dev libtorch-dev libopenblas0-openmp \
+      libcpp-httplib-dev libjs-chart.js \
       libgtest-dev libgmock-dev libbenchmark-dev \
  && rm -rf /var/lib/apt/lists/*
 
@@ -26,19 +27,18 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_RUNTIME_OUTPUT_DIRECT
  && cmake --build build -j "${JOBS:-$(nproc)}" \
       --target rmarl-replay rmarl-learner rmarl-actor rmarlctl \
  && cd /out/bin \
- && strip --strip-unneeded rmarl-replay rmarl-learner rmarl-actor rmarlctl
+ && strip --strip-unneeded rmarl-replay rmarl-learner rmarl-actor rmarlctl \
+ && sh /src/deploy/docker/collect-runtime.sh /out/runtime /out/bin/*
 
-# ---- Runtime stage: the shared libraries the binaries link against, nothing else. ----
+# ---- Runtime stage: the base image, the binaries and the libraries they load, nothing else. ----
+# The libraries are the binaries' ldd closure from the build stage (collect-runtime.sh), not
+# packages: libtorch1.13's package dependencies (OpenCV, Qt, GDAL, FFmpeg, ...) made the image
+# 1.39 GB. OpenBLAS (libopenblas0-openmp) is in the closure as libblas.so.3 / liblapack.so.3,
+# so LibTorch gets it, not the slow reference BLAS.
 FROM debian:bookworm
-ARG DEBIAN_FRONTEND=noninteractive
-# Runtime counterparts of the -dev packages above (LibTorch, gRPC, Protobuf, Abseil, spdlog and
-# fmt, zlib). libopenblas0-openmp is named so that it, not the slow reference BLAS, provides
-# libblas.so.3 for LibTorch.
-RUN apt-get update \
- && apt-get install -y --no-install-recommends \
-      libtorch1.13 libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 \
-      libspdlog1.10 libfmt9 libopenblas0-openmp zlib1g \
- && rm -rf /var/lib/apt/lists/*
+COPY --from=build /out/runtime/lib/ /usr/lib/rmarl/
+COPY --from=build /out/runtime/share/chart.min.js /usr/share/javascript/chart.js/chart.min.js
+RUN echo /usr/lib/rmarl > /etc/ld.so.conf.d/rmarl.conf && ldconfig
 
 # Unprivileged user (fixed uid/gid 10001 so that k8s runAsUser/fsGroup can name it).
 RUN groupadd --system --gid 10001 rmarl \
@@ -56,8 +56,8 @@ USER 10001:10001
 WORKDIR /data
 # Checkpoints: the replay server's (--checkpoint_dir) and the learner's run dir (--run_dir).
 VOLUME ["/data"]
-# 50051: replay server, 50052: learner.
-EXPOSE 50051 50052
+# 50051: replay server, 50052: learner; 50061 / 50062: their /metrics (and the dashboard).
+EXPOSE 50051 50052 50061 50062
 # Exec form, no shell: the binary is PID 1 and gets SIGTERM itself (checkpoint, then exit).
 # Default role: a replay server on all interfaces with mutual TLS and tokens (it refuses a
 # plaintext listen off loopback); override the command for the others. It expects the files
