@@ -15,6 +15,13 @@ option(RMARL_WERROR "Treat warnings in rmarl's own code as errors" OFF)
 # The LibTorch targets: core/models, learner, actor, rmarlctl (its eval). OFF builds the
 # engine and the replay server alone.
 option(RMARL_WITH_TORCH "Build the LibTorch targets (learner, actor, rmarlctl)" ON)
+if(RMARL_WITH_TORCH)
+  # The Python module (python/, a shared object) links the static libraries: they must be
+  # position-independent. -fno-semantic-interposition keeps GCC inlining and calling global
+  # functions directly within a library, as without -fPIC (nothing here is interposed).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 option(RMARL_THREAD_SAFETY "Clang only: -Wthread-safety as errors (scripts/thread-safety-check.sh)" OFF)
 # libFuzzer harnesses (fuzz/, scripts/fuzz.sh): clang only; every target is built with
 # coverage instrumentation, AddressSanitizer and UBSan. Needs RMARL_WITH_TORCH=OFF.
@@ -91,6 +98,7 @@ add_subdirectory(actor)
 if(RMARL_WITH_TORCH)
   add_subdirectory(models)
   add_subdirectory(tools)
+  add_subdirectory(python)  # The Python module (needs rmarl_eval, so LibTorch).
 endif()
 add_subdirectory(bench)
 if(RMARL_FUZZ)

@@ -1,6 +1,7 @@
 # rmarl on one Docker host: a replay server, a learner and N actors on the compose network,
 # with mutual TLS and per-role tokens. Make the credentials first (kept across runs):
 #   scripts/make-certs.sh deploy/credentials
+#   sudo chown -R 10001:10001 deploy/credentials   # secrets are mounted as they are (uid 10001)
 #   docker-compose -f deploy/docker-compose.yml up --build --scale actor=4
 #   RMARL_CONFIG=simple_tag.textproto docker-compose -f deploy/docker-compose.yml up -d
 #   build/tools/rmarlctl status --learner=127.0.0.1:50052 --replay=127.0.0.1:50051 \

@@ -32,9 +32,9 @@ VectorEnv::VectorEnv(std::vector<std::unique_ptr<Env>> envs) : envs_(std::move(e
   for (const AgentInfo& agent : info().agents) {
     obs_.emplace_back(k * agent.obs_dim, 0.0f);
     next_obs_.emplace_back(k * agent.obs_dim, 0.0f);
-    rewards_.emplace_back(k, 0.0f);
-    noisy_.emplace_back(k, 0.0f);
   }
+  rewards_.assign(k * info().agents.size(), 0.0f);
+  noisy_.assign(k * info().agents.size(), 0.0f);
   dones_.assign(k, 0);
   time_limits_.assign(k, 0);
   agent_actions_.assign(num_agents(), nullptr);
@@ -80,8 +80,8 @@ absl::Status VectorEnv::Step(absl::Span<const absl::Span<const float>> actions) 
     for (int i = 0; i < n; ++i) agent_actions_[i] = actions[i].data() + k * kActionDim;
     env.DoStep(agent_actions_.data());
     for (int i = 0; i < n; ++i) {
-      rewards_[i][k] = static_cast<float>(env.rewards()[i]);
-      noisy_[i][k] = static_cast<float>(env.noisy_rewards()[i]);
+      rewards_[i * envs_.size() + k] = static_cast<float>(env.rewards()[i]);
+      noisy_[i * envs_.size() + k] = static_cast<float>(env.noisy_rewards()[i]);
     }
     WriteObservations(k, &next_obs_);
     dones_[k] = 0;

@@ -4,8 +4,9 @@
 // Env k is reset with DeriveSeed(seed, k), so VectorEnv(seed) behaves exactly like K single
 // Envs reset with those seeds and auto-reset with Env::Reset() when their episode reaches its
 // limit. Per agent i, every buffer is contiguous: obs(i) and next_obs(i) are [K, obs_dim_i]
-// float32, rewards(i) and noisy_rewards(i) are [K] float32 (the double values rounded), and
-// dones()/time_limits() are [K] (dones are always 0: the games have no terminal states).
+// float32, rewards(i) and noisy_rewards(i) are [K] float32 (the double values rounded; rows of
+// one [num_agents, K] block each, all_rewards() / all_noisy_rewards()), and dones() and
+// time_limits() are [K] (dones are always 0: the games have no terminal states).
 //
 // After Step: next_obs holds each game's post-step observation (the transition's next
 // observation, before any reset) and obs the observation to act on next (the new episode's
@@ -48,8 +49,15 @@ class VectorEnv {
 
   absl::Span<const float> obs(int agent) const { return obs_[agent]; }
   absl::Span<const float> next_obs(int agent) const { return next_obs_[agent]; }
-  absl::Span<const float> rewards(int agent) const { return rewards_[agent]; }
-  absl::Span<const float> noisy_rewards(int agent) const { return noisy_[agent]; }
+  absl::Span<const float> rewards(int agent) const {
+    return absl::MakeConstSpan(rewards_).subspan(agent * envs_.size(), envs_.size());
+  }
+  absl::Span<const float> noisy_rewards(int agent) const {
+    return absl::MakeConstSpan(noisy_).subspan(agent * envs_.size(), envs_.size());
+  }
+  // Every agent's rewards in one [num_agents, K] block (rewards(i) is row i).
+  absl::Span<const float> all_rewards() const { return rewards_; }
+  absl::Span<const float> all_noisy_rewards() const { return noisy_; }
   absl::Span<const uint8_t> dones() const { return dones_; }
   absl::Span<const uint8_t> time_limits() const { return time_limits_; }
 
@@ -67,7 +75,8 @@ class VectorEnv {
   void WriteObservations(int k, std::vector<std::vector<float>>* buffers) const;
 
   std::vector<std::unique_ptr<Env>> envs_;
-  std::vector<std::vector<float>> obs_, next_obs_, rewards_, noisy_;
+  std::vector<std::vector<float>> obs_, next_obs_;
+  std::vector<float> rewards_, noisy_;  // [agent][env].
   std::vector<uint8_t> dones_, time_limits_;
   std::vector<const float*> agent_actions_;  // One game's actions: row k of each agent's array.
   std::deque<EpisodeSummary> finished_;

@@ -179,7 +179,7 @@ sed "s/checkpoint_interval_s: [0-9]*/checkpoint_interval_s: $CKPT_S/" \
   deploy/configs/simple_spread.textproto > "$T/configs/simple_spread.textproto"
 grep -q "checkpoint_interval_s: $CKPT_S" "$T/configs/simple_spread.textproto" \
   || fail "the shipped config has no replay.checkpoint_interval_s to shorten"
-python3 deploy/test/compose_hostnet.py --in deploy/docker-compose.yml --out "$T/compose.yml" \
+/usr/bin/python3 deploy/test/compose_hostnet.py --in deploy/docker-compose.yml --out "$T/compose.yml" \
   --image "$IMAGE" --actors 2 --credentials "$T/credentials" --configs "$T/configs"
 "${COMPOSE[@]}" config -q || fail "the derived compose file does not validate"
 
@@ -303,8 +303,9 @@ I0=$(field 'int(r["total_inserts"])')
 "${COMPOSE[@]}" start actor-1 actor-2 >>"$T/up.log" 2>&1 || fail "starting the actors failed"
 tw0=$(date +%s.%N)
 wait_for 60 "int(r['total_inserts']) > $I0" "the restarted actors wrote nothing"
-# Past at least one checkpoint while the actors write, then the kill.
-sleep $(( CKPT_S + 5 ))
+# Three checkpoint intervals of writing, then the kill: a replay server that restored nothing
+# written since I0 would lose about three intervals' worth, far above the bound below.
+sleep $(( 3 * CKPT_S ))
 Ipre=$(field 'int(r["total_inserts"])'); twk=$(date +%s.%N)
 rr0=$($DOCKER inspect -f '{{.RestartCount}}' "$(cid replay)")
 crash replay
@@ -325,8 +326,8 @@ for a in actor-1 actor-2; do
 done
 read -r LOST BOUND RATE < <(python3 -c "
 rate = ($Ipre - $I0) / max(1e-9, $twk - $tw0)
-print($ACKED - ($I1 - $I0), int(rate * ($CKPT_S + 2)), f'{rate:.0f}')")
-say "5. replay SIGKILLed: actors acked $ACKED transitions, the replay holds $((I1 - I0)) of them; lost $LOST (bound: $RATE/s x ${CKPT_S}+2 s = $BOUND)"
+print($ACKED - ($I1 - $I0), int(rate * 1.5 * $CKPT_S), f'{rate:.0f}')")
+say "5. replay SIGKILLed: actors acked $ACKED transitions, the replay holds $((I1 - I0)) of them; lost $LOST (bound: 1.5 x ${CKPT_S} s x $RATE/s = $BOUND)"
 ((LOST >= 0)) || fail "the replay counted $((-LOST)) more transitions than the actors had acked"
 ((LOST <= BOUND)) || fail "lost $LOST acked transitions, more than one checkpoint interval's $BOUND"
 

@@ -17,6 +17,7 @@ PACKAGES=(
   python3 gnuplot-nox          # reproduce-paper.sh: tables and plots.
   libcpp-httplib-dev libjs-chart.js  # /metrics and the dashboard (Chart.js served from its path).
   prometheus chromium  # Tests: a real Prometheus scrape and a headless browser on the dashboard.
+  pybind11-dev python3-dev python3-numpy python3-pytest  # The Python module and its tests.
 )
 
 missing=()

@@ -156,3 +156,12 @@ rmarl_gtest(tabular_test
           tabular/robust_vi_test.cc tabular/nash_q_test.cc
   LIBS rmarl_tabular
   DEFS RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Python module (python/): pytest with Debian's python3, against the golden episodes, its
+# API contract, and rmarlctl eval. Registered when the module is built (pybind11 present).
+if(RMARL_PYTHON_BUILT)
+  add_test(NAME python.pytest
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RMARL_BUILD=${CMAKE_BINARY_DIR};RMARL_GOLDEN=${CMAKE_SOURCE_DIR}/tests/data/mpe_golden")
+endif()

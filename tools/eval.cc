@@ -16,17 +16,14 @@
 #include "models/networks.h"
 #include "base/status_macros.h"
 #include "envs/vector_env.h"
+#include "tools/run_actors.h"
 
 namespace rmarl::tools {
-namespace {
 
-struct Run {
-  v1::ExperimentConfig config;
-  std::vector<models::Mlp> actors;  // One per agent of the scenario.
-};
+using Run = RunActors;
 
-absl::StatusOr<Run> LoadRun(const std::string& dir, const envs::ScenarioInfo* expect) {
-  Run run;
+absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::ScenarioInfo* expect) {
+  RunActors run;
   const std::string config_path = dir + "/config.textproto";
   const std::string ckpt_path = dir + "/algorithm.ckpt";
   if (!std::filesystem::exists(config_path) || !std::filesystem::exists(ckpt_path)) {
@@ -68,6 +65,8 @@ absl::StatusOr<Run> LoadRun(const std::string& dir, const envs::ScenarioInfo* ex
   }
   return run;
 }
+
+namespace {
 
 // Plays o.episodes episodes with `policy` (one network per agent) and returns, per episode,
 // the scenario's metrics then the agents' and (if any) the adversaries' team true returns.
@@ -134,14 +133,14 @@ std::vector<MetricStat> Summarize(const std::vector<std::string>& names,
 absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   if (o.episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
   if (o.envs < 1) return absl::InvalidArgumentError("--envs: must be >= 1");
-  RMARL_ASSIGN_OR_RETURN(Run agents, LoadRun(o.agents_run, nullptr));
+  RMARL_ASSIGN_OR_RETURN(Run agents, LoadRunActors(o.agents_run, nullptr));
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
                          envs::CreateScenario(agents.config.env().scenario()));
   const envs::ScenarioInfo& info = scenario->info();
   Run adversaries;
   const bool same = o.adversaries_run.empty() || o.adversaries_run == o.agents_run;
   if (!same) {
-    RMARL_ASSIGN_OR_RETURN(adversaries, LoadRun(o.adversaries_run, &info));
+    RMARL_ASSIGN_OR_RETURN(adversaries, LoadRunActors(o.adversaries_run, &info));
   }
   envs::EnvOptions env_options = EnvOptionsFor(agents.config);
   if (o.lambda >= 0) env_options.reward_uncertainty.lambda = o.lambda;

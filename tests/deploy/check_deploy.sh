@@ -17,6 +17,9 @@
 #       credential path names a file of a secret that service mounts (compose secrets; k8s
 #       Secrets from the Kustomization's secretGenerator). NetworkPolicies: the replay server
 #       admits only actors and the learner, the learner only actors and admin pods.
+#   (f) deploy/test/compose_hostnet.py (what scripts/compose-test.sh runs): the file it derives
+#       validates, every service is on the host network with no ports, listens on 127.0.0.1
+#       only, maps replay and learner to 127.0.0.1, and the actors have distinct ids.
 # Needs the Debian packages docker-compose and python3-yaml (scripts/setup.sh). Exits 1
 # naming every check that failed. Usage: tests/deploy/check_deploy.sh (from anywhere).
 set -uo pipefail
@@ -341,8 +344,42 @@ else
   fi
 fi
 
+# ---- (f) the host-network file of scripts/compose-test.sh ----
+if ((have_compose && have_yaml)); then
+  scratch=$(mktemp -d)
+  if ! out=$("$PYTHON" deploy/test/compose_hostnet.py --in "$COMPOSE_FILE" --out "$scratch/c.yml" \
+        --image rmarl:check --actors 3 --credentials "$scratch/cred" 2>&1); then
+    fail "hostnet: compose_hostnet.py failed: $out"
+  elif ! out=$(docker-compose -f "$scratch/c.yml" config -q 2>&1); then
+    fail "hostnet: the derived file does not validate: $out"
+  elif ! msg=$(docker-compose -f "$scratch/c.yml" config 2>&1 | "$PYTHON" -c '
+import sys, yaml
+d = yaml.safe_load(sys.stdin)
+svc = d["services"]
+errs = []
+if sorted(svc) != ["actor-1", "actor-2", "actor-3", "learner", "replay"]:
+    errs.append(f"services {sorted(svc)}")
+ids = set()
+for name, s in svc.items():
+    if s.get("network_mode") != "host": errs.append(name + ": network_mode " + str(s.get("network_mode")))
+    if s.get("ports"): errs.append(f"{name}: has ports")
+    if "build" in s: errs.append(f"{name}: has build")
+    if sorted(s.get("extra_hosts", [])) != ["learner:127.0.0.1", "replay:127.0.0.1"]:
+        errs.append(name + ": extra_hosts " + str(s.get("extra_hosts")))
+    for c in s["command"]:
+        if "listen=" in c and "=127.0.0.1:" not in c: errs.append(f"{name}: {c}")
+        if c.startswith("--actor_id="): ids.add(c)
+for n, sec in d.get("secrets", {}).items():
+    if not sec["file"].startswith(sys.argv[1]): errs.append("secret " + n + ": " + sec["file"])
+if len(ids) != 3: errs.append(f"actor ids {sorted(ids)}")
+print("; ".join(errs)); sys.exit(1 if errs else 0)' "$scratch/cred"); then
+    fail "hostnet: $msg"
+  fi
+  rm -rf "$scratch"
+fi
+
 if ((${#failures[@]})); then
   echo "check_deploy: ${#failures[@]} check(s) failed: ${failures[*]%%:*}" >&2
   exit 1
 fi
-echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap; security)"
+echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap; security; host-network derivation)"
