@@ -9,21 +9,16 @@ cd "$(dirname "$0")/../.."
 BUILD=$(cd "${BUILD_DIR:-build}" && pwd)
 CHROMIUM=${CHROMIUM:-/usr/bin/chromium}
 [[ -x $CHROMIUM ]] || { echo "dashboard_test: $CHROMIUM missing (scripts/setup.sh installs Debian's chromium)" >&2; exit 1; }
+source tests/scripts/tiny_cluster.sh
 T=$(mktemp -d /tmp/rmarl_dashboard_test.XXXXXX)
-LAUNCH=""
 cleanup() {
-  [[ -n "$LAUNCH" ]] && kill -TERM "$LAUNCH" 2>/dev/null && { wait "$LAUNCH" 2>/dev/null || true; }
-  LAUNCH="" PROM_PID=""
+  stop_tiny_cluster
   rm -rf "$T"
 }
 trap cleanup EXIT
 fail() { echo "dashboard_test: $*" >&2; tail -n 20 "$T/out.txt" >&2 2>/dev/null || true; exit 1; }
 
-BUILD_DIR=$BUILD timeout 300 scripts/launch-local.sh --insecure --run_dir "$T/run" --actors 1 --envs 16 \
-  --status_every 60 --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
-LAUNCH=$!
-for _ in $(seq 1 1200); do [[ -s "$T/run/endpoints.json" ]] && break; sleep 0.1; done
-[[ -s "$T/run/endpoints.json" ]] || fail "the cluster did not start"
+start_tiny_cluster "$T/run" "$T/out.txt" --insecure || fail "the cluster did not start"
 URL=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dashboard"])' "$T/run/endpoints.json")
 grep -q "launch-local: dashboard $URL" "$T/out.txt" || fail "the launch output does not print the dashboard URL"
 # Let the learner train and record some history (a point every 2 s) before the page loads.

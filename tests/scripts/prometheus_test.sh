@@ -11,23 +11,19 @@ cd "$(dirname "$0")/../.."
 BUILD=$(cd "${BUILD_DIR:-build}" && pwd)
 PROM=${PROMETHEUS:-/usr/bin/prometheus}
 [[ -x $PROM ]] || { echo "prometheus_test: $PROM missing (scripts/setup.sh installs Debian's prometheus)" >&2; exit 1; }
+source tests/scripts/tiny_cluster.sh
 T=$(mktemp -d /tmp/rmarl_prom_test.XXXXXX)
-LAUNCH="" PROM_PID=""
+PROM_PID=""
 cleanup() {
   [[ -n "$PROM_PID" ]] && kill "$PROM_PID" 2>/dev/null && { wait "$PROM_PID" 2>/dev/null || true; }
-  true
-  [[ -n "$LAUNCH" ]] && kill -TERM "$LAUNCH" 2>/dev/null && { wait "$LAUNCH" 2>/dev/null || true; }
-  LAUNCH="" PROM_PID=""
+  PROM_PID=""
+  stop_tiny_cluster
   rm -rf "$T"
 }
 trap cleanup EXIT
 fail() { echo "prometheus_test: $*" >&2; tail -n 20 "$T/prom.log" "$T/out.txt" >&2 2>/dev/null || true; exit 1; }
 
-BUILD_DIR=$BUILD timeout 300 scripts/launch-local.sh --run_dir "$T/run" --actors 1 --envs 16 --status_every 60 \
-  --actor_metrics --set learner.max_env_steps=100000000 >"$T/out.txt" 2>&1 &
-LAUNCH=$!
-for _ in $(seq 1 1200); do [[ -s "$T/run/endpoints.json" ]] && break; sleep 0.1; done
-[[ -s "$T/run/endpoints.json" ]] || fail "the cluster did not start"
+start_tiny_cluster "$T/run" "$T/out.txt" --actor_metrics || fail "the cluster did not start"
 read -r LM RM AM TOKEN < <(python3 -c '
 import json,sys; e=json.load(open(sys.argv[1]))
 hp = lambda u: u.split("//")[1].split("/")[0]
