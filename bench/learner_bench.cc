@@ -1,6 +1,9 @@
 // learner_bench: milliseconds per full update round (every agent: critic step, actor step,
 // nature step, target updates) at batch 1024, and policy inference microseconds per env step
-// (one batched forward per agent) for K = 1 and K = 64 envs. LibTorch intra-op threads 1 and 2.
+// (one batched forward per agent) for K = 1 and K = 64 envs. LibTorch intra-op threads 1 and 2;
+// then agent-parallel rounds (learner.parallel_agents: Jacobi order, one intra-op thread per
+// agent thread) on pools of 1, 2 and N (= agents) threads, and the ratio of the 2-thread
+// parallel round to the 1-thread sequential one.
 // "update" uses pre-built batches; "full round" also draws each agent's batch from an
 // in-process replay Table holding --fill transitions (what the PyTorch peer's "full round"
 // includes). Median of --reps blocks of --rounds rounds each. Table on stderr, JSON on stdout.
@@ -77,13 +80,16 @@ std::unique_ptr<replay::Table> FilledTable(const std::string& scenario, int64_t 
 
 // ms per update round, one batch per agent (as openai/maddpg samples). With a table, each
 // round first draws every agent's batch from it.
+// pool > 0: agent-parallel rounds on that many threads.
 double UpdateMs(const std::vector<int64_t>& dims, const std::vector<bool>& adversary,
-                learner::Rule rule, const Flags& f, replay::Table* table) {
+                learner::Rule rule, const Flags& f, replay::Table* table, int pool = 0) {
   learner::DdpgOptions o;
   o.obs_dims = dims;
   o.adversary = adversary;
   o.rules.assign(dims.size(), rule);
   o.nature_rho = 2.0;
+  o.parallel_agents = pool > 0;
+  o.threads = pool;
   auto algo = *learner::MultiAgentDdpg::Create(o);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(1);
   std::vector<learner::Batch> batches;
@@ -196,6 +202,29 @@ int Main(int argc, char** argv) {
                               ",{\"scenario\":\"%s\",\"threads\":%d,\"inference_envs\":%d,"
                               "\"inference_us_per_step\":%.2f}",
                               sc.name, threads, k, us);
+      }
+    }
+  }
+  // Agent-parallel rounds: one intra-op thread everywhere, the pool is the parallelism.
+  at::set_num_threads(1);
+  for (const Scenario& sc : scenarios) {
+    std::unique_ptr<replay::Table> table = FilledTable(sc.name, f.fill);
+    const int n = static_cast<int>(sc.dims.size());
+    for (const auto& [algo, rule] : rules) {
+      const double sequential = UpdateMs(sc.dims, sc.adversary, rule, f, nullptr);
+      for (int pool : {1, 2, n}) {
+        const double ms = UpdateMs(sc.dims, sc.adversary, rule, f, nullptr, pool);
+        const double full_ms = UpdateMs(sc.dims, sc.adversary, rule, f, table.get(), pool);
+        std::fprintf(stderr,
+                     "%-14s parallel %d  %-8s update %7.2f ms/round  full round %7.2f  "
+                     "(%.2fx the sequential 1-thread round, %.2f ms)\n",
+                     sc.name.c_str(), pool, algo.c_str(), ms, full_ms, ms / sequential, sequential);
+        absl::StrAppendFormat(&json,
+                              ",{\"scenario\":\"%s\",\"parallel_agents\":true,\"pool_threads\":%d,"
+                              "\"algorithm\":\"%s\",\"update_ms\":%.3f,\"full_round_ms\":%.3f,"
+                              "\"sequential_update_ms\":%.3f,\"ratio_to_sequential\":%.3f,"
+                              "\"fill\":%d}",
+                              sc.name, pool, algo, ms, full_ms, sequential, ms / sequential, f.fill);
       }
     }
   }

@@ -196,6 +196,9 @@ absl::Status ValidateProcesses(const v1::ExperimentConfig& c) {
       Require(l.max_env_steps() >= 1, "learner.max_env_steps", l.max_env_steps(), ">= 1"));
   RMARL_RETURN_IF_ERROR(
       Require(l.actor_timeout_s() >= 1, "learner.actor_timeout_s", l.actor_timeout_s(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(
+      Require(l.threads() >= 0 && l.threads() <= 1024, "learner.threads", l.threads(),
+              "in [0, 1024] (0: the machine's cores)"));
   for (const auto& [name, addr] : {std::pair{"addresses.replay", c.addresses().replay()},
                                    std::pair{"addresses.learner", c.addresses().learner()}}) {
     RMARL_RETURN_IF_ERROR(Require(addr.rfind(':') != std::string::npos && addr.back() != ':', name,
@@ -521,6 +524,21 @@ double NatureRho(const v1::ExperimentConfig& c) {
   return c.algorithm().has_nature_rho()
              ? c.algorithm().nature_rho()
              : c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda();
+}
+
+std::string ApplyMachineDefaults(int cores, v1::ExperimentConfig* config) {
+  v1::LearnerConfig* l = config->mutable_learner();
+  const bool chosen = !l->has_parallel_agents();
+  if (chosen) l->set_parallel_agents(cores >= 2);
+  const std::string why =
+      chosen ? absl::StrCat(" (unset in the config; the machine has ", cores, " cores)") : "";
+  if (!l->parallel_agents()) {
+    return absl::StrCat("update rounds: sequential, the reference order", why);
+  }
+  const int threads = l->threads() > 0 ? l->threads() : cores;
+  return absl::StrCat("update rounds: agent-parallel on up to ", threads,
+                      " threads, Jacobi order", why,
+                      "; learner.parallel_agents=false restores the reference order");
 }
 
 std::string ConfigToText(const v1::ExperimentConfig& config) {

@@ -76,6 +76,11 @@ absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config);
 // Half-width of the nature's uncertainty set: algorithm.nature_rho if set, else kappa * lambda.
 double NatureRho(const v1::ExperimentConfig& config);
 
+// The training binaries' (rmarl-train, rmarl-learner) machine-dependent default:
+// learner.parallel_agents, where the config leaves it unset, is set on when `cores` >= 2 and
+// off otherwise. Returns a line for the log that says what the run uses and why.
+std::string ApplyMachineDefaults(int cores, v1::ExperimentConfig* config);
+
 // Text format of a config (for status pages, logs and run directories). Proto3 leaves out
 // fields equal to zero, so the text is complete only when read without defaults: use
 // ParseCompleteExperimentConfig (reading it with ParseExperimentConfig would turn e.g. a

@@ -1,9 +1,9 @@
 # rmarl_learner_service: the learner's serving and feeding side, without LibTorch (so the clang
 # thread-safety build checks it): weight and status boards, LearnerService, the round
-# prefetcher, the checkpointer and the progress meter.
+# prefetcher, the checkpointer, the progress meter and the agent-parallel rounds' thread pool.
 add_library(rmarl_learner_service weight_board.cc status_board.cc learner_service.cc
             round_prefetcher.cc checkpointer.cc progress_meter.cc learner_metrics.cc dashboard.cc
-            update_stats.cc)
+            update_stats.cc agent_pool.cc)
 target_link_libraries(rmarl_learner_service
   PUBLIC rmarl_replay_rpc rmarl_rpc rmarl_base rmarl_grpc rmarl_obs
   PRIVATE ZLIB::ZLIB rmarl_warnings)

@@ -1,4 +1,4 @@
-// MultiAgentDdpg's checkpoint: every network, optimizer state, the noise generator and the
+// MultiAgentDdpg's checkpoint: every network, optimizer state, the noise generators and the
 // update count in one LibTorch archive, replaced atomically; loaded into fresh state that is
 // swapped in only when every tensor is there with its shape.
 #include <ATen/CPUGeneratorImpl.h>
@@ -40,6 +40,9 @@ absl::Status MultiAgentDdpg::Save(const std::string& path) const {
       }
     }
     archive.write(models::kGeneratorKey, generator_.get_state());
+    for (int i = 1; i < num_agents(); ++i) {  // Parallel rounds' noise (agent 0 shares the above).
+      archive.write(models::AgentKey(i, "generator"), agents_[i].generator.get_state());
+    }
     archive.write(models::kUpdatesKey, torch::tensor({updates_}, torch::kInt64));
     archive.write(models::kNumAgentsKey,
                   torch::tensor({static_cast<int64_t>(num_agents())}, torch::kInt64));
@@ -56,6 +59,7 @@ absl::Status MultiAgentDdpg::Load(const std::string& path) {
   // Load into fresh state and swap it in only if everything was there.
   std::vector<Agent> fresh = BuildAgents(options_);
   at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(0);
+  std::vector<torch::Tensor> agent_generators(num_agents());  // Undefined: not in the archive.
   int64_t updates = 0;
   try {
     torch::serialize::InputArchive archive;
@@ -91,6 +95,13 @@ absl::Status MultiAgentDdpg::Load(const std::string& path) {
     torch::Tensor state;
     archive.read(models::kGeneratorKey, state);
     generator.set_state(state);
+    // Checkpoints from before parallel rounds have no per-agent generators: those start over.
+    for (int i = 1; i < num_agents(); ++i) {
+      if (archive.try_read(models::AgentKey(i, "generator"), agent_generators[i])) {
+        // A malformed state throws here, before anything is swapped in.
+        at::make_generator<at::CPUGeneratorImpl>(0).set_state(agent_generators[i]);
+      }
+    }
     updates = models::ReadInt64(archive, models::kUpdatesKey);
   } catch (const c10::Error& e) {
     return absl::InvalidArgumentError(
@@ -98,6 +109,10 @@ absl::Status MultiAgentDdpg::Load(const std::string& path) {
   }
   agents_ = std::move(fresh);
   generator_.set_state(generator.get_state());
+  SetAgentNoise();
+  for (int i = 1; i < num_agents(); ++i) {
+    if (agent_generators[i].defined()) agents_[i].generator.set_state(agent_generators[i]);
+  }
   updates_ = updates;
   return absl::OkStatus();
 }

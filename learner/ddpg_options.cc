@@ -49,6 +49,8 @@ DdpgOptions DdpgOptions::FromConfig(const v1::ExperimentConfig& config,
   o.init = c.preset() == "robust-marl-pytorch" ? models::Init::kTorchDefault
                                                : models::Init::kGlorotUniform;
   o.seed = config.seed();
+  o.parallel_agents = config.learner().parallel_agents();
+  o.threads = config.learner().threads();
   return o;
 }
 

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   at::set_num_threads(absl::GetFlag(FLAGS_threads));
+  log->info("{}", rmarl::ApplyMachineDefaults(
+      static_cast<int>(std::thread::hardware_concurrency()), &*config));
   rmarl::learner::LearnerServerOptions o;
   o.config = *config;
   rmarl::ApplySecurityFlags(o.config.mutable_security());

@@ -294,6 +294,9 @@ struct LearnerServer::State {
     s->set_run_id(run_id);
     *s->mutable_config() = options.config;
     s->set_uptime_ms(absl::ToInt64Milliseconds(absl::Now() - started));
+    // The losses first: an update counts itself before it enters the window, so the
+    // updates read after the window are never fewer than the updates it holds.
+    losses->Fill(s->mutable_losses());
     s->set_updates(updates.load());
     s->set_weights_version(version.load());
     s->set_max_env_steps(static_cast<uint64_t>(options.config.learner().max_env_steps()));
@@ -311,7 +314,6 @@ struct LearnerServer::State {
     s->set_last_checkpoint_error(checkpointer->last_error());
     s->set_checkpoint_failures(checkpointer->failures());
     s->set_bad_updates(bad_updates.load());
-    losses->Fill(s->mutable_losses());
     SetHealth(info.ok() ? &*info : nullptr, s);
     if (std::optional<Rates> r = meter.rates(); r.has_value()) {
       s->set_updates_per_s(r->updates_per_s);
@@ -423,9 +425,9 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   uint64_t last_log_updates = s.updates.load(), last_log_steps = s.env_steps.load();
   // A metrics row per progress line and one at the end (a failed write is logged, not fatal).
   auto write_metrics = [&s, &log](v1::TrainingStatus& board, const Rates& rates) {
+    s.losses->Fill(board.mutable_losses());  // Before the count, as in FillStatus.
     board.set_updates(s.updates.load());
     board.set_env_steps(s.env_steps.load());
-    s.losses->Fill(board.mutable_losses());
     const absl::Status m = s.metrics->Append(
         static_cast<int64_t>(s.env_steps.load()),
         TrainingMetricRow(board, absl::ToDoubleSeconds(absl::Now() - s.started), rates,

@@ -6,6 +6,10 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <exception>
+#include <thread>
+
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "learner/ddpg_internal.h"
@@ -106,14 +110,34 @@ MultiAgentDdpg::MultiAgentDdpg(DdpgOptions options)
       agents_(BuildAgents(options_)),
       generator_(at::make_generator<at::CPUGeneratorImpl>(options_.seed ^ 0x9e3779b97f4a7c15ULL)) {
   noise_ = options_.noise ? options_.noise : models::UniformNoise(generator_);
+  SetAgentNoise();
+  if (options_.parallel_agents) {
+    int threads = options_.threads > 0 ? options_.threads
+                                       : static_cast<int>(std::thread::hardware_concurrency());
+    threads = std::max(1, std::min(threads, num_agents()));
+    // One intra-op thread on each agent thread: the pool's threads are the parallelism.
+    pool_ = std::make_unique<AgentPool>(threads, [] { at::set_num_threads(1); });
+  }
+}
+
+void MultiAgentDdpg::SetAgentNoise() {
+  for (int i = 0; i < num_agents(); ++i) {
+    Agent& a = agents_[i];
+    // Agent 0 shares the sequential generator, so that one agent's parallel round is the
+    // sequential round; the others get streams of their own from the seed.
+    a.generator = i == 0 ? generator_
+                         : at::make_generator<at::CPUGeneratorImpl>(
+                               options_.seed ^ (0x9e3779b97f4a7c15ULL * (2 * i + 1)));
+    a.noise = options_.noise ? options_.noise : models::UniformNoise(a.generator);
+  }
 }
 
 torch::Tensor MultiAgentDdpg::Act(models::Mlp& net, const torch::Tensor& obs,
-                                  torch::Tensor* logits) {
+                                  const models::NoiseSource& noise, torch::Tensor* logits) {
   torch::Tensor z = net->forward(obs);
   if (logits != nullptr) *logits = z;
   return options_.train_with_softmax_actions ? torch::softmax(z, -1)
-                                             : models::GumbelSoftmax(z, noise_);
+                                             : models::GumbelSoftmax(z, noise);
 }
 
 void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
@@ -124,9 +148,10 @@ void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
   }
 }
 
-void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
+void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, bool defer_targets, UpdateStats* stats) {
   Agent& me = agents_[i];
   const int n = num_agents();
+  const models::NoiseSource& noise = pool_ ? me.noise : noise_;
   std::vector<torch::Tensor> obs, actions, next_obs, next_actions;
   for (int j = 0; j < n; ++j) {
     obs.push_back(b.agents[j].obs);
@@ -135,7 +160,7 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   }
   {
     torch::NoGradGuard no_grad;
-    for (int j = 0; j < n; ++j) next_actions.push_back(Act(agents_[j].target_actor, next_obs[j]));
+    for (int j = 0; j < n; ++j) next_actions.push_back(Act(agents_[j].target_actor, next_obs[j], noise));
   }
   next_actions = CriticTargetActions(i, next_obs, std::move(next_actions));
   const torch::Tensor reward = CriticTargetReward(i, b);
@@ -155,7 +180,7 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
 
   torch::Tensor logits;
   std::vector<torch::Tensor> policy_actions = actions;
-  policy_actions[i] = Act(me.actor, obs[i], &logits);
+  policy_actions[i] = Act(me.actor, obs[i], noise, &logits);
   policy_actions = ActorLossActions(i, obs, std::move(policy_actions));
   torch::Tensor actor_loss;
   {
@@ -170,13 +195,18 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, UpdateStats* stats) {
   me.actor_opt->Step();
   UpdateNature(i, b, stats);
 
+  if (!defer_targets) SoftUpdateTargets(i);
+  stats->critic_loss[i] = critic_loss.item<double>();
+  stats->actor_loss[i] = actor_loss.item<double>();
+  stats->q_mean[i] = q.mean().item<double>();
+}
+
+void MultiAgentDdpg::SoftUpdateTargets(int i) {
+  Agent& me = agents_[i];
   models::SoftUpdate(*me.actor, *me.target_actor, options_.tau);
   models::SoftUpdate(*me.critic, *me.target_critic, options_.tau);
   if (me.nature) models::SoftUpdate(*me.nature, *me.target_nature, options_.tau);
   if (me.reward_opt) models::SoftUpdate(*me.reward_model, *me.target_reward_model, options_.tau);
-  stats->critic_loss[i] = critic_loss.item<double>();
-  stats->actor_loss[i] = actor_loss.item<double>();
-  stats->q_mean[i] = q.mean().item<double>();
 }
 
 UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
@@ -186,7 +216,25 @@ UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
   stats.actor_loss.assign(n, 0.0);
   stats.q_mean.assign(n, 0.0);
   stats.nature_loss.assign(n, 0.0);
-  for (int i = 0; i < n; ++i) UpdateAgent(i, batches.size() == 1 ? batches[0] : batches[i], &stats);
+  auto batch = [&](int i) -> const Batch& { return batches.size() == 1 ? batches[0] : batches[i]; };
+  if (!pool_) {
+    for (int i = 0; i < n; ++i) UpdateAgent(i, batch(i), /*defer_targets=*/false, &stats);
+  } else {
+    // Jacobi order: no agent's targets move until every agent has stepped. Each agent touches
+    // only its own networks, optimizers, noise and stats entry, and reads the others' targets.
+    std::vector<std::exception_ptr> errors(n);
+    pool_->Run(n, [&](int i) {
+      try {
+        UpdateAgent(i, batch(i), /*defer_targets=*/true, &stats);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    });
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+    for (int i = 0; i < n; ++i) SoftUpdateTargets(i);
+  }
   ++updates_;
   return stats;
 }

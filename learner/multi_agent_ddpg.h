@@ -7,7 +7,14 @@
 // with ã_i a fresh Gumbel sample of the agent's own logits and the other actions from the
 // replay batch, against the critic just updated; one Adam step on the actor; then soft
 // updates of the target actor and target critic. Agent j > i therefore sees agent i's target
-// actor already moved in this round, as in the reference. Not thread-safe.
+// actor already moved in this round, as in the reference.
+//
+// With parallel_agents the agents' steps of a round run concurrently (AgentPool) in Jacobi
+// order: every agent's critic target and nature use the target networks as they were at the
+// start of the round, and all soft updates are applied after every agent's step. Each agent
+// then draws its Gumbel noise from its own generator (agent 0 from the sequential one), so a
+// round's result does not depend on the number of threads, and one agent's round is the
+// sequential round bit for bit. Not thread-safe: one caller at a time.
 #ifndef RMARL_LEARNER_MULTI_AGENT_DDPG_H_
 #define RMARL_LEARNER_MULTI_AGENT_DDPG_H_
 
@@ -16,6 +23,8 @@
 
 #include <memory>
 #include <vector>
+
+#include "learner/agent_pool.h"
 
 #include "absl/status/statusor.h"
 #include "models/gumbel.h"
@@ -67,6 +76,9 @@ struct DdpgOptions {
   models::Init init = models::Init::kGlorotUniform;
   uint64_t seed = 1;
   models::NoiseSource noise;  // Overrides the seeded Gumbel noise (tests); not checkpointed.
+                              // With parallel_agents it is called from several threads.
+  bool parallel_agents = false;  // learner.parallel_agents: Jacobi rounds on a thread pool.
+  int threads = 0;               // learner.threads: the pool's size; 0: the machine's cores.
 
   // The options a config implies for agents with these dims and roles.
   static DdpgOptions FromConfig(const v1::ExperimentConfig& config, std::vector<int64_t> obs_dims,
@@ -85,6 +97,8 @@ class MultiAgentDdpg final : public Algorithm {
   int64_t updates() const override { return updates_; }
 
   int num_agents() const { return static_cast<int>(agents_.size()); }
+  // Threads of the parallel rounds (0: sequential rounds).
+  int pool_threads() const { return pool_ ? pool_->threads() : 0; }
   models::Mlp& actor(int i) { return agents_[i].actor; }
   models::Mlp& critic(int i) { return agents_[i].critic; }
   models::Mlp& target_actor(int i) { return agents_[i].target_actor; }
@@ -116,14 +130,22 @@ class MultiAgentDdpg final : public Algorithm {
     models::Mlp nature{nullptr}, target_nature{nullptr};  // The adversarial head, if any.
     std::vector<int> reward_group;
     std::unique_ptr<models::FlatAdam> actor_opt, critic_opt, reward_opt, nature_opt;
+    // Parallel rounds: this agent's Gumbel noise (agent 0's generator is the sequential one).
+    at::Generator generator;
+    models::NoiseSource noise;
     // Every (name, network) of this agent, for checkpoints and tests.
     std::vector<std::pair<std::string, models::Mlp>> Networks() const;
   };
 
   explicit MultiAgentDdpg(DdpgOptions options);
   static std::vector<Agent> BuildAgents(const DdpgOptions& options);
-  torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, torch::Tensor* logits = nullptr);
-  void UpdateAgent(int i, const Batch& batch, UpdateStats* stats);
+  torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, const models::NoiseSource& noise,
+                    torch::Tensor* logits = nullptr);
+  // One agent's step of a round; with defer_targets its soft updates wait for SoftUpdateTargets.
+  void UpdateAgent(int i, const Batch& batch, bool defer_targets, UpdateStats* stats);
+  void SoftUpdateTargets(int i);
+  // The agents' noise sources for parallel rounds (after agents_ and generator_ are set).
+  void SetAgentNoise();
   // The rules' hooks into UpdateAgent; each returns its input for agents of other rules.
   // M3DDPG (rules/m3ddpg.cc): the next actions of agent i's critic target, and the actions
   // of its actor loss, perturbed.
@@ -146,6 +168,7 @@ class MultiAgentDdpg final : public Algorithm {
   at::Generator generator_;
   models::NoiseSource noise_;
   int64_t updates_ = 0;
+  std::unique_ptr<AgentPool> pool_;  // parallel_agents only.
 };
 
 }  // namespace rmarl::learner

@@ -7,6 +7,8 @@
 #include <atomic>
 #include <csignal>
 
+#include <thread>
+
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "base/cli_help.h"
@@ -49,6 +51,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   at::set_num_threads(absl::GetFlag(FLAGS_threads));
+  rmarl::GetLogger("learner")->info("{}", rmarl::ApplyMachineDefaults(
+      static_cast<int>(std::thread::hardware_concurrency()), &*config));
   rmarl::learner::TrainerOptions options;
   options.config = *config;
   options.num_envs = absl::GetFlag(FLAGS_envs);

@@ -93,15 +93,7 @@ train_one() {  # index variant scenario lambda seed
 
 if ((TRAIN)); then
   echo "nature-study: ${#cells[@]} runs of $EPISODES episodes into $OUT/runs, $JOBS at a time"
-  failed=0 k=0
-  for cell in "${cells[@]}"; do
-    k=$((k + 1))
-    while (($(jobs -rp | wc -l) >= JOBS)); do wait -n || failed=1; done
-    # shellcheck disable=SC2086
-    train_one "$k" $cell &
-  done
-  while (($(jobs -rp | wc -l) > 0)); do wait -n || failed=1; done
-  ((failed)) && { echo "nature-study: some runs failed" >&2; exit 1; }
+  run_cells "$JOBS" train_one "${cells[@]}" || { echo "nature-study: some runs failed" >&2; exit 1; }
 fi
 ((EVAL)) || exit 0
 

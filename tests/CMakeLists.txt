@@ -107,7 +107,7 @@ set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
 rmarl_gtest(learner_service_test
   SOURCES learner/service_test.cc learner/round_prefetcher_test.cc learner/checkpointer_test.cc
           learner/progress_meter_test.cc learner/update_stats_test.cc
-          learner/learner_metrics_test.cc
+          learner/learner_metrics_test.cc learner/agent_pool_test.cc
   LIBS rmarl_learner_service rmarl_config
   TEST_PROPERTIES TIMEOUT 120)
 
@@ -115,7 +115,7 @@ if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
-            models/models_test.cc
+            learner/parallel_agents_test.cc models/models_test.cc
     LIBS rmarl_learner)
 
   # The distributed service as real processes (replay, learner, actors) on loopback. Serial:

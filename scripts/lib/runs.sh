@@ -1,4 +1,5 @@
-# Shared by scripts/reproduce-paper.sh, scripts/paper-tables.sh and scripts/nature-study.sh:
+# Shared by scripts/reproduce-paper.sh, scripts/paper-tables.sh, scripts/nature-study.sh and
+# bench/learn_equivalence.sh:
 # training one run with rmarl-train, marking it done, evaluating a pair of runs, and the checks
 # of their common flags. Source it; every function reads BUILD (the build directory).
 
@@ -50,4 +51,19 @@ eval_json() {
   "$BUILD/tools/rmarlctl" eval --agents="$2" --adversaries="$3" --lambda="$4" --episodes="$5" \
     --json --progress=false > "$1.tmp" || { rm -f "$1.tmp"; echo "$6: eval failed: $2 vs $3" >&2; exit 1; }
   mv "$1.tmp" "$1"
+}
+
+# run_cells LIMIT FUNC CELL...: calls `FUNC K CELL` (K from 1; CELL split into words) for every
+# cell, LIMIT at a time in the background. Returns 1 if any call failed, after all have ended.
+run_cells() {
+  local limit=$1 func=$2 failed=0 k=0 cell
+  shift 2
+  for cell in "$@"; do
+    k=$((k + 1))
+    while (($(jobs -rp | wc -l) >= limit)); do wait -n || failed=1; done
+    # shellcheck disable=SC2086
+    "$func" "$k" $cell &
+  done
+  while (($(jobs -rp | wc -l) > 0)); do wait -n || failed=1; done
+  return "$failed"
 }

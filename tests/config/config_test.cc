@@ -219,6 +219,33 @@ TEST(ConfigTest, AnExplicitZeroRhoSurvivesTheRunDirectory) {
   EXPECT_DOUBLE_EQ(NatureRho(*back), 4.0);  // kappa 2 x lambda 2.
 }
 
+TEST(ConfigTest, ParallelAgentsDefaultToTheMachineUnlessTheConfigSays) {
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig("", {});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_FALSE(c->learner().has_parallel_agents());  // The library's default: sequential.
+  v1::ExperimentConfig two = *c, one = *c;
+  EXPECT_THAT(ApplyMachineDefaults(2, &two), HasSubstr("agent-parallel on up to 2 threads"));
+  EXPECT_TRUE(two.learner().parallel_agents());
+  EXPECT_THAT(ApplyMachineDefaults(1, &one), HasSubstr("sequential"));
+  EXPECT_TRUE(one.learner().has_parallel_agents());
+  EXPECT_FALSE(one.learner().parallel_agents());
+  // What the config says wins, and survives a run directory.
+  absl::StatusOr<v1::ExperimentConfig> off =
+      ParseExperimentConfig("", {"learner.parallel_agents=false"});
+  ASSERT_TRUE(off.ok()) << off.status();
+  EXPECT_THAT(ApplyMachineDefaults(16, &*off), HasSubstr("sequential"));
+  EXPECT_FALSE(off->learner().parallel_agents());
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(*off));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->learner().has_parallel_agents());
+  absl::StatusOr<v1::ExperimentConfig> threads =
+      ParseExperimentConfig("", {"learner.parallel_agents=true", "learner.threads=3"});
+  ASSERT_TRUE(threads.ok()) << threads.status();
+  EXPECT_THAT(ApplyMachineDefaults(16, &*threads), HasSubstr("up to 3 threads"));
+  EXPECT_THAT(ParseExperimentConfig("", {"learner.threads=-1"}).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("learner.threads")));
+}
+
 TEST(ConfigTest, EnvOptionsCarryTheNoisePlacement) {
   absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
       "", {"env.reward_uncertainty.placement=BEFORE_SHARED_SUM", "env.episode_limit=30",

@@ -137,6 +137,26 @@ inline void FillAll(MultiAgentDdpg& algo) {
   }
 }
 
+// A batch of n random rows for agents with these observation sizes (5 actions, no done).
+inline Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims, int64_t n) {
+  Batch b;
+  for (int64_t d : dims) {
+    b.agents.push_back({torch::randn({n, d}, gen), torch::softmax(torch::randn({n, 5}, gen), -1),
+                        torch::randn({n}, gen), torch::randn({n, d}, gen)});
+  }
+  b.done = torch::zeros({n});
+  return b;
+}
+
+// Whether two lists of tensors are equal element by element, bit for bit.
+inline bool Same(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (!torch::equal(a[k], b[k])) return false;
+  }
+  return true;
+}
+
 // concat(o_0, o_1, a_0, a_1) of row s of the tiny batch.
 inline std::vector<double> JointInput(const Batch& b, int64_t s) {
   return Concat({Row(b.agents[0].obs, s), Row(b.agents[1].obs, s), Row(b.agents[0].action, s),

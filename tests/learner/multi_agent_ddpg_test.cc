@@ -142,16 +142,6 @@ TEST(RmaddpgTest, TargetNatureRewardIsRewardModelPlusRhoTanh) {
   }
 }
 
-Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims, int64_t n) {
-  Batch b;
-  for (int64_t d : dims) {
-    b.agents.push_back({torch::randn({n, d}, gen), torch::softmax(torch::randn({n, 5}, gen), -1),
-                        torch::randn({n}, gen), torch::randn({n, d}, gen)});
-  }
-  b.done = torch::zeros({n});
-  return b;
-}
-
 std::vector<torch::Tensor> AllParams(MultiAgentDdpg& m) {
   std::vector<torch::Tensor> out;
   for (int i = 0; i < m.num_agents(); ++i) {
@@ -160,14 +150,6 @@ std::vector<torch::Tensor> AllParams(MultiAgentDdpg& m) {
     }
   }
   return out;
-}
-
-bool Same(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
-  if (a.size() != b.size()) return false;
-  for (size_t k = 0; k < a.size(); ++k) {
-    if (!torch::equal(a[k], b[k])) return false;
-  }
-  return true;
 }
 
 DdpgOptions SpreadOptions(uint64_t seed) {
