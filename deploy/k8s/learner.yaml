@@ -83,7 +83,9 @@ spec:
             - --tokens_file=/run/secrets/rmarl/rmarl_tokens
             - --http_listen=0.0.0.0:50062  # /metrics (HTTPS; admin token or certificate)
             - --token_file=/run/secrets/rmarl/rmarl_learner_token
-            - --threads=2  # Matches the CPU request below.
+            # Agent-parallel update rounds on 2 threads, matching the CPU request below (the
+            # container sees the node's cores, so the pool is sized here).
+            - --set=learner.threads=2
           ports:
             - name: grpc
               containerPort: 50052
