@@ -100,8 +100,9 @@ def plot(out, seeds):
             series = []
             for mode, color in (("off", "blue"), ("on", "red")):
                 for s in seeds:
-                    path = os.path.join(out, f"{algo}_lambda{lam}_seed{s}_{mode}", "metrics.csv")
-                    if os.path.exists(path):
+                    run = os.path.join(out, f"{algo}_lambda{lam}_seed{s}_{mode}")
+                    path = os.path.join(run, "metrics.csv")
+                    if os.path.exists(os.path.join(run, "DONE")):  # Finished runs only.
                         series.append(f"'{path}' using 1:7 with lines lc rgb '{color}' "
                                       f"title '{mode} seed {s}'")
             if series:
