@@ -148,28 +148,33 @@ void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
   }
 }
 
-void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, bool defer_targets, UpdateStats* stats) {
+torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   Agent& me = agents_[i];
   const int n = num_agents();
   const models::NoiseSource& noise = pool_ ? me.noise : noise_;
-  std::vector<torch::Tensor> obs, actions, next_obs, next_actions;
-  for (int j = 0; j < n; ++j) {
-    obs.push_back(b.agents[j].obs);
-    actions.push_back(b.agents[j].action);
-    next_obs.push_back(b.agents[j].next_obs);
-  }
+  std::vector<torch::Tensor> next_obs, next_actions;
+  for (int j = 0; j < n; ++j) next_obs.push_back(b.agents[j].next_obs);
   {
     torch::NoGradGuard no_grad;
     for (int j = 0; j < n; ++j) next_actions.push_back(Act(agents_[j].target_actor, next_obs[j], noise));
   }
   next_actions = CriticTargetActions(i, next_obs, std::move(next_actions));
   const torch::Tensor reward = CriticTargetReward(i, b);
-  torch::Tensor y;
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor target_q =
-        me.target_critic->forward(Joint(next_obs, next_actions)).squeeze(-1);
-    y = reward + options_.gamma * (1.0 - b.done) * target_q;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor target_q =
+      me.target_critic->forward(Joint(next_obs, next_actions)).squeeze(-1);
+  return reward + options_.gamma * (1.0 - b.done) * target_q;
+}
+
+void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tensor& y,
+                                        UpdateStats* stats) {
+  Agent& me = agents_[i];
+  const int n = num_agents();
+  const models::NoiseSource& noise = pool_ ? me.noise : noise_;
+  std::vector<torch::Tensor> obs, actions;
+  for (int j = 0; j < n; ++j) {
+    obs.push_back(b.agents[j].obs);
+    actions.push_back(b.agents[j].action);
   }
   const torch::Tensor q = me.critic->forward(Joint(obs, actions)).squeeze(-1);
   const torch::Tensor critic_loss = (q - y).pow(2).mean();
@@ -193,9 +198,6 @@ void MultiAgentDdpg::UpdateAgent(int i, const Batch& b, bool defer_targets, Upda
   }
   Clip(*me.actor);
   me.actor_opt->Step();
-  UpdateNature(i, b, stats);
-
-  if (!defer_targets) SoftUpdateTargets(i);
   stats->critic_loss[i] = critic_loss.item<double>();
   stats->actor_loss[i] = actor_loss.item<double>();
   stats->q_mean[i] = q.mean().item<double>();
@@ -218,18 +220,37 @@ UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
   stats.nature_loss.assign(n, 0.0);
   auto batch = [&](int i) -> const Batch& { return batches.size() == 1 ? batches[0] : batches[i]; };
   if (!pool_) {
-    for (int i = 0; i < n; ++i) UpdateAgent(i, batch(i), /*defer_targets=*/false, &stats);
+    // openai/maddpg's order: agent i's targets move before agent i + 1 computes its own.
+    for (int i = 0; i < n; ++i) {
+      const torch::Tensor y = CriticTarget(i, batch(i));
+      StepCriticAndActor(i, batch(i), y, &stats);
+      UpdateNature(i, batch(i), &stats);
+      SoftUpdateTargets(i);
+    }
   } else {
-    // Jacobi order: no agent's targets move until every agent has stepped. Each agent touches
-    // only its own networks, optimizers, noise and stats entry, and reads the others' targets.
-    std::vector<std::exception_ptr> errors(n);
-    pool_->Run(n, [&](int i) {
+    // Jacobi order, as a graph of 3n tasks: agent i's critic target (task i), then its critic
+    // and actor steps (n + i, after task i), and its nature's step (2n + i), which reads
+    // neither. Each task touches only its agent's own networks, optimizers, noise and stats
+    // entries (its nature's and its critic's and actor's are disjoint) and reads the others'
+    // targets, which no task moves; the soft updates follow the whole graph.
+    std::vector<torch::Tensor> y(n);
+    std::vector<int> after(3 * n, -1);
+    for (int i = 0; i < n; ++i) after[n + i] = i;
+    std::vector<std::exception_ptr> errors(3 * n);
+    pool_->Run(3 * n, [&](int k) {
+      const int i = k % n;
       try {
-        UpdateAgent(i, batch(i), /*defer_targets=*/true, &stats);
+        if (k < n) {
+          y[i] = CriticTarget(i, batch(i));
+        } else if (k < 2 * n) {
+          StepCriticAndActor(i, batch(i), y[i], &stats);
+        } else {
+          UpdateNature(i, batch(i), &stats);
+        }
       } catch (...) {
-        errors[i] = std::current_exception();
+        errors[k] = std::current_exception();
       }
-    });
+    }, after);
     for (const std::exception_ptr& e : errors) {
       if (e) std::rethrow_exception(e);
     }

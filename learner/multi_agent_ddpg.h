@@ -141,12 +141,17 @@ class MultiAgentDdpg final : public Algorithm {
   static std::vector<Agent> BuildAgents(const DdpgOptions& options);
   torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, const models::NoiseSource& noise,
                     torch::Tensor* logits = nullptr);
-  // One agent's step of a round; with defer_targets its soft updates wait for SoftUpdateTargets.
-  void UpdateAgent(int i, const Batch& batch, bool defer_targets, UpdateStats* stats);
+  // An agent's step of a round, in three parts: its critic target y (target actions, target
+  // Q, the target nature's reward); its critic and actor steps against y; and its nature's
+  // step (UpdateNature below), which reads neither the critic nor the actor. Then its soft
+  // updates. Sequential rounds run them in this order agent by agent; parallel rounds run the
+  // parts as a task graph and every soft update after it.
+  torch::Tensor CriticTarget(int i, const Batch& batch);
+  void StepCriticAndActor(int i, const Batch& batch, const torch::Tensor& y, UpdateStats* stats);
   void SoftUpdateTargets(int i);
   // The agents' noise sources for parallel rounds (after agents_ and generator_ are set).
   void SetAgentNoise();
-  // The rules' hooks into UpdateAgent; each returns its input for agents of other rules.
+  // The rules' hooks into an agent's step; each returns its input for agents of other rules.
   // M3DDPG (rules/m3ddpg.cc): the next actions of agent i's critic target, and the actions
   // of its actor loss, perturbed.
   std::vector<torch::Tensor> CriticTargetActions(int i, const std::vector<torch::Tensor>& next_obs,

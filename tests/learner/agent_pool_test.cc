@@ -1,9 +1,10 @@
-// AgentPool: every task of a round runs once, on its fixed thread, after that thread's init,
-// and Run returns only when all of them have finished.
+// AgentPool: every task of a round runs once, on a pool thread after that thread's init, never
+// before the task it waits for, and Run returns only when all of them have finished.
 #include "learner/agent_pool.h"
 
+#include <algorithm>
 #include <atomic>
-#include <map>
+#include <memory>
 #include <set>
 #include <thread>
 #include <vector>
@@ -15,40 +16,49 @@
 namespace rmarl::learner {
 namespace {
 
-TEST(AgentPoolTest, EachTaskRunsOnceOnItsOwnThreadEveryRound) {
+TEST(AgentPoolTest, EachTaskRunsOnceAfterItsDependencyEveryRound) {
   for (int threads : {1, 2, 3}) {
     std::atomic<int> inits{0};
     thread_local bool initialized = false;
-    AgentPool pool(threads, [&] {
+    auto pool = std::make_unique<AgentPool>(threads, [&] {
       initialized = true;
       ++inits;
     });
-    EXPECT_EQ(pool.threads(), threads);
-    std::map<int, std::thread::id> owner;  // Task -> the thread that ran it first.
-    for (int round = 0; round < 20; ++round) {
-      const int n = 1 + round % 5;  // Fewer and more tasks than threads.
-      std::vector<int> runs(n, 0);
+    EXPECT_EQ(pool->threads(), threads);
+    std::set<std::thread::id> used;
+    for (int round = 0; round < 30; ++round) {
+      const int n = 1 + round % 7;  // Fewer and more tasks than threads.
+      std::vector<int> after(n, -1);
+      for (int k = 1; k < n; k += 2) after[k] = k - 1;  // Odd tasks wait for the one before.
+      absl::Mutex mu;
+      int clock = 0;
+      std::vector<int> runs(n, 0), began(n, -1), ended(n, -1);
       std::vector<std::thread::id> ran_on(n);
       std::vector<bool> after_init(n, false);
-      pool.Run(n, [&](int k) {
+      pool->Run(n, [&](int k) {
+        {
+          absl::MutexLock lock(&mu);
+          began[k] = clock++;
+        }
         ++runs[k];
         ran_on[k] = std::this_thread::get_id();
         after_init[k] = initialized;
-      });
+        absl::MutexLock lock(&mu);
+        ended[k] = clock++;
+      }, after);
       for (int k = 0; k < n; ++k) {  // Run has returned: every task is done.
         EXPECT_EQ(runs[k], 1) << "task " << k << " round " << round;
+        EXPECT_GE(ended[k], 0);
         EXPECT_TRUE(after_init[k]);
         EXPECT_NE(ran_on[k], std::this_thread::get_id());  // Never on the caller.
-        auto [it, first] = owner.emplace(k, ran_on[k]);
-        EXPECT_EQ(it->second, ran_on[k]) << "task " << k << " moved thread";
-        if (k >= threads) {
-          EXPECT_EQ(ran_on[k], owner[k % threads]);
+        if (after[k] >= 0) {
+          EXPECT_GT(began[k], ended[after[k]]) << "task " << k;
         }
+        used.insert(ran_on[k]);
       }
     }
-    std::set<std::thread::id> distinct;
-    for (const auto& [k, id] : owner) distinct.insert(id);
-    EXPECT_EQ(static_cast<int>(distinct.size()), threads);
+    EXPECT_LE(static_cast<int>(used.size()), threads);
+    pool.reset();  // Joins the threads: each ran its init, even one that never got a task.
     EXPECT_EQ(inits.load(), threads);
   }
 }
