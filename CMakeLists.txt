@@ -46,6 +46,27 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # /metrics and the dashboard.
 find_package(OpenSSL REQUIRED)  # SHA-256 of bearer tokens (gRPC links it anyway).
+# The executables' allocator. glibc's malloc gives each thread its own arena and unmaps or
+# re-carves the hundreds of KB-sized tensors an update allocates and frees each round, so the
+# learner's agent threads paid page faults on most GEMM outputs (perf: 270k-620k faults in a
+# 5,000-episode rmarl-train run, against 40k with jemalloc; figures in bench/RESULTS.md,
+# "The allocator"). Sanitizer and fuzz builds keep the system allocator (they bring their own).
+set(RMARL_MALLOC "jemalloc" CACHE STRING "Allocator linked into the executables: jemalloc or system")
+add_library(rmarl_malloc INTERFACE)
+if(RMARL_SANITIZE STREQUAL "address" OR RMARL_SANITIZE STREQUAL "thread" OR RMARL_FUZZ)
+  set(RMARL_MALLOC "system")
+endif()
+if(RMARL_MALLOC STREQUAL "jemalloc")
+  pkg_check_modules(JEMALLOC IMPORTED_TARGET jemalloc)
+  if(NOT JEMALLOC_FOUND)
+    message(FATAL_ERROR "RMARL_MALLOC=jemalloc: jemalloc.pc not found. Install libjemalloc-dev "
+                        "(scripts/setup.sh does) or configure with -DRMARL_MALLOC=system")
+  endif()
+  target_link_libraries(rmarl_malloc INTERFACE PkgConfig::JEMALLOC)
+  target_compile_definitions(rmarl_malloc INTERFACE RMARL_MALLOC_JEMALLOC=1)
+elseif(NOT RMARL_MALLOC STREQUAL "system")
+  message(FATAL_ERROR "RMARL_MALLOC must be 'jemalloc' or 'system', got '${RMARL_MALLOC}'")
+endif()
 if(RMARL_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()

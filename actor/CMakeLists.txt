@@ -17,5 +17,5 @@ target_link_libraries(rmarl_actor PUBLIC rmarl_actor_rpc rmarl_models rmarl_conf
                       absl::random_random PRIVATE rmarl_warnings)
 
 add_executable(rmarl-actor main.cc)
-target_link_libraries(rmarl-actor PRIVATE rmarl_actor rmarl_security_flags absl::flags absl::flags_parse
+target_link_libraries(rmarl-actor PRIVATE rmarl_actor rmarl_malloc rmarl_security_flags absl::flags absl::flags_parse
                       rmarl_warnings)

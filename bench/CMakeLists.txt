@@ -1,5 +1,5 @@
 add_executable(env_bench env_bench.cc)
-target_link_libraries(env_bench PRIVATE rmarl_envs rmarl_warnings)
+target_link_libraries(env_bench PRIVATE rmarl_envs rmarl_malloc rmarl_warnings)
 
 add_library(rmarl_bench_echo echo.proto)
 protobuf_generate(TARGET rmarl_bench_echo LANGUAGE cpp
@@ -12,11 +12,11 @@ target_include_directories(rmarl_bench_echo PUBLIC "${CMAKE_CURRENT_BINARY_DIR}"
 target_link_libraries(rmarl_bench_echo PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 add_executable(replay_bench replay_bench.cc)
-target_link_libraries(replay_bench PRIVATE rmarl_replay_rpc rmarl_bench_echo rmarl_warnings)
+target_link_libraries(replay_bench PRIVATE rmarl_replay_rpc rmarl_malloc rmarl_bench_echo rmarl_warnings)
 
 if(RMARL_WITH_TORCH)
   add_executable(learner_bench learner_bench.cc)
-  target_link_libraries(learner_bench PRIVATE rmarl_learner rmarl_warnings)
+  target_link_libraries(learner_bench PRIVATE rmarl_learner rmarl_malloc rmarl_warnings)
 endif()
 
 add_executable(tabular_bench tabular_bench.cc)

@@ -22,8 +22,8 @@ target_link_libraries(rmarl_learner
   PRIVATE rmarl_warnings)
 
 add_executable(rmarl-train train_main.cc)
-target_link_libraries(rmarl-train PRIVATE rmarl_learner absl::flags absl::flags_parse rmarl_warnings)
+target_link_libraries(rmarl-train PRIVATE rmarl_learner rmarl_malloc absl::flags absl::flags_parse rmarl_warnings)
 
 add_executable(rmarl-learner learner_main.cc)
-target_link_libraries(rmarl-learner PRIVATE rmarl_learner rmarl_security_flags absl::flags absl::flags_parse
+target_link_libraries(rmarl-learner PRIVATE rmarl_learner rmarl_malloc rmarl_security_flags absl::flags absl::flags_parse
                       rmarl_warnings)

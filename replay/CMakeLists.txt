@@ -12,4 +12,4 @@ target_link_libraries(rmarl_replay_rpc
   PRIVATE rmarl_warnings)
 
 add_executable(rmarl-replay main.cc)
-target_link_libraries(rmarl-replay PRIVATE rmarl_replay_rpc rmarl_security_flags absl::flags absl::flags_parse rmarl_warnings)
+target_link_libraries(rmarl-replay PRIVATE rmarl_replay_rpc rmarl_malloc rmarl_security_flags absl::flags absl::flags_parse rmarl_warnings)

@@ -12,6 +12,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libssl-dev openssl  # Token digests (libcrypto); scripts/make-certs.sh (the openssl CLI).
   libtorch-dev libopenblas0-openmp
+  libjemalloc-dev  # The executables' allocator (RMARL_MALLOC in CMakeLists.txt).
   libgtest-dev libgmock-dev libbenchmark-dev
   docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.
   python3 gnuplot-nox          # reproduce-paper.sh: tables and plots.

@@ -8,5 +8,5 @@ target_link_libraries(rmarl_robust_game_report PUBLIC rmarl_tabular
                       PRIVATE nlohmann_json::nlohmann_json rmarl_warnings)
 
 add_executable(rmarlctl rmarlctl.cc ctl_status.cc ctl_eval.cc ctl_robust_game.cc)
-target_link_libraries(rmarlctl PRIVATE rmarl_security_flags rmarl_eval rmarl_robust_game_report rmarl_replay_rpc
+target_link_libraries(rmarlctl PRIVATE rmarl_malloc rmarl_security_flags rmarl_eval rmarl_robust_game_report rmarl_replay_rpc
                       absl::flags absl::flags_parse rmarl_warnings)

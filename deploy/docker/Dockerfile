@@ -12,7 +12,7 @@ RUN apt-get update \
       build-essential cmake pkg-config \
       libeigen3-dev libabsl-dev libspdlog-dev nlohmann-json3-dev zlib1g-dev \
       libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc \
-      libssl-dev libtorch-dev libopenblas0-openmp \
+      libssl-dev libtorch-dev libopenblas0-openmp libjemalloc-dev \
       libcpp-httplib-dev libjs-chart.js \
       libgtest-dev libgmock-dev libbenchmark-dev \
  && rm -rf /var/lib/apt/lists/*

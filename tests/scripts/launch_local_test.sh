@@ -12,8 +12,10 @@ fail() { echo "launch_local_test: $*" >&2; echo "--- output" >&2; cat "$RUN/out.
 
 CTL=$(cd "${BUILD_DIR:-build}" && pwd)/tools/rmarlctl
 # The run lives in $RUN/runs/ so that rmarlctl, started in $RUN with no address, finds it.
+# 150k env steps: long enough (~15 s at ~10k steps/s) that the status calls below find it
+# still training; 40k steps ended in 4 s once the learner got faster.
 timeout 240 scripts/launch-local.sh --run_dir "$RUN/runs/tiny" --actors 2 --envs 16 --status_every 1 \
-  --set learner.max_env_steps=40000,replay.capacity=50000 >"$RUN/out.txt" 2>&1 &
+  --set learner.max_env_steps=150000,replay.capacity=50000 >"$RUN/out.txt" 2>&1 &
 LAUNCH=$!
 for _ in $(seq 1 1200); do [[ -s "$RUN/runs/tiny/endpoints.json" ]] && break; sleep 0.1; done
 [[ -s "$RUN/runs/tiny/endpoints.json" ]] || fail "no endpoints.json within 120 s"
