@@ -6,14 +6,18 @@
 # runs/learn_spread), then summary.csv (with each run's time to a team return of QUALITY,
 # default -469) and learning_curves.png (gnuplot). SET: more config overrides for every run,
 # e.g. SET=learner.parallel_agents=false (rmarl-train turns agent-parallel rounds on where the
-# machine has 2 cores; with JOBS=2 the two runs then share the cores).
-# usage: [JOBS=2] [SET=a=b,...] [QUALITY=-469] bench/learn_spread.sh [OUT] [EPISODES]
+# machine has 2 cores; with JOBS=2 the two runs then share the cores). ONLY: a regex of the
+# run names to run (e.g. ONLY=maddpg_lambda0 for the time-to-quality cell alone); BUILD_DIR
+# (default build) picks the rmarl-train binary, e.g. a before-change build.
+# usage: [JOBS=2] [SET=a=b,...] [QUALITY=-469] [ONLY=regex] [BUILD_DIR=build]
+#        bench/learn_spread.sh [OUT] [EPISODES]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-runs/learn_spread}
 EPISODES=${2:-60000}
 JOBS=${JOBS:-2} QUALITY=${QUALITY:--469} SET=${SET:+,$SET}
-TRAIN=build/learner/rmarl-train
+ONLY=${ONLY:-.}
+TRAIN=${BUILD_DIR:-build}/learner/rmarl-train
 [[ -x $TRAIN ]] || { echo "build first: scripts/setup.sh" >&2; exit 1; }
 mkdir -p "$OUT"
 runs=()
@@ -21,6 +25,10 @@ for seed in 1 2 3; do runs+=("maddpg_lambda0_seed$seed MADDPG 0 $seed"); done
 for seed in 1 2 3; do
   runs+=("rmaddpg_lambda2_seed$seed RMADDPG 2 $seed" "maddpg_lambda2_seed$seed MADDPG 2 $seed")
 done
+chosen=()
+for r in "${runs[@]}"; do [[ ${r%% *} =~ $ONLY ]] && chosen+=("$r"); done
+((${#chosen[@]})) || { echo "learn_spread: ONLY=$ONLY matches no run" >&2; exit 2; }
+runs=("${chosen[@]}")
 run_one() {
   local name=$1 algo=$2 lambda=$3 seed=$4
   "$TRAIN" --config=deploy/configs/simple_spread.textproto --episodes="$EPISODES" \
@@ -47,7 +55,7 @@ wait
   done
 } > "$OUT/summary.csv"
 cat "$OUT/summary.csv"
-if command -v gnuplot > /dev/null; then
+if [[ $ONLY == . ]] && command -v gnuplot > /dev/null; then  # The plots want every run.
   gnuplot <<GNUPLOT
 set terminal pngcairo size 1400,500 noenhanced font ",10"
 set output "$OUT/learning_curves.png"

@@ -93,6 +93,9 @@ rmarl_gtest(actor_rpc_test
 
 # The layering of the layout table (README.md): no include runs against its arrows.
 rmarl_script_test(layering.check layering_test.sh 60)
+if(RMARL_MALLOC STREQUAL "jemalloc" AND RMARL_WITH_TORCH)
+  rmarl_script_test(allocator.executables_run_on_jemalloc allocator_test.sh 120)
+endif()
 
 # Static checks of deploy/ (compose file, k8s manifests, Dockerfile, ConfigMap = configs).
 # Needs the Debian packages docker-compose and python3-yaml; fails, not skips, without them.
