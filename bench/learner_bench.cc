@@ -9,6 +9,11 @@
 // includes). Median of --reps blocks of --rounds rounds each. Table on stderr, JSON on stdout.
 //
 // usage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] [--json_out=FILE]
+//                      [--scenario=simple_spread|simple_tag] [--algorithm=maddpg|m3ddpg|rmaddpg]
+//                      [--sections=seq1,seq2,parallel]
+// --scenario / --algorithm run that one only; --sections picks the sequential rounds at 1 and 2
+// LibTorch threads (with the inference rows) and the agent-parallel rounds (default: all three),
+// e.g. `--scenario=simple_spread --algorithm=maddpg --sections=seq1` for the PyTorch ratio.
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
@@ -18,9 +23,12 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
 #include "absl/strings/str_format.h"
 #include "bench/bench_util.h"
 #include "codec/columnar.h"
@@ -36,8 +44,13 @@ namespace {
 
 struct Flags {
   int64_t rounds = 50, reps = 5, batch = 1024, fill = 25'600;
-  std::string json_out;
+  std::string json_out, scenario, algorithm, sections = "seq1,seq2,parallel";
 };
+
+constexpr char kUsage[] =
+    "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] [--json_out=FILE] "
+    "[--scenario=simple_spread|simple_tag] [--algorithm=maddpg|m3ddpg|rmaddpg] "
+    "[--sections=seq1,seq2,parallel]";
 
 double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -159,9 +172,11 @@ int Main(int argc, char** argv) {
                    {"--reps", &f.reps},
                    {"--batch", &f.batch},
                    {"--fill", &f.fill}},
-                  {{"--json_out", &f.json_out}},
-                  "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] "
-                  "[--json_out=FILE]")) {
+                  {{"--json_out", &f.json_out},
+                   {"--scenario", &f.scenario},
+                   {"--algorithm", &f.algorithm},
+                   {"--sections", &f.sections}},
+                  kUsage)) {
     return 2;
   }
   struct Scenario {
@@ -169,17 +184,55 @@ int Main(int argc, char** argv) {
     std::vector<int64_t> dims;
     std::vector<bool> adversary;
   };
-  const std::vector<Scenario> scenarios = {
+  std::vector<Scenario> scenarios = {
       {"simple_spread", {18, 18, 18}, {false, false, false}},
       {"simple_tag", {16, 16, 16, 14}, {true, true, true, false}}};
-  const std::vector<std::pair<std::string, learner::Rule>> rules = {
+  std::vector<std::pair<std::string, learner::Rule>> rules = {
       {"maddpg", learner::Rule::kMaddpg},
       {"m3ddpg", learner::Rule::kM3ddpg},
       {"rmaddpg", learner::Rule::kRmaddpg}};
+  // Keeps the entries named `want` (all when empty); false when none is.
+  auto keep = [](auto& list, const std::string& want) {
+    if (want.empty()) return true;
+    list.erase(std::remove_if(list.begin(), list.end(),
+                              [&](const auto& e) {
+                                if constexpr (std::is_same_v<std::decay_t<decltype(e)>, Scenario>) {
+                                  return e.name != want;
+                                } else {
+                                  return e.first != want;
+                                }
+                              }),
+               list.end());
+    return !list.empty();
+  };
+  if (!keep(scenarios, f.scenario)) {
+    std::fprintf(stderr, "--scenario: unknown '%s'\nusage: %s\n", f.scenario.c_str(), kUsage);
+    return 2;
+  }
+  if (!keep(rules, f.algorithm)) {
+    std::fprintf(stderr, "--algorithm: unknown '%s'\nusage: %s\n", f.algorithm.c_str(), kUsage);
+    return 2;
+  }
+  std::vector<int> sequential_threads;
+  bool parallel = false;
+  for (absl::string_view section : absl::StrSplit(f.sections, ',')) {
+    if (section == "seq1") {
+      sequential_threads.push_back(1);
+    } else if (section == "seq2") {
+      sequential_threads.push_back(2);
+    } else if (section == "parallel") {
+      parallel = true;
+    } else {
+      std::fprintf(stderr, "--sections: unknown section '%s' (seq1, seq2, parallel)\nusage: %s\n",
+                   std::string(section).c_str(), kUsage);
+      return 2;
+    }
+  }
   std::string json =
       absl::StrFormat("{\"benchmark\":\"learner_bench\",\"batch\":%d,\"results\":[", f.batch);
   bool first = true;
-  for (int threads : {1, 2}) {
+  auto sep = [&first] { return std::exchange(first, false) ? "" : ","; };
+  for (int threads : sequential_threads) {
     at::set_num_threads(threads);
     for (const Scenario& sc : scenarios) {
       std::unique_ptr<replay::Table> table = FilledTable(sc.name, f.fill);
@@ -191,23 +244,22 @@ int Main(int argc, char** argv) {
         absl::StrAppendFormat(&json,
                               "%s{\"scenario\":\"%s\",\"threads\":%d,\"algorithm\":\"%s\","
                               "\"update_ms\":%.3f,\"full_round_ms\":%.3f,\"fill\":%d}",
-                              first ? "" : ",", sc.name, threads, algo, ms, full_ms, f.fill);
-        first = false;
+                              sep(), sc.name, threads, algo, ms, full_ms, f.fill);
       }
       for (int64_t k : {1, 64}) {
         const double us = InferenceUs(sc.dims, k, f);
         std::fprintf(stderr, "%-14s threads %d  inference K=%-3lld %8.1f us/step\n",
                      sc.name.c_str(), threads, static_cast<long long>(k), us);
         absl::StrAppendFormat(&json,
-                              ",{\"scenario\":\"%s\",\"threads\":%d,\"inference_envs\":%d,"
+                              "%s{\"scenario\":\"%s\",\"threads\":%d,\"inference_envs\":%d,"
                               "\"inference_us_per_step\":%.2f}",
-                              sc.name, threads, k, us);
+                              sep(), sc.name, threads, k, us);
       }
     }
   }
   // Agent-parallel rounds: one intra-op thread everywhere, the pool is the parallelism.
   at::set_num_threads(1);
-  for (const Scenario& sc : scenarios) {
+  for (const Scenario& sc : parallel ? scenarios : std::vector<Scenario>{}) {
     std::unique_ptr<replay::Table> table = FilledTable(sc.name, f.fill);
     const int n = static_cast<int>(sc.dims.size());
     for (const auto& [algo, rule] : rules) {
@@ -220,11 +272,12 @@ int Main(int argc, char** argv) {
                      "(%.2fx the sequential 1-thread round, %.2f ms)\n",
                      sc.name.c_str(), pool, algo.c_str(), ms, full_ms, ms / sequential, sequential);
         absl::StrAppendFormat(&json,
-                              ",{\"scenario\":\"%s\",\"parallel_agents\":true,\"pool_threads\":%d,"
+                              "%s{\"scenario\":\"%s\",\"parallel_agents\":true,\"pool_threads\":%d,"
                               "\"algorithm\":\"%s\",\"update_ms\":%.3f,\"full_round_ms\":%.3f,"
                               "\"sequential_update_ms\":%.3f,\"ratio_to_sequential\":%.3f,"
                               "\"fill\":%d}",
-                              sc.name, pool, algo, ms, full_ms, sequential, ms / sequential, f.fill);
+                              sep(), sc.name, pool, algo, ms, full_ms, sequential, ms / sequential,
+                              f.fill);
       }
     }
   }
