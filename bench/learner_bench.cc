@@ -23,7 +23,6 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -191,27 +190,23 @@ int Main(int argc, char** argv) {
       {"maddpg", learner::Rule::kMaddpg},
       {"m3ddpg", learner::Rule::kM3ddpg},
       {"rmaddpg", learner::Rule::kRmaddpg}};
-  // Keeps the entries named `want` (all when empty); false when none is.
-  auto keep = [](auto& list, const std::string& want) {
-    if (want.empty()) return true;
-    list.erase(std::remove_if(list.begin(), list.end(),
-                              [&](const auto& e) {
-                                if constexpr (std::is_same_v<std::decay_t<decltype(e)>, Scenario>) {
-                                  return e.name != want;
-                                } else {
-                                  return e.first != want;
-                                }
-                              }),
-               list.end());
-    return !list.empty();
-  };
-  if (!keep(scenarios, f.scenario)) {
-    std::fprintf(stderr, "--scenario: unknown '%s'\nusage: %s\n", f.scenario.c_str(), kUsage);
-    return 2;
+  if (!f.scenario.empty()) {
+    scenarios.erase(std::remove_if(scenarios.begin(), scenarios.end(),
+                                   [&](const Scenario& sc) { return sc.name != f.scenario; }),
+                    scenarios.end());
+    if (scenarios.empty()) {
+      std::fprintf(stderr, "--scenario: unknown '%s'\nusage: %s\n", f.scenario.c_str(), kUsage);
+      return 2;
+    }
   }
-  if (!keep(rules, f.algorithm)) {
-    std::fprintf(stderr, "--algorithm: unknown '%s'\nusage: %s\n", f.algorithm.c_str(), kUsage);
-    return 2;
+  if (!f.algorithm.empty()) {
+    rules.erase(std::remove_if(rules.begin(), rules.end(),
+                               [&](const auto& r) { return r.first != f.algorithm; }),
+                rules.end());
+    if (rules.empty()) {
+      std::fprintf(stderr, "--algorithm: unknown '%s'\nusage: %s\n", f.algorithm.c_str(), kUsage);
+      return 2;
+    }
   }
   std::vector<int> sequential_threads;
   bool parallel = false;
