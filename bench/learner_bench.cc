@@ -163,6 +163,16 @@ double InferenceUs(const std::vector<int64_t>& dims, int64_t k, const Flags& f) 
   return Median(blocks);
 }
 
+// Keeps the entries whose name is `want` (all of them when it is empty); false if none is left.
+template <typename T, typename NameOf>
+bool KeepNamed(std::vector<T>& list, const std::string& want, NameOf name_of) {
+  if (want.empty()) return true;
+  list.erase(std::remove_if(list.begin(), list.end(),
+                            [&](const T& e) { return name_of(e) != want; }),
+             list.end());
+  return !list.empty();
+}
+
 int Main(int argc, char** argv) {
   TuneMallocForTensors();
   Flags f;
@@ -190,23 +200,13 @@ int Main(int argc, char** argv) {
       {"maddpg", learner::Rule::kMaddpg},
       {"m3ddpg", learner::Rule::kM3ddpg},
       {"rmaddpg", learner::Rule::kRmaddpg}};
-  if (!f.scenario.empty()) {
-    scenarios.erase(std::remove_if(scenarios.begin(), scenarios.end(),
-                                   [&](const Scenario& sc) { return sc.name != f.scenario; }),
-                    scenarios.end());
-    if (scenarios.empty()) {
-      std::fprintf(stderr, "--scenario: unknown '%s'\nusage: %s\n", f.scenario.c_str(), kUsage);
-      return 2;
-    }
+  if (!KeepNamed(scenarios, f.scenario, [](const Scenario& sc) { return sc.name; })) {
+    std::fprintf(stderr, "--scenario: unknown '%s'\nusage: %s\n", f.scenario.c_str(), kUsage);
+    return 2;
   }
-  if (!f.algorithm.empty()) {
-    rules.erase(std::remove_if(rules.begin(), rules.end(),
-                               [&](const auto& r) { return r.first != f.algorithm; }),
-                rules.end());
-    if (rules.empty()) {
-      std::fprintf(stderr, "--algorithm: unknown '%s'\nusage: %s\n", f.algorithm.c_str(), kUsage);
-      return 2;
-    }
+  if (!KeepNamed(rules, f.algorithm, [](const auto& r) { return r.first; })) {
+    std::fprintf(stderr, "--algorithm: unknown '%s'\nusage: %s\n", f.algorithm.c_str(), kUsage);
+    return 2;
   }
   std::vector<int> sequential_threads;
   bool parallel = false;
