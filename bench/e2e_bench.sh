@@ -6,18 +6,20 @@
 # single-process trainer (rmarl-train) on the same config, 1 env and 64 envs.
 #
 #   bench/e2e_bench.sh [--actors "1 2 4"] [--warmup_s 10] [--window_s 30] [--set a=b,...]
-#                      [--json_out FILE] [--tls] [--no_trainer] [--scrape]
+#                      [--json_out FILE] [--tls] [--no_trainer] [--scrape] [--host_replay]
 #
 # --tls: the cluster with mutual TLS and per-actor tokens (scripts/make-certs.sh), as
 # scripts/launch-local.sh runs it. --no_trainer: skip the rmarl-train figures. --scrape: the
 # learner and replay serve HTTP (--http_listen) and a scraper reads the learner's /metrics,
 # its /api/status and the replay's /metrics once a second through the window (issue 15's cost).
+# --host_replay: the learner hosts the replay server in its own process (rmarl-learner
+# --host_replay) and draws rounds from its table; the actors insert there, over gRPC as before.
 # Default config: the embedded default (simple_spread, R-MADDPG both teams, lambda 1,
 # batch 1024, 64 envs per actor). BUILD_DIR (default build) picks the binaries, e.g. a
 # pre-change build for side-by-side runs. Table on stderr, JSON on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT="" TLS=0 TRAINER=1 SCRAPE=0
+ACTORS="1 2 4" WARMUP=10 WINDOW=30 SET="" JSON_OUT="" TLS=0 TRAINER=1 SCRAPE=0 HOSTED=0
 while (($#)); do
   case "$1" in
     --actors) ACTORS=$2; shift 2 ;;
@@ -28,6 +30,7 @@ while (($#)); do
     --tls) TLS=1; shift ;;
     --no_trainer) TRAINER=0; shift ;;
     --scrape) SCRAPE=1; shift ;;
+    --host_replay) HOSTED=1; shift ;;
     *) echo "e2e_bench: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -72,12 +75,22 @@ for n in $ACTORS; do
     HTTP_R=(--http_listen=127.0.0.1:0 --http_port_file="$D/rhttp")
     HTTP_L=(--http_listen=127.0.0.1:0 --http_port_file="$D/lhttp")
   fi
-  $B/replay/rmarl-replay "$OV" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} ${HTTP_R[@]+"${HTTP_R[@]}"} --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
-  for _ in $(seq 100); do [[ -s $D/rport ]] && break; sleep 0.1; done
-  R=127.0.0.1:$(cat "$D/rport")
-  $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} ${HTTP_L[@]+"${HTTP_L[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
-    --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
-  for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
+  if ((HOSTED)); then
+    HTTP_RH=()
+    ((SCRAPE)) && HTTP_RH=(--replay_http_listen=127.0.0.1:0 --replay_http_port_file="$D/rhttp")
+    $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} \
+      ${HTTP_L[@]+"${HTTP_L[@]}"} ${HTTP_RH[@]+"${HTTP_RH[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" \
+      --host_replay=127.0.0.1:0 --replay_port_file="$D/rport" --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
+    for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
+    R=127.0.0.1:$(cat "$D/rport")
+  else
+    $B/replay/rmarl-replay "$OV" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} ${HTTP_R[@]+"${HTTP_R[@]}"} --listen=127.0.0.1:0 --port_file="$D/rport" 2>"$D/replay.log" & PIDS+=($!)
+    for _ in $(seq 100); do [[ -s $D/rport ]] && break; sleep 0.1; done
+    R=127.0.0.1:$(cat "$D/rport")
+    $B/learner/rmarl-learner "$OV" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} ${HTTP_L[@]+"${HTTP_L[@]}"} --listen=127.0.0.1:0 --port_file="$D/lport" --replay="$R" \
+      --run_dir="$D/learner" 2>"$D/learner.log" & PIDS+=($!)
+    for _ in $(seq 300); do [[ -s $D/lport ]] && break; sleep 0.1; done
+  fi
   L=127.0.0.1:$(cat "$D/lport")
   for i in $(seq 1 "$n"); do
     # shellcheck disable=SC2046  # Word splitting of the flag list is intended.
@@ -110,13 +123,13 @@ PY
   sleep "$WINDOW"
   status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
   SCRAPES=0; ((SCRAPE)) && SCRAPES=$(tail -n1 "$D/scrapes.txt" 2>/dev/null | grep -Eo '^[0-9]+$' || echo 0)
-  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" "$SCRAPES" <<'PY'
+  RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" "$SCRAPES" "$HOSTED" <<'PY'
 import json, sys
 a = json.load(open(sys.argv[1]))["status"]; b = json.load(open(sys.argv[2]))["status"]
 dt = float(sys.argv[4]) - float(sys.argv[3]); n = int(sys.argv[5])
 steps = (int(b["env_steps"]) - int(a["env_steps"])) / dt
 upd = (int(b["updates"]) - int(a["updates"])) / dt
-print(json.dumps({"mode": "cluster", "tls": bool(int(sys.argv[6])), "scrape": bool(int(sys.argv[7])),
+print(json.dumps({"mode": "cluster", "host_replay": bool(int(sys.argv[9])), "tls": bool(int(sys.argv[6])), "scrape": bool(int(sys.argv[7])),
                   "scrape_rounds": int(sys.argv[8]),
                   "actors": n, "env_steps_per_s": round(steps, 1),
                   "updates_per_s": round(upd, 2),

@@ -411,6 +411,7 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
                                          c.limits().rpc_deadline_ms());
   feed.rpc = s.client_rpc;
   feed.sample_seconds = &s.histograms.sample_seconds;
+  feed.local_table = s.options.local_replay;
   s.prefetcher = std::make_unique<RoundPrefetcher>(
       feed, [&s](uint64_t inserts) { AtomicMax<uint64_t>(&s.env_steps, inserts); });
   s.prefetcher->Start();

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "replay/table.h"
 #include "rmarl/v1/config.pb.h"
 
 namespace rmarl::learner {
@@ -35,6 +36,10 @@ struct LearnerServerOptions {
   // token, role admin, as the RPC ports check them).
   std::string http_listen;
   const std::atomic<bool>* stop = nullptr;
+  // A replay server hosted in this process (it must outlive the learner): rounds are drawn
+  // from its table directly instead of over the Sample RPC. replay_address must still name
+  // it (the learner reads its Info there).
+  replay::Table* local_replay = nullptr;
 };
 
 struct LearnerRunResult {

@@ -1,25 +1,66 @@
 #include "learner/round_prefetcher.h"
 
+#include <exception>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "base/backoff.h"
 #include "base/logging.h"
+#include "codec/columnar.h"
 #include "rmarl/v1/replay.grpc.pb.h"
 #include "rpc/grpc_status.h"
 #include "rpc/retry.h"
 
 namespace rmarl::learner {
 
+struct RoundPrefetcher::Pool {
+  // The queue, the call in flight and the learner's current round, and one to spare.
+  static constexpr size_t kMaxFree = 4;
+  absl::Mutex mu;
+  std::vector<std::unique_ptr<v1::SampleBatch>> free ABSL_GUARDED_BY(mu);
+};
+
 RoundPrefetcher::RoundPrefetcher(RoundPrefetcherOptions options,
                                  std::function<void(uint64_t)> on_round)
-    : options_(std::move(options)), on_round_(std::move(on_round)) {}
+    : options_(std::move(options)),
+      on_round_(std::move(on_round)),
+      pool_(std::make_shared<Pool>()) {}
+
+std::shared_ptr<v1::SampleBatch> RoundPrefetcher::NewRound() {
+  std::unique_ptr<v1::SampleBatch> round;
+  {
+    absl::MutexLock lock(&pool_->mu);
+    if (!pool_->free.empty()) {
+      round = std::move(pool_->free.back());
+      pool_->free.pop_back();
+    }
+  }
+  if (round == nullptr) round = std::make_unique<v1::SampleBatch>();
+  // The deleter holds the pool, so a round may outlive the prefetcher.
+  return std::shared_ptr<v1::SampleBatch>(round.release(), [pool = pool_](v1::SampleBatch* r) {
+    std::unique_ptr<v1::SampleBatch> owned(r);
+    absl::MutexLock lock(&pool->mu);
+    if (pool->free.size() < Pool::kMaxFree) pool->free.push_back(std::move(owned));
+  });
+}
+
+bool RoundPrefetcher::Push(std::shared_ptr<v1::SampleBatch> round) {
+  absl::MutexLock lock(&mu_);
+  auto room = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) {
+    return stopping_ || queue_.size() < options_.queue_depth;
+  };
+  mu_.Await(absl::Condition(&room));
+  if (stopping_) return false;
+  queue_.push_back(std::move(round));
+  return true;
+}
 
 RoundPrefetcher::~RoundPrefetcher() { Stop(); }
 
 void RoundPrefetcher::Start() {
   absl::MutexLock lock(&mu_);
   if (thread_.joinable() || stopping_) return;
-  thread_ = std::thread([this] { Run(); });
+  thread_ = std::thread([this] { options_.local_table != nullptr ? RunLocal() : Run(); });
 }
 
 void RoundPrefetcher::Run() {
@@ -27,9 +68,6 @@ void RoundPrefetcher::Run() {
   Backoff backoff(options_.min_backoff, options_.max_backoff);
   auto log = GetLogger("learner");
   auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
-  auto room = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) {
-    return stopping_ || queue_.size() < options_.queue_depth;
-  };
   for (;;) {
     grpc::ClientContext context;
     context.set_deadline(absl::ToChronoTime(absl::Now() + options_.call_timeout));
@@ -45,17 +83,15 @@ void RoundPrefetcher::Run() {
     request.set_num_batches(1);
     const absl::Time call_start = absl::Now();
     std::unique_ptr<grpc::ClientReader<v1::SampleBatch>> reader = stub->Sample(&context, request);
-    auto batch = std::make_shared<v1::SampleBatch>();
+    // A recycled round: parsing into it reuses its buffers.
+    std::shared_ptr<v1::SampleBatch> batch = NewRound();
     while (reader->Read(batch.get())) {
       backoff.Reset();
       if (options_.sample_seconds != nullptr)
         options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - call_start));
       if (on_round_) on_round_(batch->table_inserts());
-      absl::MutexLock lock(&mu_);
-      mu_.Await(absl::Condition(&room));
-      if (stopping_) break;
-      queue_.push_back(std::move(batch));
-      batch = std::make_shared<v1::SampleBatch>();
+      if (!Push(std::move(batch))) break;
+      batch = NewRound();
     }
     const grpc::Status status = reader->Finish();
     absl::MutexLock lock(&mu_);
@@ -69,6 +105,61 @@ void RoundPrefetcher::Run() {
     ++reconnects_;
     log->info("sample stream from {} ended: {}; reconnecting", options_.replay_address,
               status.error_message());
+    mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
+  }
+}
+
+void RoundPrefetcher::RunLocal() {
+  replay::Table& table = *options_.local_table;
+  const v1::Schema& schema = table.options().schema;
+  const int64_t rows = options_.rows_per_round;
+  Backoff backoff(options_.min_backoff, options_.max_backoff);
+  auto log = GetLogger("learner");
+  auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
+  replay::SampledKeys keys;
+  for (;;) {
+    {
+      absl::MutexLock lock(&mu_);
+      if (stopping_) return;
+    }
+    std::shared_ptr<v1::SampleBatch> round = NewRound();
+    const absl::Time start = absl::Now();
+    const absl::Time deadline = start + options_.call_timeout;
+    // As the Sample RPC draws: memory for a round only once the limiter admits it.
+    absl::Status status = table.AwaitSampleable(rows, deadline, &cancel_local_);
+    if (status.ok()) {
+      try {  // An exception here must not end the process.
+        *round->mutable_schema() = schema;
+        const std::vector<char*> dest = AllocateColumns(schema, rows, round->mutable_columns());
+        absl::StatusOr<std::pair<uint64_t, int64_t>> drawn =
+            table.Sample(rows, deadline, dest, &cancel_local_, &keys);
+        if (drawn.ok()) {
+          round->set_table_inserts(drawn->first);
+          round->set_table_size(drawn->second);
+          round->mutable_keys()->Assign(keys.keys.begin(), keys.keys.end());
+          round->mutable_probabilities()->Assign(keys.probabilities.begin(),
+                                                 keys.probabilities.end());
+        }
+        status = drawn.status();
+      } catch (const std::exception& e) {
+        status = absl::ResourceExhaustedError(
+            absl::StrCat("sample: cannot prepare a round of ", rows, " rows: ", e.what()));
+      }
+    }
+    if (status.ok()) {
+      backoff.Reset();
+      if (options_.sample_seconds != nullptr)
+        options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - start));
+      if (on_round_) on_round_(round->table_inserts());
+      if (!Push(std::move(round))) return;
+      continue;
+    }
+    absl::MutexLock lock(&mu_);
+    if (stopping_) return;
+    ++failed_calls_;
+    if (RetryFor(status.code()) == Retry::kNow) continue;  // The limiter's timeout: again.
+    ++reconnects_;  // Closed (shutting down) or worse: log, back off, try again.
+    log->info("sampling the local replay table failed: {}; retrying", status.ToString());
     mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
   }
 }
@@ -89,6 +180,10 @@ void RoundPrefetcher::Stop() {
     stopping_ = true;
     queue_.clear();
     if (context_ != nullptr) context_->TryCancel();
+  }
+  if (options_.local_table != nullptr) {
+    cancel_local_ = true;
+    options_.local_table->Wake();
   }
   if (thread_.joinable()) thread_.join();
 }

@@ -7,9 +7,16 @@
 // A stream the limiter ends on its timeout (actors slow or away) is asked again at once; any
 // other error (replay down, restarting) is logged and retried with capped exponential backoff.
 // Stop() cancels the call in flight and joins; Pop() then returns null. Thread-safe.
+//
+// With `local_table` set (a replay server hosted in the learner's own process), rounds are drawn
+// from that table directly, under the same rate limiter and the same bound, with no RPC, no
+// serialization and no socket: the one copy left is the table's gather into the round, as in
+// the single-process trainer. Rounds are recycled: a round's buffers return to a small pool when
+// the learner drops it, so a steady run allocates none.
 #ifndef RMARL_LEARNER_ROUND_PREFETCHER_H_
 #define RMARL_LEARNER_ROUND_PREFETCHER_H_
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -17,6 +24,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
@@ -24,6 +32,7 @@
 #include "obs/prometheus.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/replay.pb.h"
+#include "replay/table.h"
 #include "rpc/channel.h"
 
 namespace rmarl::learner {
@@ -40,6 +49,9 @@ struct RoundPrefetcherOptions {
   RpcOptions rpc{};
   // When set: each call's latency, from the call to its round (the limiter's wait included).
   obs::Histogram* sample_seconds = nullptr;
+  // When set (it must outlive the prefetcher): draw from this table in-process;
+  // replay_address is then unused.
+  replay::Table* local_table = nullptr;
 };
 
 class RoundPrefetcher {
@@ -60,7 +72,14 @@ class RoundPrefetcher {
   uint64_t failed_calls() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
+  struct Pool;  // Rounds the learner has dropped, kept for their buffers.
+
   void Run() ABSL_LOCKS_EXCLUDED(mu_);
+  void RunLocal() ABSL_LOCKS_EXCLUDED(mu_);
+  // An empty round from the pool (or a new one); it returns to the pool when dropped.
+  std::shared_ptr<v1::SampleBatch> NewRound();
+  // Waits for room in the queue and queues `round`; false once stopping.
+  bool Push(std::shared_ptr<v1::SampleBatch> round) ABSL_LOCKS_EXCLUDED(mu_);
 
   const RoundPrefetcherOptions options_;
   const std::function<void(uint64_t)> on_round_;
@@ -70,6 +89,8 @@ class RoundPrefetcher {
   grpc::ClientContext* context_ ABSL_GUARDED_BY(mu_) = nullptr;  // The call in flight.
   uint64_t reconnects_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t failed_calls_ ABSL_GUARDED_BY(mu_) = 0;
+  std::atomic<bool> cancel_local_{false};  // Ends a local draw blocked in the limiter.
+  std::shared_ptr<Pool> pool_;
   std::thread thread_;
 };
 

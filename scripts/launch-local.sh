@@ -5,7 +5,7 @@
 #
 #   scripts/launch-local.sh [--config FILE] [--actors N] [--envs K] [--run_dir DIR]
 #                           [--set field.path=value,...] [--status_every S] [--insecure]
-#                           [--actor_metrics]
+#                           [--actor_metrics] [--host_replay]
 #
 # Mutual TLS and per-role tokens are on by default: scripts/make-certs.sh writes a CA,
 # certificates and one token per process into RUN_DIR/credentials (kept on resume), and every
@@ -18,11 +18,16 @@
 # the servers' Prometheus /metrics are on loopback ports; --actor_metrics serves each actor's
 # /metrics too (the actors then get the token digests, to check the admin role). Run it again with the same
 # --run_dir to resume from the checkpoints.
+#
+# --host_replay: the learner hosts the replay server in its own process (rmarl-learner
+# --host_replay) and draws rounds from its table, with no Sample RPC: on one machine the
+# cheapest layout (bench/RESULTS.md). Its log lines go to learner.log. The price: the replay's
+# contents live and die with the learner process (its checkpoints still hold them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
-CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1 ACTOR_METRICS=0
+CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1 ACTOR_METRICS=0 HOSTED=0
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 while (($#)); do
   case "$1" in
@@ -40,6 +45,7 @@ while (($#)); do
     --status_every=*) STATUS_EVERY=${1#*=}; shift ;;
     --insecure) SECURE=0; shift ;;
     --actor_metrics) ACTOR_METRICS=1; shift ;;
+    --host_replay) HOSTED=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -116,17 +122,26 @@ wait_port() {  # file pid name
 }
 
 rm -f "$RUN_DIR"/*.port
-"${BINS[0]}" "${COMMON[@]}" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
-  --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/replay.http_port" 2>"$RUN_DIR/replay.log" &
-REPLAY_PID=$!
-REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$REPLAY_PID" replay) || { stop_all; exit 1; }
+LEARNER_FLAGS=("${COMMON[@]}" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0
+               --port_file="$RUN_DIR/learner.port" --run_dir="$RUN_DIR/learner"
+               --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/learner.http_port")
+if ((HOSTED)); then  # The learner serves the replay's ports and writes its port files.
+  "${BINS[1]}" "${LEARNER_FLAGS[@]}" --host_replay=127.0.0.1:0 --replay_port_file="$RUN_DIR/replay.port" \
+    --replay_http_listen=127.0.0.1:0 --replay_http_port_file="$RUN_DIR/replay.http_port" 2>"$RUN_DIR/learner.log" &
+  LEARNER_PID=$! RPID=$! RNAME=learner
+else
+  "${BINS[0]}" "${COMMON[@]}" ${SEC_REPLAY[@]+"${SEC_REPLAY[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/replay.port" \
+    --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/replay.http_port" 2>"$RUN_DIR/replay.log" &
+  REPLAY_PID=$! RPID=$! RNAME=replay
+fi
+REPLAY_PORT=$(wait_port "$RUN_DIR/replay.port" "$RPID" $RNAME) || { stop_all; exit 1; }
 REPLAY="127.0.0.1:$REPLAY_PORT"
-REPLAY_METRICS="http://127.0.0.1:$(wait_port "$RUN_DIR/replay.http_port" "$REPLAY_PID" replay)/metrics" \
+REPLAY_METRICS="http://127.0.0.1:$(wait_port "$RUN_DIR/replay.http_port" "$RPID" $RNAME)/metrics" \
   || { stop_all; exit 1; }
-"${BINS[1]}" "${COMMON[@]}" ${SEC_LEARNER[@]+"${SEC_LEARNER[@]}"} --listen=127.0.0.1:0 --port_file="$RUN_DIR/learner.port" \
-  --replay="$REPLAY" --run_dir="$RUN_DIR/learner" \
-  --http_listen=127.0.0.1:0 --http_port_file="$RUN_DIR/learner.http_port" 2>"$RUN_DIR/learner.log" &
-LEARNER_PID=$!
+if ! ((HOSTED)); then
+  "${BINS[1]}" "${LEARNER_FLAGS[@]}" --replay="$REPLAY" 2>"$RUN_DIR/learner.log" &
+  LEARNER_PID=$!
+fi
 LEARNER_PORT=$(wait_port "$RUN_DIR/learner.port" "$LEARNER_PID" learner) || { stop_all; exit 1; }
 LEARNER="127.0.0.1:$LEARNER_PORT"
 DASHBOARD="http://127.0.0.1:$(wait_port "$RUN_DIR/learner.http_port" "$LEARNER_PID" learner)/" \
@@ -174,7 +189,11 @@ if cred:
 print(json.dumps(e, indent=2))
 PY
 mv "$RUN_DIR/endpoints.json.tmp" "$RUN_DIR/endpoints.json"
-echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
+if ((HOSTED)); then
+  echo "launch-local: replay $REPLAY (hosted by the learner), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
+else
+  echo "launch-local: replay $REPLAY (pid $REPLAY_PID), learner $LEARNER (pid $LEARNER_PID), $ACTORS actors"
+fi
 echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --run_dir=$RUN_DIR --watch"
 TOKEN_NOTE=""
 ((SECURE)) && TOKEN_NOTE="; the page asks for the admin token, in $CRED/admin.token"
@@ -196,7 +215,7 @@ while kill -0 "$LEARNER_PID" 2>/dev/null; do
     echo "---- $(date -u +%H:%M:%S)"
     cat "$RUN_DIR/.status.err" >&2
   fi
-  if ! kill -0 "$REPLAY_PID" 2>/dev/null; then
+  if [[ -n "$REPLAY_PID" ]] && ! kill -0 "$REPLAY_PID" 2>/dev/null; then
     echo "launch-local: the replay server exited; see $RUN_DIR/replay.log" >&2
   fi
 done

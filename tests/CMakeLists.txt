@@ -17,13 +17,14 @@ function(rmarl_gtest name)
   endif()
 endfunction()
 
-# rmarl_script_test(NAME SCRIPT TIMEOUT [SERIAL]): a bash test of tests/scripts/, run from the
-# source root with BUILD_DIR set to this build.
+# rmarl_script_test(NAME SCRIPT TIMEOUT [SERIAL] [ARGS args...]): a bash test of tests/scripts/,
+# run from the source root with BUILD_DIR set to this build.
 function(rmarl_script_test name script timeout)
-  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/${script}
+  cmake_parse_arguments(T "SERIAL" "" "ARGS" ${ARGN})
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/${script} ${T_ARGS}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set(serial FALSE)
-  if("SERIAL" IN_LIST ARGN)
+  if(T_SERIAL)
     set(serial TRUE)
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RUN_SERIAL ${serial}
@@ -141,6 +142,8 @@ if(RMARL_WITH_TORCH)
 
   # The README's main command, end to end on a tiny budget.
   rmarl_script_test(launch_local.tiny_run launch_local_test.sh 300 SERIAL)
+  # The same with the replay server hosted by the learner (--host_replay).
+  rmarl_script_test(launch_local.host_replay launch_local_test.sh 300 SERIAL ARGS --host_replay)
   # The paper reproduction and the nature study in --quick mode: train, evaluate, report.
   rmarl_script_test(reproduce_paper.quick reproduce_quick_test.sh 900 SERIAL)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)

@@ -48,8 +48,9 @@ class LearnerServerTest : public ::testing::Test {
     replay_ = *replay::ReplayServer::Start(r);
   }
 
-  std::unique_ptr<LearnerServer> StartLearner() {
+  std::unique_ptr<LearnerServer> StartLearner(bool hosted = false) {
     LearnerServerOptions o;
+    if (hosted) o.local_replay = &replay_->table();
     o.config = config_;
     o.listen = "127.0.0.1:0";
     o.replay_address = "127.0.0.1:" + std::to_string(replay_->port());
@@ -136,6 +137,29 @@ TEST_F(LearnerServerTest, FiniteTrainingPublishesAndCheckpoints) {
   absl::StatusOr<LearnerRunResult> r = learner->Run();
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_TRUE(r->finished);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
+  EXPECT_EQ(Status(*learner).bad_updates(), 0u);
+}
+
+// A replay server in the learner's process (rmarl-learner --host_replay): the rounds come from
+// its table, none through its Sample RPC, and training runs as over the RPC.
+TEST_F(LearnerServerTest, TrainsFromTheTableOfAHostedReplayServerWithoutSampleCalls) {
+  Fill(64, 0.5f);
+  config_.mutable_learner()->set_max_env_steps(64);
+  std::unique_ptr<LearnerServer> learner = StartLearner(/*hosted=*/true);
+  ASSERT_NE(learner, nullptr);
+  absl::StatusOr<LearnerRunResult> r = learner->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->finished);
+  EXPECT_GT(r->updates, 0u);
+  v1::ReplayInfo info;
+  replay_->table().FillInfo(&info);
+  // Every update drew one round of agents x batch_size rows from the table (at most
+  // queue_depth + 1 rounds more were drawn ahead).
+  const uint64_t rows_per_round = 2 * 8;  // simple_push: 2 agents, batch_size 8.
+  EXPECT_GE(info.total_sampled(), r->updates * rows_per_round);
+  EXPECT_LE(info.total_sampled(), (r->updates + 3) * rows_per_round);
+  EXPECT_EQ(replay_->service().sample_batch_seconds().snapshot().count, 0u);
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
   EXPECT_EQ(Status(*learner).bad_updates(), 0u);
 }

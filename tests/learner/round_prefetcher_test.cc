@@ -1,4 +1,5 @@
-// The learner's round prefetcher against an in-process replay server on loopback.
+// The learner's round prefetcher against an in-process replay server: over loopback (the Sample
+// RPC), and drawing from the server's table directly (a replay server the learner hosts).
 #include "learner/round_prefetcher.h"
 
 #include <atomic>
@@ -54,34 +55,69 @@ std::string Address(const ReplayServer& server) {
   return "127.0.0.1:" + std::to_string(server.port());
 }
 
-TEST(RoundPrefetcherTest, DeliversRoundsOfTheRequestedRowsAndReportsTableInserts) {
+// Over the Sample RPC, or from the table of a replay server in the same process.
+enum class Feed { kRpc, kLocalTable };
+
+class RoundPrefetcherFeedTest : public ::testing::TestWithParam<Feed> {
+ protected:
+  static RoundPrefetcherOptions Options(ReplayServer& server, int64_t rows, size_t depth = 2) {
+    RoundPrefetcherOptions o{Address(server), rows, depth};
+    if (GetParam() == Feed::kLocalTable) o.local_table = &server.table();
+    return o;
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Feeds, RoundPrefetcherFeedTest, ::testing::Values(Feed::kRpc, Feed::kLocalTable),
+                         [](const ::testing::TestParamInfo<Feed>& i) {
+                           return i.param == Feed::kRpc ? "Rpc" : "LocalTable";
+                         });
+
+TEST_P(RoundPrefetcherFeedTest, DeliversRoundsOfTheRequestedRowsAndReportsTableInserts) {
   std::unique_ptr<ReplayServer> server = StartReplay("rounds");
   ASSERT_NE(server, nullptr);
-  Fill(*server, 500);
+  Fill(*server, 500);  // Row r holds r + 0.0 in every value column.
   std::atomic<uint64_t> inserts{0};
-  RoundPrefetcher prefetcher({Address(*server), 30}, [&](uint64_t n) { inserts = n; });
-  prefetcher.Start();
+  auto prefetcher =
+      std::make_unique<RoundPrefetcher>(Options(*server, 30), [&](uint64_t n) { inserts = n; });
+  prefetcher->Start();
   const std::vector<ColumnSpec> specs = ColumnsOf(SchemaFor("simple_spread"));
-  for (int round = 0; round < 5; ++round) {
-    std::shared_ptr<v1::SampleBatch> b = prefetcher.Pop(absl::Seconds(30));
+  std::shared_ptr<v1::SampleBatch> last;
+  for (int round = 0; round < 12; ++round) {  // More than the recycling pool holds.
+    std::shared_ptr<v1::SampleBatch> b = prefetcher->Pop(absl::Seconds(30));
     ASSERT_NE(b, nullptr) << "round " << round;
     const std::vector<const v1::Tensor*> tensors = TensorsOf(b->columns());
     ASSERT_EQ(tensors.size(), specs.size());
     for (size_t c = 0; c < specs.size(); ++c) {
       EXPECT_EQ(tensors[c]->data().size(), 30u * specs[c].width * sizeof(float)) << c;
     }
+    // Every row is one whole table row: each value column holds its row's number.
+    const float* first = reinterpret_cast<const float*>(tensors[0]->data().data());
+    for (int64_t r = 0; r < 30; ++r) {
+      const float row = first[r * specs[0].width];
+      ASSERT_TRUE(row >= 0 && row < 500 && row == static_cast<int64_t>(row)) << row;
+      for (size_t c = 0; c + 2 < specs.size(); ++c) {
+        const float* v = reinterpret_cast<const float*>(tensors[c]->data().data());
+        for (int j = 0; j < specs[c].width; ++j) {
+          ASSERT_EQ(v[r * specs[c].width + j], row) << "round " << round << " row " << r;
+        }
+      }
+    }
     EXPECT_EQ(b->table_inserts(), 500u);
+    EXPECT_EQ(b->table_size(), 500);
+    last = std::move(b);
   }
   EXPECT_EQ(inserts.load(), 500u);
-  prefetcher.Stop();
-  EXPECT_EQ(prefetcher.Pop(absl::ZeroDuration()), nullptr);  // Nothing after Stop.
+  prefetcher->Stop();
+  EXPECT_EQ(prefetcher->Pop(absl::ZeroDuration()), nullptr);  // Nothing after Stop.
+  prefetcher.reset();  // A round the learner still holds outlives the prefetcher.
+  EXPECT_EQ(TensorsOf(last->columns())[0]->data().size(), 30u * specs[0].width * sizeof(float));
 }
 
-TEST(RoundPrefetcherTest, NeverDrawsMoreThanQueueDepthPlusOneRoundsAhead) {
+TEST_P(RoundPrefetcherFeedTest, NeverDrawsMoreThanQueueDepthPlusOneRoundsAhead) {
   std::unique_ptr<ReplayServer> server = StartReplay("ahead");
   ASSERT_NE(server, nullptr);
   Fill(*server, 1000);  // Enough for 33 rounds: only the prefetcher's bound stops it.
-  RoundPrefetcher prefetcher({Address(*server), 30, /*queue_depth=*/2}, nullptr);
+  RoundPrefetcher prefetcher(Options(*server, 30, /*queue_depth=*/2), nullptr);
   prefetcher.Start();
   // The queue fills (two rounds) and the thread holds a third, waiting for room.
   for (int i = 0; i < 2000 && Sampled(*server) < 90; ++i) absl::SleepFor(absl::Milliseconds(5));
@@ -95,14 +131,32 @@ TEST(RoundPrefetcherTest, NeverDrawsMoreThanQueueDepthPlusOneRoundsAhead) {
   EXPECT_EQ(Sampled(*server), 120u);
 }
 
-TEST(RoundPrefetcherTest, StopCancelsACallTheRateLimiterHolds) {
+TEST_P(RoundPrefetcherFeedTest, StopCancelsACallTheRateLimiterHolds) {
   std::unique_ptr<ReplayServer> server = StartReplay("cancel");
   ASSERT_NE(server, nullptr);  // Empty: every Sample waits in the limiter (10 minutes).
-  RoundPrefetcher prefetcher({Address(*server), 30}, nullptr);
+  RoundPrefetcher prefetcher(Options(*server, 30), nullptr);
   prefetcher.Start();
   EXPECT_EQ(prefetcher.Pop(absl::Milliseconds(100)), nullptr);
   prefetcher.Stop();  // Returns only if the blocked call is cancelled (else ctest times out).
   EXPECT_EQ(prefetcher.reconnects(), 0u);  // A cancel is not an error to back off from.
+}
+
+// The hosted server shutting down first (its table closed) is retried with backoff, as a
+// replay server away is, and Stop() still returns at once.
+TEST(RoundPrefetcherTest, ALocalTableThatClosesIsRetriedAndStopStillReturns) {
+  std::unique_ptr<ReplayServer> server = StartReplay("closed");
+  ASSERT_NE(server, nullptr);
+  RoundPrefetcherOptions o{Address(*server), 30};
+  o.local_table = &server->table();
+  o.min_backoff = absl::Milliseconds(5);
+  o.max_backoff = absl::Milliseconds(20);
+  RoundPrefetcher prefetcher(o, nullptr);
+  prefetcher.Start();
+  ASSERT_TRUE(server->Shutdown().ok());  // Wakes the draw the empty table's limiter holds.
+  for (int i = 0; i < 2000 && prefetcher.reconnects() < 2; ++i) absl::SleepFor(absl::Milliseconds(5));
+  EXPECT_GE(prefetcher.reconnects(), 2u);
+  EXPECT_EQ(prefetcher.Pop(absl::Milliseconds(10)), nullptr);
+  prefetcher.Stop();
 }
 
 TEST(RoundPrefetcherTest, ReconnectsUntilTheReplayServerIsBack) {

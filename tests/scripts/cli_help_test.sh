@@ -27,6 +27,17 @@ check "--interval_s=2 " "" "$B/tools/rmarlctl" status --help
 check "--episodes=1000 " "--interval_s" "$B/tools/rmarlctl" eval --help
 check "--schedule=visit " "--agents=" "$B/tools/rmarlctl" robust-game --help
 check "^usage: rmarlctl health" "--watch" "$B/tools/rmarlctl" health --help
+check "--host_replay=" "" "$B/learner/rmarl-learner" --help
+# --host_replay's companions without it, and --replay beside it, are refused by name (exit 2).
+refused() {  # refused "WANT_REGEX" cmd...: exit 2, stderr has WANT
+  local want=$1; shift
+  local err rc=0
+  err=$(timeout 20 "$@" 2>&1 >/dev/null) || rc=$?
+  ((rc == 2)) || fail "$*: exit $rc, expected 2"
+  grep -Eq -- "$want" <<<"$err" || fail "$*: no '$want' in: $err"
+}
+refused "--replay_port_file: only with --host_replay" "$B/learner/rmarl-learner" --replay_port_file=/tmp/x
+refused "--replay: must be empty with --host_replay" "$B/learner/rmarl-learner" --host_replay=127.0.0.1:0 --replay=127.0.0.1:1
 rc=0; "$B/tools/rmarlctl" status --no_such_flag >/dev/null 2>&1 || rc=$?
 ((rc == 1)) || fail "unknown flag: exit $rc, expected 1"
 echo "cli_help_test: ok"

@@ -2,7 +2,12 @@
 # The README's main command on a tiny budget: scripts/launch-local.sh must start the cluster,
 # print status, train to the end of the run, stop everything and leave logs and checkpoints;
 # a bad argument must fail with a message. Bounded by `timeout`.
+#   launch_local_test.sh [--host_replay]
+# --host_replay: the same with the replay server hosted by the learner (its lines in
+# learner.log, no replay process).
 set -euo pipefail
+HOSTED=()
+[[ ${1:-} == --host_replay ]] && HOSTED=(--host_replay)
 cd "$(dirname "$0")/../.."
 RUN=$(mktemp -d /tmp/rmarl_launch_test.XXXXXX)
 LAUNCH=""
@@ -14,7 +19,7 @@ CTL=$(cd "${BUILD_DIR:-build}" && pwd)/tools/rmarlctl
 # The run lives in $RUN/runs/ so that rmarlctl, started in $RUN with no address, finds it.
 # 150k env steps: long enough (~15 s at ~10k steps/s) that the status calls below find it
 # still training; 40k steps ended in 4 s once the learner got faster.
-timeout 240 scripts/launch-local.sh --run_dir "$RUN/runs/tiny" --actors 2 --envs 16 --status_every 1 \
+timeout 240 scripts/launch-local.sh ${HOSTED[@]+"${HOSTED[@]}"} --run_dir "$RUN/runs/tiny" --actors 2 --envs 16 --status_every 1 \
   --set learner.max_env_steps=150000,replay.capacity=50000 >"$RUN/out.txt" 2>&1 &
 LAUNCH=$!
 for _ in $(seq 1 1200); do [[ -s "$RUN/runs/tiny/endpoints.json" ]] && break; sleep 0.1; done
@@ -38,7 +43,16 @@ if grep -q "did not answer" "$RUN/out.txt"; then fail "an error line at a clean 
 grep -q "launch-local: replay 127.0.0.1:" "$RUN/out.txt" || fail "no start line"
 grep -q "^updates " "$RUN/out.txt" || fail "no status table printed"
 grep -q "finished at" "$RUN/runs/tiny/learner.log" || fail "the learner did not finish the run"
-for f in replay.log learner.log actor-1.log actor-2.log learner/algorithm.ckpt \
+REPLAY_LOG=replay.log
+if ((${#HOSTED[@]})); then
+  REPLAY_LOG=learner.log
+  grep -q "replay server hosted in this process" "$RUN/runs/tiny/learner.log" || fail "the replay was not hosted"
+  grep -q "(hosted by the learner)" "$RUN/out.txt" || fail "no hosted start line"
+  [[ ! -e "$RUN/runs/tiny/replay.log" ]] || fail "a replay process ran"
+  # Shut down after the learner: its final checkpoint holds every transition inserted.
+  grep -q "\[replay\] .*checkpoint: .* transitions" "$RUN/runs/tiny/learner.log" || fail "no final replay checkpoint"
+fi
+for f in $REPLAY_LOG learner.log actor-1.log actor-2.log learner/algorithm.ckpt \
          learner/learner_state.pb learner/config.textproto checkpoints/replay/replay.ckpt; do
   [[ -s "$RUN/runs/tiny/$f" ]] || fail "missing $f in the run directory"
 done
@@ -47,7 +61,7 @@ grep -q "transitions) acked" "$RUN/runs/tiny/actor-1.log" || fail "actor 1 did n
 python3 tests/scripts/tfevents_reader.py "$RUN/runs/tiny/learner" || fail "learner event file"
 # Secure by default: mutual TLS and tokens, each actor under the id of its token's name.
 grep -q "mutual TLS and per-role tokens on" "$RUN/out.txt" || fail "no security line"
-grep -q "mutual TLS .*roles by token" "$RUN/runs/tiny/replay.log" || fail "the replay server was not secured"
+grep -q "\[replay\] .*mutual TLS .*roles by token" "$RUN/runs/tiny/$REPLAY_LOG" || fail "the replay server was not secured"
 grep -q "mutual TLS .*roles by token" "$RUN/runs/tiny/learner.log" || fail "the learner was not secured"
 tokens=0
 for t in "$RUN/runs/tiny/credentials/"*.token; do
