@@ -60,6 +60,14 @@ actor_security() {  # i
   fi
 }
 status_json() { $B/tools/rmarlctl status ${SEC_ADMIN[@]+"${SEC_ADMIN[@]}"} --learner="$1" --json --timeout_s=5; }
+# The window's two reads, which must not cost the cluster CPU: rmarlctl loads LibTorch (~0.8 s of
+# CPU, inside the window on 2 cores), so plaintext runs read the learner's /api/status (the same
+# TrainingStatus, ~50 ms of Python); --tls runs keep rmarlctl.
+window_status() {  # learner-address cluster-dir
+  if ((TLS)); then status_json "$1"; return; fi
+  python3 -c 'import sys, urllib.request; sys.stdout.write(urllib.request.urlopen(sys.argv[1], timeout=5).read().decode())' \
+    "http://127.0.0.1:$(cat "$2/lhttp")/api/status"
+}
 field() {  # json-file python-expression
   python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -71,10 +79,9 @@ for n in $ACTORS; do
   [[ -n $SET ]] && OV="$OV,$SET"
   PIDS=()
   HTTP_R=() HTTP_L=()
-  if ((SCRAPE)); then
-    HTTP_R=(--http_listen=127.0.0.1:0 --http_port_file="$D/rhttp")
-    HTTP_L=(--http_listen=127.0.0.1:0 --http_port_file="$D/lhttp")
-  fi
+  # The learner's HTTP port also serves the window's status reads when plaintext.
+  if ((SCRAPE || !TLS)); then HTTP_L=(--http_listen=127.0.0.1:0 --http_port_file="$D/lhttp"); fi
+  if ((SCRAPE)); then HTTP_R=(--http_listen=127.0.0.1:0 --http_port_file="$D/rhttp"); fi
   if ((HOSTED)); then
     HTTP_RH=()
     ((SCRAPE)) && HTTP_RH=(--replay_http_listen=127.0.0.1:0 --replay_http_port_file="$D/rhttp")
@@ -119,9 +126,9 @@ while True:
 PY
   fi
   sleep "$WARMUP"
-  status_json "$L" > "$D/a.json"; T0=$(date +%s.%N)
+  window_status "$L" "$D" > "$D/a.json"; T0=$(date +%s.%N)
   sleep "$WINDOW"
-  status_json "$L" > "$D/b.json"; T1=$(date +%s.%N)
+  window_status "$L" "$D" > "$D/b.json"; T1=$(date +%s.%N)
   SCRAPES=0; ((SCRAPE)) && SCRAPES=$(tail -n1 "$D/scrapes.txt" 2>/dev/null | grep -Eo '^[0-9]+$' || echo 0)
   RESULT=$(python3 - "$D/a.json" "$D/b.json" "$T0" "$T1" "$n" "$TLS" "$SCRAPE" "$SCRAPES" "$HOSTED" <<'PY'
 import json, sys

@@ -3,7 +3,8 @@
 // Start: builds the algorithm from the config (the replay server's schema must match it),
 // resumes from run_dir/learner_state.pb + algorithm.ckpt if present, publishes its current
 // policies as a new weights version and serves LearnerService. Run: a prefetch thread draws
-// round batches from ReplayService.Sample, one call per round and at most three rounds ahead
+// round batches from ReplayService.Sample (or from the table of a replay server hosted in this
+// process, options.local_replay), one call per round and at most three rounds ahead
 // of the updates (one batch of batch_size per agent, drawn as one batch of agents *
 // batch_size rows: the same uniform draw with replacement), so the rate limiter paces
 // updates as the reference schedule does; the loop updates,

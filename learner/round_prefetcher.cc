@@ -14,7 +14,7 @@
 namespace rmarl::learner {
 
 struct RoundPrefetcher::Pool {
-  // The queue, the call in flight and the learner's current round, and one to spare.
+  // Enough for the queue (2 by default), the round being drawn and the learner's current one.
   static constexpr size_t kMaxFree = 4;
   absl::Mutex mu;
   std::vector<std::unique_ptr<v1::SampleBatch>> free ABSL_GUARDED_BY(mu);
