@@ -8,8 +8,8 @@
 // --host_replay runs the replay server inside this process (what rmarl-replay would serve, on
 // that address, with the same checkpoints) and draws rounds from its table directly: no Sample
 // RPC, no serialization, no loopback copies. On a single machine that is the cheapest cluster;
-// actors insert into it as into rmarl-replay. On SIGTERM the learner checkpoints, then the
-// replay server.
+// actors insert into it as into rmarl-replay. When the learner ends, the hosted replay server
+// writes its final checkpoint (after the learner's own, on a finished or stopped run).
 // Resumes from DIR (default <checkpoint.dir>/learner) when it holds a checkpoint. SIGTERM /
 // SIGINT: final checkpoint, exit 0. Exit codes: 0 finished or stopped, 1 runtime error, 2 bad
 // flags or config or a replay server of another scenario (the message names the field).
@@ -165,30 +165,35 @@ int main(int argc, char** argv) {
     log->info("replay server hosted in this process on {}; rounds are drawn from its table",
               o.replay_address);
   }
+  // Every exit from here shuts the hosted replay server down with its final checkpoint; a
+  // failed one makes the exit code 1.
+  auto finish = [&replay, &log](int rc) {
+    if (replay == nullptr) return rc;
+    if (absl::Status s = replay->Shutdown(); !s.ok()) {
+      log->error("hosted replay server: final checkpoint failed: {}", s.ToString());
+      return 1;
+    }
+    return rc;
+  };
   auto server = rmarl::learner::LearnerServer::Start(o);
   if (!server.ok()) {
     log->error("{}", server.status().ToString());
-    return absl::IsFailedPrecondition(server.status()) || absl::IsInvalidArgument(server.status())
-               ? 2
-               : 1;
+    return finish(absl::IsFailedPrecondition(server.status()) ||
+                          absl::IsInvalidArgument(server.status())
+                      ? 2
+                      : 1);
   }
   if (WritePortFile("port_file", absl::GetFlag(FLAGS_port_file), (*server)->port()) ||
       WritePortFile("http_port_file", absl::GetFlag(FLAGS_http_port_file),
                     (*server)->http_port())) {
-    return 1;
+    return finish(1);
   }
   absl::StatusOr<rmarl::learner::LearnerRunResult> r = (*server)->Run();
-  server->reset();  // The learner's checkpoint is written: now the hosted replay server's.
-  int rc = 0;
   if (!r.ok()) {
     log->error("{}", r.status().ToString());
-    rc = 1;
+    server->reset();
+    return finish(1);
   }
-  if (replay != nullptr) {
-    if (absl::Status s = replay->Shutdown(); !s.ok()) {
-      log->error("hosted replay server: final checkpoint failed: {}", s.ToString());
-      rc = 1;
-    }
-  }
-  return rc;
+  server->reset();  // The learner's checkpoint is written: now the hosted replay server's.
+  return finish(0);
 }

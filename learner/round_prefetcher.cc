@@ -16,6 +16,11 @@ namespace rmarl::learner {
 struct RoundPrefetcher::Pool {
   // Enough for the queue (2 by default), the round being drawn and the learner's current one.
   static constexpr size_t kMaxFree = 4;
+  // Room reserved up front: the deleter that returns a round must not allocate (or throw).
+  Pool() {
+    absl::MutexLock lock(&mu);
+    free.reserve(kMaxFree);
+  }
   absl::Mutex mu;
   std::vector<std::unique_ptr<v1::SampleBatch>> free ABSL_GUARDED_BY(mu);
 };

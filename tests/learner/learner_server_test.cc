@@ -48,9 +48,11 @@ class LearnerServerTest : public ::testing::Test {
     replay_ = *replay::ReplayServer::Start(r);
   }
 
-  std::unique_ptr<LearnerServer> StartLearner(bool hosted = false) {
+  std::unique_ptr<LearnerServer> StartLearner(bool hosted = false,
+                                              const std::atomic<bool>* stop = nullptr) {
     LearnerServerOptions o;
     if (hosted) o.local_replay = &replay_->table();
+    o.stop = stop;
     o.config = config_;
     o.listen = "127.0.0.1:0";
     o.replay_address = "127.0.0.1:" + std::to_string(replay_->port());
@@ -144,14 +146,21 @@ TEST_F(LearnerServerTest, FiniteTrainingPublishesAndCheckpoints) {
 // A replay server in the learner's process (rmarl-learner --host_replay): the rounds come from
 // its table, none through its Sample RPC, and training runs as over the RPC.
 TEST_F(LearnerServerTest, TrainsFromTheTableOfAHostedReplayServerWithoutSampleCalls) {
-  Fill(64, 0.5f);
-  config_.mutable_learner()->set_max_env_steps(64);
-  std::unique_ptr<LearnerServer> learner = StartLearner(/*hosted=*/true);
+  Fill(64, 0.5f);  // Never finished by env steps: stopped once it has updated a few times.
+  std::atomic<bool> stop{false};
+  std::unique_ptr<LearnerServer> learner = StartLearner(/*hosted=*/true, &stop);
   ASSERT_NE(learner, nullptr);
+  std::thread watcher([&] {
+    for (int i = 0; i < 3000 && Status(*learner).updates() < 3; ++i) {
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    stop = true;
+  });
   absl::StatusOr<LearnerRunResult> r = learner->Run();
+  watcher.join();
   ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_TRUE(r->finished);
-  EXPECT_GT(r->updates, 0u);
+  EXPECT_FALSE(r->finished);
+  EXPECT_GE(r->updates, 3u);
   v1::ReplayInfo info;
   replay_->table().FillInfo(&info);
   // Every update drew one round of agents x batch_size rows from the table (at most
