@@ -60,6 +60,26 @@ bool RoundPrefetcher::Push(std::shared_ptr<v1::SampleBatch> round) {
   return true;
 }
 
+bool RoundPrefetcher::Deliver(std::shared_ptr<v1::SampleBatch> round, absl::Time start,
+                              Backoff& backoff) {
+  backoff.Reset();
+  if (options_.sample_seconds != nullptr)
+    options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - start));
+  if (on_round_) on_round_(round->table_inserts());
+  return Push(std::move(round));
+}
+
+void RoundPrefetcher::AfterFailure(const absl::Status& status, const std::string& what,
+                                   Backoff& backoff) {
+  ++failed_calls_;
+  // The limiter held the draw past its timeout (actors slow or away): again at once.
+  if (RetryFor(status.code()) == Retry::kNow) return;
+  ++reconnects_;  // Replay away or shutting down, or worse: log, back off, try again.
+  GetLogger("learner")->info("{}: {}; retrying", what, status.ToString());
+  auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
+  mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
+}
+
 RoundPrefetcher::~RoundPrefetcher() { Stop(); }
 
 void RoundPrefetcher::Start() {
@@ -71,8 +91,6 @@ void RoundPrefetcher::Start() {
 void RoundPrefetcher::Run() {
   auto stub = v1::ReplayService::NewStub(MakeChannel(options_.replay_address, options_.rpc));
   Backoff backoff(options_.min_backoff, options_.max_backoff);
-  auto log = GetLogger("learner");
-  auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
   for (;;) {
     grpc::ClientContext context;
     context.set_deadline(absl::ToChronoTime(absl::Now() + options_.call_timeout));
@@ -91,11 +109,7 @@ void RoundPrefetcher::Run() {
     // A recycled round: parsing into it reuses its buffers.
     std::shared_ptr<v1::SampleBatch> batch = NewRound();
     while (reader->Read(batch.get())) {
-      backoff.Reset();
-      if (options_.sample_seconds != nullptr)
-        options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - call_start));
-      if (on_round_) on_round_(batch->table_inserts());
-      if (!Push(std::move(batch))) break;
+      if (!Deliver(std::move(batch), call_start, backoff)) break;
       batch = NewRound();
     }
     const grpc::Status status = reader->Finish();
@@ -103,14 +117,8 @@ void RoundPrefetcher::Run() {
     context_ = nullptr;
     if (stopping_) return;
     if (status.ok()) continue;  // The round was delivered: ask for the next.
-    ++failed_calls_;
-    if (RetryFor(FromGrpcStatus(status).code()) == Retry::kNow) {
-      continue;  // The limiter held the call past its timeout (actors slow or away): again.
-    }
-    ++reconnects_;
-    log->info("sample stream from {} ended: {}; reconnecting", options_.replay_address,
-              status.error_message());
-    mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
+    AfterFailure(FromGrpcStatus(status),
+                 absl::StrCat("sample stream from ", options_.replay_address, " ended"), backoff);
   }
 }
 
@@ -119,8 +127,6 @@ void RoundPrefetcher::RunLocal() {
   const v1::Schema& schema = table.options().schema;
   const int64_t rows = options_.rows_per_round;
   Backoff backoff(options_.min_backoff, options_.max_backoff);
-  auto log = GetLogger("learner");
-  auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stopping_; };
   replay::SampledKeys keys;
   for (;;) {
     {
@@ -152,20 +158,12 @@ void RoundPrefetcher::RunLocal() {
       }
     }
     if (status.ok()) {
-      backoff.Reset();
-      if (options_.sample_seconds != nullptr)
-        options_.sample_seconds->Observe(absl::ToDoubleSeconds(absl::Now() - start));
-      if (on_round_) on_round_(round->table_inserts());
-      if (!Push(std::move(round))) return;
+      if (!Deliver(std::move(round), start, backoff)) return;
       continue;
     }
     absl::MutexLock lock(&mu_);
     if (stopping_) return;
-    ++failed_calls_;
-    if (RetryFor(status.code()) == Retry::kNow) continue;  // The limiter's timeout: again.
-    ++reconnects_;  // Closed (shutting down) or worse: log, back off, try again.
-    log->info("sampling the local replay table failed: {}; retrying", status.ToString());
-    mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
+    AfterFailure(status, "sampling the local replay table failed", backoff);
   }
 }
 

@@ -27,8 +27,10 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "base/backoff.h"
 #include "obs/prometheus.h"
 #include "grpcpp/client_context.h"
 #include "rmarl/v1/replay.pb.h"
@@ -80,6 +82,13 @@ class RoundPrefetcher {
   std::shared_ptr<v1::SampleBatch> NewRound();
   // Waits for room in the queue and queues `round`; false once stopping.
   bool Push(std::shared_ptr<v1::SampleBatch> round) ABSL_LOCKS_EXCLUDED(mu_);
+  // A round drawn since `start`: resets the backoff, observes the latency, reports the table's
+  // inserts and queues it (Push).
+  bool Deliver(std::shared_ptr<v1::SampleBatch> round, absl::Time start, Backoff& backoff)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Counts a failed draw; unless it was the limiter's timeout, logs `what` and backs off.
+  void AfterFailure(const absl::Status& status, const std::string& what, Backoff& backoff)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const RoundPrefetcherOptions options_;
   const std::function<void(uint64_t)> on_round_;
