@@ -3,7 +3,8 @@
 # on loopback) at the reference schedule (one update round per 100 env steps), for N = 1, 2, 4:
 # env steps/s and updates/s over a steady window after learning starts, and the weight
 # broadcast latency (publish -> actor swap) p50/p99 the actors reported. Beside them, the
-# single-process trainer (rmarl-train) on the same config, 1 env and 64 envs.
+# single-process trainer (rmarl-train) on the same config, 1 env and 64 envs, in the window of
+# its run that matches the cluster's (below).
 #
 #   bench/e2e_bench.sh [--actors "1 2 4"] [--warmup_s 10] [--window_s 30] [--set a=b,...]
 #                      [--json_out FILE] [--tls] [--no_trainer] [--scrape] [--host_replay]
@@ -152,22 +153,30 @@ PY
 done
 TRAINER_ENVS="1 64"; ((TRAINER)) || TRAINER_ENVS=""
 
-# The single-process trainer on the same config: steady rate between the 2000- and
-# 4000-episode rows (learning starts at episode 1024).
+# The single-process trainer on the same config, measured where the cluster's window lies: the
+# cluster's 10 s warm-up after learning starts and 30 s window cover episodes ~5,000 to ~16,000
+# at ~9k env steps/s (learning starts at episode 1024), so the trainer's rate is taken between
+# its 5000- and 16000-episode rows: the same replay table size, the same point of training and
+# a window of the same length. early_env_steps_per_s is the rate between the 2000- and
+# 4000-episode rows (~5 s), what this benchmark reported before 2026-12-19.
 for envs in $TRAINER_ENVS; do
   D=$WORK/train$envs
   TSET="--set=checkpoint.dir=$D/ckpt"; [[ -n $SET ]] && TSET="$TSET,$SET"
-  $B/learner/rmarl-train "$TSET" --run_dir="$D" --episodes=4000 --envs="$envs" \
+  $B/learner/rmarl-train "$TSET" --run_dir="$D" --episodes=16000 --envs="$envs" \
     --log_every=1000 --checkpoint_every=100000 2>"$WORK/train$envs.log"
   RESULT=$(python3 - "$D/metrics.jsonl" "$envs" <<'PY'
 import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1])]
-a = next(r for r in rows if r["episodes"] == 2000); b = rows[-1]
-dt = b["wall_s"] - a["wall_s"]
-steps = (b["env_steps"] - a["env_steps"]) / dt; upd = (b["updates"] - a["updates"]) / dt
+rows = {r["episodes"]: r for r in map(json.loads, open(sys.argv[1]))}
+def rates(first, last):
+    a, b = rows[first], rows[last]
+    dt = b["wall_s"] - a["wall_s"]
+    return (b["env_steps"] - a["env_steps"]) / dt, (b["updates"] - a["updates"]) / dt
+steps, upd = rates(5000, 16000)
+early, _ = rates(2000, 4000)
 print(json.dumps({"mode": "single_process_trainer", "envs": int(sys.argv[2]),
                   "env_steps_per_s": round(steps, 1), "updates_per_s": round(upd, 2),
-                  "env_steps_per_update": round(steps / upd, 1)}))
+                  "env_steps_per_update": round(steps / upd, 1),
+                  "window_episodes": [5000, 16000], "early_env_steps_per_s": round(early, 1)}))
 PY
 )
   echo "$RESULT" >&2
