@@ -1,13 +1,16 @@
 // Internal to the MultiAgentDdpg files (the core, the rules, the checkpoint): the joint
-// critic input and a guard that freezes a network's weights. Not for other callers.
+// critic input, and an agent's buffers for its autograd-free steps. Not for other callers.
 #ifndef RMARL_LEARNER_DDPG_INTERNAL_H_
 #define RMARL_LEARNER_DDPG_INTERNAL_H_
 
 #include <torch/torch.h>
 
+#include <cstring>
 #include <vector>
 
 #include "learner/batch.h"
+#include "learner/multi_agent_ddpg.h"
+#include "models/dense.h"
 
 namespace rmarl::learner::ddpg_internal {
 
@@ -33,18 +36,37 @@ inline torch::Tensor Joint(const Batch& b) {
   return Joint(obs, actions);
 }
 
-// Turns off weight gradients of a network while another's loss back-propagates through it.
-class FrozenWeights {
- public:
-  explicit FrozenWeights(torch::nn::Module& net) : params_(net.parameters()) {
-    for (auto& p : params_) p.requires_grad_(false);
+// concat(parts, dim 1) of [rows x d_k] float32 tensors into a reused row-major buffer; returns
+// its row stride (sum of the d_k).
+inline int64_t JointInto(const std::vector<torch::Tensor>& parts, int64_t rows,
+                         std::vector<float>* out) {
+  std::vector<const float*> src;
+  std::vector<int64_t> widths;
+  int64_t width = 0;
+  for (const torch::Tensor& t : parts) {
+    TORCH_CHECK(t.dim() == 2 && t.size(0) == rows && t.is_contiguous(),
+                "JointInto: a part is not a contiguous [", rows, ", d] matrix");
+    src.push_back(t.data_ptr<float>());
+    widths.push_back(t.size(1));
+    width += t.size(1);
   }
-  ~FrozenWeights() {
-    for (auto& p : params_) p.requires_grad_(true);
+  out->resize(rows * width);
+  float* dst = out->data();
+  for (int64_t r = 0; r < rows; ++r) {
+    for (size_t k = 0; k < src.size(); ++k) {
+      std::memcpy(dst, src[k] + r * widths[k], widths[k] * sizeof(float));
+      dst += widths[k];
+    }
   }
+  return width;
+}
 
- private:
-  std::vector<torch::Tensor> params_;
+// One agent's reused buffers for its autograd-free critic and actor steps (the tapes of its
+// passes, the joint inputs, the losses' gradients). Each agent's tasks of a round touch only
+// their own agent's.
+struct AgentWork {
+  models::MlpTape target, critic, actor;
+  std::vector<float> next_joint, joint, q, grad_q, grad_action, grad_logits;
 };
 
 }  // namespace rmarl::learner::ddpg_internal

@@ -23,8 +23,6 @@ absl::Mutex init_mu(absl::kConstInit);
 
 }  // namespace
 
-using ddpg_internal::FrozenWeights;
-using ddpg_internal::Joint;
 
 std::vector<std::pair<std::string, models::Mlp>> MultiAgentDdpg::Agent::Networks() const {
   std::vector<std::pair<std::string, models::Mlp>> out = {{"actor", actor},
@@ -66,6 +64,7 @@ std::vector<MultiAgentDdpg::Agent> MultiAgentDdpg::BuildAgents(const DdpgOptions
     pair(joint, 1, &a.critic, &a.target_critic, o.target_init_copy);
     a.actor_opt = adam(a.actor, o.lr_actor);
     a.critic_opt = adam(a.critic, o.lr_critic);
+    a.work = std::make_shared<ddpg_internal::AgentWork>();
   }
   int64_t all_obs = 0;
   for (int64_t d : o.obs_dims) all_obs += d;
@@ -133,11 +132,19 @@ void MultiAgentDdpg::SetAgentNoise() {
 }
 
 torch::Tensor MultiAgentDdpg::Act(models::Mlp& net, const torch::Tensor& obs,
-                                  const models::NoiseSource& noise, torch::Tensor* logits) {
-  torch::Tensor z = net->forward(obs);
+                                  const models::NoiseSource& noise, models::MlpTape* tape,
+                                  torch::Tensor* logits) {
+  const torch::Tensor x = obs.contiguous();
+  const int64_t rows = x.size(0), width = net->options().out;
+  torch::Tensor z = torch::empty({rows, width}, torch::kFloat32);
+  models::MlpForward(*net, x.data_ptr<float>(), x.size(1), rows, z.data_ptr<float>(), tape);
+  torch::Tensor u;
+  if (!options_.train_with_softmax_actions) u = noise(z.sizes()).contiguous();
+  torch::Tensor actions = torch::empty_like(z);
+  models::GumbelSoftmaxRows(z.data_ptr<float>(), u.defined() ? u.data_ptr<float>() : nullptr,
+                            rows, width, actions.data_ptr<float>());
   if (logits != nullptr) *logits = z;
-  return options_.train_with_softmax_actions ? torch::softmax(z, -1)
-                                             : models::GumbelSoftmax(z, noise);
+  return actions;
 }
 
 void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
@@ -150,57 +157,106 @@ void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
 
 torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   Agent& me = agents_[i];
+  ddpg_internal::AgentWork& w = *me.work;
   const int n = num_agents();
+  const int64_t rows = b.size();
   const models::NoiseSource& noise = pool_ ? me.noise : noise_;
   std::vector<torch::Tensor> next_obs, next_actions;
-  for (int j = 0; j < n; ++j) next_obs.push_back(b.agents[j].next_obs);
-  {
-    torch::NoGradGuard no_grad;
-    for (int j = 0; j < n; ++j) next_actions.push_back(Act(agents_[j].target_actor, next_obs[j], noise));
+  for (int j = 0; j < n; ++j) next_obs.push_back(b.agents[j].next_obs.contiguous());
+  for (int j = 0; j < n; ++j) {
+    next_actions.push_back(Act(agents_[j].target_actor, next_obs[j], noise, &w.target));
   }
   next_actions = CriticTargetActions(i, next_obs, std::move(next_actions));
-  const torch::Tensor reward = CriticTargetReward(i, b);
-  torch::NoGradGuard no_grad;
-  const torch::Tensor target_q =
-      me.target_critic->forward(Joint(next_obs, next_actions)).squeeze(-1);
-  return reward + options_.gamma * (1.0 - b.done) * target_q;
+  const torch::Tensor reward = CriticTargetReward(i, b).contiguous();
+  next_obs.insert(next_obs.end(), next_actions.begin(), next_actions.end());
+  for (torch::Tensor& t : next_obs) t = t.contiguous();
+  const int64_t width = ddpg_internal::JointInto(next_obs, rows, &w.next_joint);
+  w.q.resize(rows);
+  models::MlpForward(*me.target_critic, w.next_joint.data(), width, rows, w.q.data(), &w.target);
+  const torch::Tensor done = b.done.contiguous();
+  torch::Tensor y = torch::empty({rows}, torch::kFloat32);
+  const float* r = reward.data_ptr<float>();
+  const float* d = done.data_ptr<float>();
+  float* out = y.data_ptr<float>();
+  const float gamma = static_cast<float>(options_.gamma);
+  for (int64_t k = 0; k < rows; ++k) out[k] = r[k] + gamma * (1.0f - d[k]) * w.q[k];
+  return y;
 }
 
+// Without autograd: forward passes on the agent's tapes and hand-written backward passes
+// (models/dense.h), the gradients written straight into the networks' flat buffers.
 void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tensor& y,
                                         UpdateStats* stats) {
   Agent& me = agents_[i];
+  ddpg_internal::AgentWork& w = *me.work;
   const int n = num_agents();
+  const int64_t rows = b.size();
   const models::NoiseSource& noise = pool_ ? me.noise : noise_;
   std::vector<torch::Tensor> obs, actions;
   for (int j = 0; j < n; ++j) {
-    obs.push_back(b.agents[j].obs);
-    actions.push_back(b.agents[j].action);
+    obs.push_back(b.agents[j].obs.contiguous());
+    actions.push_back(b.agents[j].action.contiguous());
   }
-  const torch::Tensor q = me.critic->forward(Joint(obs, actions)).squeeze(-1);
-  const torch::Tensor critic_loss = (q - y).pow(2).mean();
-  me.critic->ZeroGrad();
-  critic_loss.backward();
+  std::vector<torch::Tensor> parts = obs;
+  parts.insert(parts.end(), actions.begin(), actions.end());
+  const int64_t width = ddpg_internal::JointInto(parts, rows, &w.joint);
+
+  // Critic: mean squared TD error against y.
+  const torch::Tensor target = y.contiguous();
+  const float* yp = target.data_ptr<float>();
+  w.q.resize(rows);
+  w.grad_q.resize(rows);
+  models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
+  double sq = 0, q_sum = 0;
+  const float scale = 2.0f / static_cast<float>(rows);
+  for (int64_t k = 0; k < rows; ++k) {
+    const float e = w.q[k] - yp[k];
+    sq += static_cast<double>(e) * e;
+    q_sum += w.q[k];
+    w.grad_q[k] = scale * e;
+  }
+  models::MlpBackward(*me.critic, w.critic, w.grad_q.data(), /*weights=*/true, 0, 0, nullptr);
   Clip(*me.critic);
   me.critic_opt->Step();
 
+  // Actor: -mean Q(x with a_i = its policy's action) + actor_reg * mean(logits^2), back through
+  // the critic's input columns of a_i only (the critic's weights stay as they are).
   torch::Tensor logits;
   std::vector<torch::Tensor> policy_actions = actions;
-  policy_actions[i] = Act(me.actor, obs[i], noise, &logits);
+  policy_actions[i] = Act(me.actor, obs[i], noise, &w.actor, &logits);
   policy_actions = ActorLossActions(i, obs, std::move(policy_actions));
-  torch::Tensor actor_loss;
-  {
-    // The actor's loss runs through the critic, whose own weight gradients are not needed.
-    FrozenWeights frozen(*me.critic);
-    actor_loss = -me.critic->forward(Joint(obs, policy_actions)).mean() +
-                 options_.actor_reg * logits.pow(2).mean();
-    me.actor->ZeroGrad();
-    actor_loss.backward();
+  parts = obs;
+  for (const torch::Tensor& a : policy_actions) parts.push_back(a.contiguous());
+  ddpg_internal::JointInto(parts, rows, &w.joint);
+  models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
+  double policy_q = 0;
+  for (int64_t k = 0; k < rows; ++k) policy_q += w.q[k];
+  std::fill(w.grad_q.begin(), w.grad_q.end(), -1.0f / static_cast<float>(rows));
+  const int64_t adim = options_.action_dim;
+  int64_t column = 0;
+  for (const torch::Tensor& o : obs) column += o.size(1);
+  column += i * adim;
+  w.grad_action.resize(rows * adim);
+  w.grad_logits.resize(rows * adim);
+  models::MlpBackward(*me.critic, w.critic, w.grad_q.data(), /*weights=*/false, column, adim,
+                      w.grad_action.data());
+  const torch::Tensor& action = policy_actions[i];
+  models::SoftmaxBackwardRows(action.data_ptr<float>(), w.grad_action.data(), rows, adim,
+                              w.grad_logits.data());
+  const float* z = logits.data_ptr<float>();
+  const float reg = static_cast<float>(2.0 * options_.actor_reg / static_cast<double>(rows * adim));
+  double logit_sq = 0;
+  for (int64_t k = 0; k < rows * adim; ++k) {
+    logit_sq += static_cast<double>(z[k]) * z[k];
+    w.grad_logits[k] += reg * z[k];
   }
+  models::MlpBackward(*me.actor, w.actor, w.grad_logits.data(), /*weights=*/true, 0, 0, nullptr);
   Clip(*me.actor);
   me.actor_opt->Step();
-  stats->critic_loss[i] = critic_loss.item<double>();
-  stats->actor_loss[i] = actor_loss.item<double>();
-  stats->q_mean[i] = q.mean().item<double>();
+  stats->critic_loss[i] = sq / static_cast<double>(rows);
+  stats->actor_loss[i] = -policy_q / static_cast<double>(rows) +
+                         options_.actor_reg * logit_sq / static_cast<double>(rows * adim);
+  stats->q_mean[i] = q_sum / static_cast<double>(rows);
 }
 
 void MultiAgentDdpg::SoftUpdateTargets(int i) {

@@ -27,12 +27,17 @@
 #include "learner/agent_pool.h"
 
 #include "absl/status/statusor.h"
+#include "models/dense.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
 #include "learner/algorithm.h"
 #include "rmarl/v1/config.pb.h"
 
 namespace rmarl::learner {
+
+namespace ddpg_internal {
+struct AgentWork;
+}  // namespace ddpg_internal
 
 enum class Rule { kMaddpg, kM3ddpg, kRmaddpg };
 // R-MADDPG's nature (rmarl.v1.NatureForm): what replaces agent i's reward in its critic target.
@@ -133,14 +138,18 @@ class MultiAgentDdpg final : public Algorithm {
     // Parallel rounds: this agent's Gumbel noise (agent 0's generator is the sequential one).
     at::Generator generator;
     models::NoiseSource noise;
+    // The buffers of its critic and actor steps (ddpg_internal.h).
+    std::shared_ptr<ddpg_internal::AgentWork> work;
     // Every (name, network) of this agent, for checkpoints and tests.
     std::vector<std::pair<std::string, models::Mlp>> Networks() const;
   };
 
   explicit MultiAgentDdpg(DdpgOptions options);
   static std::vector<Agent> BuildAgents(const DdpgOptions& options);
+  // The (Gumbel-)softmax actions of `net` at obs [B, obs_dim], through `tape`, whose pass an
+  // MlpBackward can then follow; the logits go to *logits if given.
   torch::Tensor Act(models::Mlp& net, const torch::Tensor& obs, const models::NoiseSource& noise,
-                    torch::Tensor* logits = nullptr);
+                    models::MlpTape* tape, torch::Tensor* logits = nullptr);
   // An agent's step of a round, in three parts: its critic target y (target actions, target
   // Q, the target nature's reward); its critic and actor steps against y; and its nature's
   // step (UpdateNature below), which reads neither the critic nor the actor. Then its soft

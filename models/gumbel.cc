@@ -12,8 +12,7 @@ namespace {
 constexpr float kLow = 1e-20f;
 constexpr float kHigh = 1.0f - 1.0f / (1 << 24);
 
-// softmax(logits - log(-log u)) row by row in one pass, and its backward
-// (dz = y * (dy - <dy, y>)): the rows are 5 wide, where LibTorch's softmax kernel is slow.
+// The two kernels below as one autograd node.
 class GumbelSoftmaxFunction : public torch::autograd::Function<GumbelSoftmaxFunction> {
  public:
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& logits,
@@ -22,22 +21,8 @@ class GumbelSoftmaxFunction : public torch::autograd::Function<GumbelSoftmaxFunc
     const torch::Tensor noise = u.contiguous();
     torch::Tensor y = torch::empty_like(z);
     const int64_t width = z.size(-1), rows = width == 0 ? 0 : z.numel() / width;
-    const float* zp = z.data_ptr<float>();
-    const float* up = noise.data_ptr<float>();
-    float* yp = y.data_ptr<float>();
-    for (int64_t r = 0; r < rows; ++r) {
-      const float* zr = zp + r * width;
-      const float* ur = up + r * width;
-      float* yr = yp + r * width;
-      float top = -INFINITY;
-      for (int64_t k = 0; k < width; ++k) {
-        yr[k] = zr[k] - std::log(-std::log(std::clamp(ur[k], kLow, kHigh)));
-        top = std::max(top, yr[k]);
-      }
-      float sum = 0;
-      for (int64_t k = 0; k < width; ++k) sum += (yr[k] = std::exp(yr[k] - top));
-      for (int64_t k = 0; k < width; ++k) yr[k] /= sum;
-    }
+    GumbelSoftmaxRows(z.data_ptr<float>(), noise.data_ptr<float>(), rows, width,
+                      y.data_ptr<float>());
     ctx->save_for_backward({y});
     return y;
   }
@@ -48,20 +33,38 @@ class GumbelSoftmaxFunction : public torch::autograd::Function<GumbelSoftmaxFunc
     const torch::Tensor gy = grad_out[0].contiguous();
     torch::Tensor gz = torch::empty_like(y);
     const int64_t width = y.size(-1), rows = width == 0 ? 0 : y.numel() / width;
-    const float* yp = y.data_ptr<float>();
-    const float* gp = gy.data_ptr<float>();
-    float* out = gz.data_ptr<float>();
-    for (int64_t r = 0; r < rows; ++r) {
-      const int64_t o = r * width;
-      float dot = 0;
-      for (int64_t k = 0; k < width; ++k) dot += gp[o + k] * yp[o + k];
-      for (int64_t k = 0; k < width; ++k) out[o + k] = yp[o + k] * (gp[o + k] - dot);
-    }
+    SoftmaxBackwardRows(y.data_ptr<float>(), gy.data_ptr<float>(), rows, width,
+                        gz.data_ptr<float>());
     return {gz, torch::Tensor()};
   }
 };
 
 }  // namespace
+
+void GumbelSoftmaxRows(const float* z, const float* u, int64_t rows, int64_t width, float* y) {
+  for (int64_t r = 0; r < rows; ++r) {
+    const float* zr = z + r * width;
+    float* yr = y + r * width;
+    float top = -INFINITY;
+    for (int64_t k = 0; k < width; ++k) {
+      yr[k] = u == nullptr ? zr[k]
+                           : zr[k] - std::log(-std::log(std::clamp(u[r * width + k], kLow, kHigh)));
+      top = std::max(top, yr[k]);
+    }
+    float sum = 0;
+    for (int64_t k = 0; k < width; ++k) sum += (yr[k] = std::exp(yr[k] - top));
+    for (int64_t k = 0; k < width; ++k) yr[k] /= sum;
+  }
+}
+
+void SoftmaxBackwardRows(const float* y, const float* gy, int64_t rows, int64_t width, float* gz) {
+  for (int64_t r = 0; r < rows; ++r) {
+    const int64_t o = r * width;
+    float dot = 0;
+    for (int64_t k = 0; k < width; ++k) dot += gy[o + k] * y[o + k];
+    for (int64_t k = 0; k < width; ++k) gz[o + k] = y[o + k] * (gy[o + k] - dot);
+  }
+}
 
 NoiseSource UniformNoise(at::Generator generator) {
   return [generator](at::IntArrayRef shape) {

@@ -28,6 +28,13 @@ torch::Tensor GumbelSoftmax(const torch::Tensor& logits, const NoiseSource& nois
 // The same through LibTorch's ops (one fused pass above; tests compare the two).
 torch::Tensor ReferenceGumbelSoftmax(const torch::Tensor& logits, const torch::Tensor& u);
 
+// The same as row kernels over contiguous [rows x width] buffers, without autograd:
+// y = softmax(z - log(-log u)) row by row (plain softmax(z) when u is null; the rows are 5
+// wide, where LibTorch's softmax kernel is slow), and the backward of either,
+// gz = y * (gy - <gy, y>).
+void GumbelSoftmaxRows(const float* z, const float* u, int64_t rows, int64_t width, float* y);
+void SoftmaxBackwardRows(const float* y, const float* gy, int64_t rows, int64_t width, float* gz);
+
 }  // namespace rmarl::models
 
 #endif  // RMARL_MODELS_GUMBEL_H_

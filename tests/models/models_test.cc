@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
+#include "models/dense.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
 #include "models/weights.h"
@@ -166,6 +168,73 @@ TEST(ModelsTest, FusedMlpMatchesLibTorchLayersForwardAndBackward) {
   EXPECT_TRUE(torch::equal(net->flat_grad().narrow(0, 0, 16 * 23), grads[1][0].reshape({-1})));
   torch::NoGradGuard no_grad;
   EXPECT_TRUE(torch::allclose(net->forward(x0), out[1]));
+}
+
+TEST(ModelsTest, GemmMatchesTorchForEveryTransposeAndStride) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(8);
+  const int64_t m = 7, n = 5, k = 11;
+  for (int ta = 0; ta < 2; ++ta) {
+    for (int tb = 0; tb < 2; ++tb) {
+      // Stored as op(X)^T when transposed, inside wider rows (stride 3 more than needed).
+      const torch::Tensor a = torch::randn({ta ? k : m, (ta ? m : k) + 3}, gen);
+      const torch::Tensor b = torch::randn({tb ? n : k, (tb ? k : n) + 3}, gen);
+      torch::Tensor c = torch::randn({m, n + 2}, gen);
+      const torch::Tensor a_used = a.narrow(1, 0, ta ? m : k), b_used = b.narrow(1, 0, tb ? k : n);
+      const torch::Tensor expected = 0.5 * c.narrow(1, 0, n) +
+                                     2.0 * torch::mm(ta ? a_used.t() : a_used, tb ? b_used.t() : b_used);
+      const torch::Tensor pad = c.narrow(1, n, 2).clone();
+      Gemm(ta, tb, m, n, k, 2.0f, a.data_ptr<float>(), a.size(1), b.data_ptr<float>(), b.size(1),
+           0.5f, c.data_ptr<float>(), c.size(1));
+      EXPECT_TRUE(torch::allclose(c.narrow(1, 0, n), expected, 1e-5, 1e-5)) << ta << tb;
+      EXPECT_TRUE(torch::equal(c.narrow(1, n, 2), pad)) << "wrote outside C's columns";
+    }
+  }
+}
+
+TEST(ModelsTest, DenseMlpPassesMatchAutogradThroughLibTorchLayers) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(9);
+  Mlp net = MakeActor(23, 16, Init::kTorchDefault, /*action_dim=*/3);
+  // The input sits in rows of 26 floats (like a column block of a wider joint input).
+  const torch::Tensor wide = torch::randn({37, 26}, gen);
+  const torch::Tensor x = wide.narrow(1, 0, 23).clone().requires_grad_(true);
+  const torch::Tensor gy = torch::randn({37, 3}, gen);
+  net->ZeroGrad();
+  const torch::Tensor out = net->ReferenceForward(x);
+  (out * gy).sum().backward();
+  const torch::Tensor grads = net->flat_grad().clone();
+  const torch::Tensor input_grad = x.grad().clone();
+
+  MlpTape tape;
+  torch::Tensor y = torch::empty({37, 3});
+  MlpForward(*net, wide.data_ptr<float>(), 26, 37, y.data_ptr<float>(), &tape);
+  EXPECT_TRUE(torch::allclose(y, out, 1e-5, 1e-6));
+  // Input columns 5..8 only, and the weights' gradients written over whatever was there.
+  net->flat_grad().fill_(7.0f);
+  torch::Tensor gx = torch::full({37, 4}, 3.0f);
+  MlpBackward(*net, tape, gy.data_ptr<float>(), /*weights=*/true, 5, 4, gx.data_ptr<float>());
+  EXPECT_TRUE(torch::allclose(net->flat_grad(), grads, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(gx, input_grad.narrow(1, 5, 4), 1e-5, 1e-6));
+  EXPECT_GT(gx.abs().sum().item<float>(), 0.0f);
+  // Without weights the flat gradients stay as they are.
+  net->flat_grad().fill_(7.0f);
+  MlpBackward(*net, tape, gy.data_ptr<float>(), /*weights=*/false, 0, 23, nullptr);
+  EXPECT_TRUE(torch::equal(net->flat_grad(), torch::full_like(grads, 7.0f)));
+  EXPECT_THROW(MlpBackward(*net, tape, gy.data_ptr<float>(), false, 20, 4, gx.data_ptr<float>()),
+               std::out_of_range);
+}
+
+TEST(ModelsTest, SoftmaxRowKernelsMatchLibTorchSoftmaxAndItsBackward) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(10);
+  const torch::Tensor z = (3 * torch::randn({9, 5}, gen)).requires_grad_(true);
+  const torch::Tensor gy = torch::randn({9, 5}, gen);
+  const torch::Tensor expected = torch::softmax(z, -1);
+  (expected * gy).sum().backward();
+  const torch::Tensor zc = z.detach().contiguous();
+  torch::Tensor y = torch::empty({9, 5}), gz = torch::empty({9, 5});
+  GumbelSoftmaxRows(zc.data_ptr<float>(), nullptr, 9, 5, y.data_ptr<float>());
+  SoftmaxBackwardRows(y.data_ptr<float>(), gy.data_ptr<float>(), 9, 5, gz.data_ptr<float>());
+  EXPECT_TRUE(torch::allclose(y, expected, 1e-5, 1e-7));
+  EXPECT_TRUE(torch::allclose(gz, z.grad(), 1e-5, 1e-6));
 }
 
 TEST(ModelsTest, FusedGumbelSoftmaxMatchesLibTorchOpsForwardAndBackward) {
