@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "learner/batch.h"
-#include "learner/multi_agent_ddpg.h"
 #include "models/dense.h"
 
 namespace rmarl::learner::ddpg_internal {

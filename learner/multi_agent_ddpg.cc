@@ -135,11 +135,17 @@ torch::Tensor MultiAgentDdpg::Act(models::Mlp& net, const torch::Tensor& obs,
                                   const models::NoiseSource& noise, models::MlpTape* tape,
                                   torch::Tensor* logits) {
   const torch::Tensor x = obs.contiguous();
+  TORCH_CHECK(x.dim() == 2 && x.size(1) == net->options().in, "Act: observations of shape ",
+              x.sizes(), " for a policy of input size ", net->options().in);
   const int64_t rows = x.size(0), width = net->options().out;
   torch::Tensor z = torch::empty({rows, width}, torch::kFloat32);
   models::MlpForward(*net, x.data_ptr<float>(), x.size(1), rows, z.data_ptr<float>(), tape);
   torch::Tensor u;
-  if (!options_.train_with_softmax_actions) u = noise(z.sizes()).contiguous();
+  if (!options_.train_with_softmax_actions) {
+    u = noise(z.sizes()).contiguous();
+    TORCH_CHECK(u.sizes() == z.sizes() && u.scalar_type() == torch::kFloat32,
+                "Act: Gumbel noise of shape ", u.sizes(), " for logits of shape ", z.sizes());
+  }
   torch::Tensor actions = torch::empty_like(z);
   models::GumbelSoftmaxRows(z.data_ptr<float>(), u.defined() ? u.data_ptr<float>() : nullptr,
                             rows, width, actions.data_ptr<float>());
@@ -171,6 +177,8 @@ torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   next_obs.insert(next_obs.end(), next_actions.begin(), next_actions.end());
   for (torch::Tensor& t : next_obs) t = t.contiguous();
   const int64_t width = ddpg_internal::JointInto(next_obs, rows, &w.next_joint);
+  TORCH_CHECK(width == me.target_critic->options().in, "CriticTarget: a joint input of width ",
+              width, " for a critic of input size ", me.target_critic->options().in);
   w.q.resize(rows);
   models::MlpForward(*me.target_critic, w.next_joint.data(), width, rows, w.q.data(), &w.target);
   const torch::Tensor done = b.done.contiguous();
@@ -200,6 +208,8 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   std::vector<torch::Tensor> parts = obs;
   parts.insert(parts.end(), actions.begin(), actions.end());
   const int64_t width = ddpg_internal::JointInto(parts, rows, &w.joint);
+  TORCH_CHECK(width == me.critic->options().in, "StepCriticAndActor: a joint input of width ",
+              width, " for a critic of input size ", me.critic->options().in);
 
   // Critic: mean squared TD error against y.
   const torch::Tensor target = y.contiguous();
@@ -227,7 +237,8 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   policy_actions = ActorLossActions(i, obs, std::move(policy_actions));
   parts = obs;
   for (const torch::Tensor& a : policy_actions) parts.push_back(a.contiguous());
-  ddpg_internal::JointInto(parts, rows, &w.joint);
+  TORCH_CHECK(ddpg_internal::JointInto(parts, rows, &w.joint) == width,
+              "StepCriticAndActor: the actor loss's actions change the joint input's width");
   models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
   double policy_q = 0;
   for (int64_t k = 0; k < rows; ++k) policy_q += w.q[k];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 // The Fortran BLAS entry point (libblas.so.3; Debian's alternatives make it OpenBLAS's).
 extern "C" void sgemm_(const char* transa, const char* transb, const int* m, const int* n,
@@ -79,6 +80,10 @@ void MlpForward(const MlpImpl& net, const float* x, int64_t ldx, int64_t rows, f
                 MlpTape* tape) {
   CheckLayout(net);
   const MlpOptions& o = net.options();
+  if (ldx < o.in) {
+    throw std::invalid_argument("MlpForward: input rows of " + std::to_string(ldx) +
+                                " floats for a network of input size " + std::to_string(o.in));
+  }
   const Params p = Layout(net.flat().data_ptr<float>(), o);
   tape->x = x;
   tape->ldx = ldx;

@@ -26,7 +26,8 @@ struct MlpTape {
   std::vector<float> h1, h2, g1, g2;
 };
 
-// y [rows x out] = net(x), x [rows x in] with row stride ldx (>= in). The tape keeps the pass.
+// y [rows x out] = net(x), x [rows x in] with row stride ldx (>= in, else invalid_argument).
+// The tape keeps the pass.
 void MlpForward(const MlpImpl& net, const float* x, int64_t ldx, int64_t rows, float* y,
                 MlpTape* tape);
 

@@ -90,65 +90,85 @@ TEST(MaddpgTest, LossesMatchAHandComputationOnATinyCase) {
 // The critic and actor steps run without autograd (models/dense.h); their gradients must be
 // those LibTorch's autograd takes of the same losses through its own Linear layers.
 TEST(MaddpgTest, BothStepsTakeTheGradientsOfLibTorchAutograd) {
-  DdpgOptions o;
-  o.obs_dims = {3, 4};
-  o.hidden = 8;
-  o.grad_clip_norm = 1e9;  // No clipping: flat_grad() keeps the raw gradients.
-  o.noise = [](at::IntArrayRef shape) {
-    int64_t n = 1;
-    for (int64_t d : shape) n *= d;
-    return torch::linspace(0.02, 0.97, n).view(shape);
-  };
-  auto algo = *MultiAgentDdpg::Create(o);
-  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(12);
-  Batch b = RandomBatch(gen, o.obs_dims, 16);
-  b.done = (torch::rand({16}, gen) < 0.3).to(torch::kFloat32);
-  const int64_t joint = 3 + 4 + 2 * 5;
-  auto copy = [&](models::Mlp& from) {
-    models::Mlp to(models::MlpOptions(from->options()));
-    models::CopyParameters(*from, *to);
-    return to;
-  };
-  models::Mlp critic = copy(algo->critic(0)), actor = copy(algo->actor(0));
-  models::Mlp target_critic = copy(algo->target_critic(0));
-  models::Mlp target_actors[2] = {copy(algo->target_actor(0)), copy(algo->target_actor(1))};
+  for (bool softmax : {false, true}) {  // Gumbel-softmax actions, and deterministic softmax.
+    SCOPED_TRACE(softmax ? "softmax actions" : "Gumbel-softmax actions");
+    DdpgOptions o;
+    o.train_with_softmax_actions = softmax;
+    o.obs_dims = {3, 4};
+    o.hidden = 8;
+    o.grad_clip_norm = 1e9;  // No clipping: flat_grad() keeps the raw gradients.
+    o.noise = [](at::IntArrayRef shape) {
+      int64_t n = 1;
+      for (int64_t d : shape) n *= d;
+      return torch::linspace(0.02, 0.97, n).view(shape);
+    };
+    auto algo = *MultiAgentDdpg::Create(o);
+    at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(12);
+    Batch b = RandomBatch(gen, o.obs_dims, 16);
+    b.done = (torch::rand({16}, gen) < 0.3).to(torch::kFloat32);
+    const int64_t joint = 3 + 4 + 2 * 5;
+    auto copy = [&](models::Mlp& from) {
+      models::Mlp to(models::MlpOptions(from->options()));
+      models::CopyParameters(*from, *to);
+      return to;
+    };
+    models::Mlp critic = copy(algo->critic(0)), actor = copy(algo->actor(0));
+    models::Mlp target_critic = copy(algo->target_critic(0));
+    models::Mlp target_actors[2] = {copy(algo->target_actor(0)), copy(algo->target_actor(1))};
 
-  const UpdateStats stats = algo->Update({b});
+    const UpdateStats stats = algo->Update({b});
 
-  const torch::Tensor u = o.noise({16, 5});
-  torch::Tensor y;
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor next = torch::cat(
-        {b.agents[0].next_obs, b.agents[1].next_obs,
-         models::ReferenceGumbelSoftmax(target_actors[0]->ReferenceForward(b.agents[0].next_obs), u),
-         models::ReferenceGumbelSoftmax(target_actors[1]->ReferenceForward(b.agents[1].next_obs), u)},
-        1);
-    ASSERT_EQ(next.size(1), joint);
-    y = b.agents[0].reward + 0.95 * (1 - b.done) * target_critic->ReferenceForward(next).squeeze(-1);
+    const torch::Tensor u = o.noise({16, 5});
+    auto act = [&](const torch::Tensor& z) {
+      return softmax ? torch::softmax(z, -1) : models::ReferenceGumbelSoftmax(z, u);
+    };
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next = torch::cat(
+          {b.agents[0].next_obs, b.agents[1].next_obs,
+           act(target_actors[0]->ReferenceForward(b.agents[0].next_obs)),
+           act(target_actors[1]->ReferenceForward(b.agents[1].next_obs))},
+          1);
+      ASSERT_EQ(next.size(1), joint);
+      y = b.agents[0].reward +
+          0.95 * (1 - b.done) * target_critic->ReferenceForward(next).squeeze(-1);
+    }
+    critic->ZeroGrad();
+    const torch::Tensor q = critic->ReferenceForward(torch::cat(
+        {b.agents[0].obs, b.agents[1].obs, b.agents[0].action, b.agents[1].action}, 1));
+    const torch::Tensor critic_loss = (q.squeeze(-1) - y).pow(2).mean();
+    critic_loss.backward();
+    EXPECT_NEAR(stats.critic_loss[0], critic_loss.item<double>(), 1e-4);
+    EXPECT_TRUE(torch::allclose(algo->critic(0)->flat_grad(), critic->flat_grad(), 1e-4, 1e-6));
+
+    // The actor's loss runs through the critic as its step left it.
+    models::Mlp stepped = copy(algo->critic(0));
+    actor->ZeroGrad();
+    const torch::Tensor logits = actor->ReferenceForward(b.agents[0].obs);
+    const torch::Tensor policy = act(logits);
+    const torch::Tensor actor_loss =
+        -stepped->ReferenceForward(
+             torch::cat({b.agents[0].obs, b.agents[1].obs, policy, b.agents[1].action}, 1))
+             .mean() +
+        1e-3 * logits.pow(2).mean();
+    actor_loss.backward();
+    EXPECT_NEAR(stats.actor_loss[0], actor_loss.item<double>(), 1e-4);
+    EXPECT_TRUE(torch::allclose(algo->actor(0)->flat_grad(), actor->flat_grad(), 1e-4, 1e-6));
+    EXPECT_GT(actor->flat_grad().abs().sum().item<float>(), 0.0f);
   }
-  critic->ZeroGrad();
-  const torch::Tensor q = critic->ReferenceForward(torch::cat(
-      {b.agents[0].obs, b.agents[1].obs, b.agents[0].action, b.agents[1].action}, 1));
-  const torch::Tensor critic_loss = (q.squeeze(-1) - y).pow(2).mean();
-  critic_loss.backward();
-  EXPECT_NEAR(stats.critic_loss[0], critic_loss.item<double>(), 1e-4);
-  EXPECT_TRUE(torch::allclose(algo->critic(0)->flat_grad(), critic->flat_grad(), 1e-4, 1e-6));
+}
 
-  // The actor's loss runs through the critic as its step left it.
-  models::Mlp stepped = copy(algo->critic(0));
-  actor->ZeroGrad();
-  const torch::Tensor logits = actor->ReferenceForward(b.agents[0].obs);
-  const torch::Tensor policy = models::ReferenceGumbelSoftmax(logits, u);
-  const torch::Tensor actor_loss =
-      -stepped->ReferenceForward(
-           torch::cat({b.agents[0].obs, b.agents[1].obs, policy, b.agents[1].action}, 1))
-           .mean() +
-      1e-3 * logits.pow(2).mean();
-  actor_loss.backward();
-  EXPECT_NEAR(stats.actor_loss[0], actor_loss.item<double>(), 1e-4);
-  EXPECT_TRUE(torch::allclose(algo->actor(0)->flat_grad(), actor->flat_grad(), 1e-4, 1e-6));
-  EXPECT_GT(actor->flat_grad().abs().sum().item<float>(), 0.0f);
+TEST(MaddpgTest, NoiseOfTheWrongShapeIsAnErrorNotAnOutOfBoundsRead) {
+  DdpgOptions o = TinyOptions();
+  o.noise = [](at::IntArrayRef) { return torch::full({2, 5}, 0.5f); };
+  auto algo = *MultiAgentDdpg::Create(o);
+  try {
+    algo->Update({TinyBatch()});
+    ADD_FAILURE() << "no error";
+  } catch (const c10::Error& e) {
+    EXPECT_THAT(e.what_without_backtrace(), HasSubstr("Gumbel noise of shape [2, 5]"));
+  }
 }
 
 TEST(M3ddpgTest, CriticLossMatchesAHandComputationWithPerturbedTargetActions) {
