@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstring>
 #include <exception>
 #include <thread>
 
@@ -235,18 +236,26 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   std::vector<torch::Tensor> policy_actions = actions;
   policy_actions[i] = Act(me.actor, obs[i], noise, &w.actor, &logits);
   policy_actions = ActorLossActions(i, obs, std::move(policy_actions));
-  parts = obs;
-  for (const torch::Tensor& a : policy_actions) parts.push_back(a.contiguous());
-  TORCH_CHECK(ddpg_internal::JointInto(parts, rows, &w.joint) == width,
-              "StepCriticAndActor: the actor loss's actions change the joint input's width");
+  // The joint input with the actions that differ from the replay's written over theirs
+  // (a_i; with M3DDPG the perturbed others too); the observations' columns stay.
+  const int64_t adim = options_.action_dim;
+  const int64_t actions_at = width - n * adim;  // Where a_0's columns start.
+  for (int j = 0; j < n; ++j) {
+    if (policy_actions[j].is_same(actions[j])) continue;
+    const torch::Tensor a = policy_actions[j].contiguous();
+    TORCH_CHECK(a.sizes() == actions[j].sizes(), "StepCriticAndActor: agent ", j,
+                "'s actor-loss action of shape ", a.sizes(), " for ", actions[j].sizes());
+    const float* src = a.data_ptr<float>();
+    float* dst = w.joint.data() + actions_at + j * adim;
+    for (int64_t r = 0; r < rows; ++r) {
+      std::memcpy(dst + r * width, src + r * adim, adim * sizeof(float));
+    }
+  }
   models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
   double policy_q = 0;
   for (int64_t k = 0; k < rows; ++k) policy_q += w.q[k];
   std::fill(w.grad_q.begin(), w.grad_q.end(), -1.0f / static_cast<float>(rows));
-  const int64_t adim = options_.action_dim;
-  int64_t column = 0;
-  for (const torch::Tensor& o : obs) column += o.size(1);
-  column += i * adim;
+  const int64_t column = actions_at + i * adim;
   w.grad_action.resize(rows * adim);
   w.grad_logits.resize(rows * adim);
   models::MlpBackward(*me.critic, w.critic, w.grad_q.data(), /*weights=*/false, column, adim,

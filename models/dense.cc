@@ -46,15 +46,6 @@ void Affine(const float* x, int64_t ldx, int64_t rows, int64_t in, const float* 
   Gemm(false, true, rows, n, in, 1.0f, x, ldx, w, in, 1.0f, y, n);
 }
 
-void Relu(float* h, int64_t count) {
-  for (int64_t k = 0; k < count; ++k) h[k] = h[k] > 0.0f ? h[k] : 0.0f;
-}
-
-// g <- g * (h > 0).
-void Mask(float* g, const float* h, int64_t count) {
-  for (int64_t k = 0; k < count; ++k) g[k] = h[k] > 0.0f ? g[k] : 0.0f;
-}
-
 // out[c] = sum over rows of g[r][c].
 void ColumnSums(const float* g, int64_t rows, int64_t cols, float* out) {
   std::fill(out, out + cols, 0.0f);
@@ -65,6 +56,14 @@ void ColumnSums(const float* g, int64_t rows, int64_t cols, float* out) {
 }
 
 }  // namespace
+
+void ReluInPlace(float* h, int64_t count) {
+  for (int64_t k = 0; k < count; ++k) h[k] = h[k] > 0.0f ? h[k] : 0.0f;
+}
+
+void MaskInPlace(float* g, const float* h, int64_t count) {
+  for (int64_t k = 0; k < count; ++k) g[k] = h[k] > 0.0f ? g[k] : 0.0f;
+}
 
 void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a,
           int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
@@ -91,9 +90,9 @@ void MlpForward(const MlpImpl& net, const float* x, int64_t ldx, int64_t rows, f
   tape->h1.resize(rows * o.hidden);
   tape->h2.resize(rows * o.hidden);
   Affine(x, ldx, rows, o.in, p.w1, p.b1, o.hidden, tape->h1.data());
-  Relu(tape->h1.data(), rows * o.hidden);
+  ReluInPlace(tape->h1.data(), rows * o.hidden);
   Affine(tape->h1.data(), o.hidden, rows, o.hidden, p.w2, p.b2, o.hidden, tape->h2.data());
-  Relu(tape->h2.data(), rows * o.hidden);
+  ReluInPlace(tape->h2.data(), rows * o.hidden);
   Affine(tape->h2.data(), o.hidden, rows, o.hidden, p.w3, p.b3, o.out, y);
 }
 
@@ -127,13 +126,13 @@ void MlpBackward(MlpImpl& net, MlpTape& tape, const float* gy, bool weights, int
     }
     Gemm(false, false, rows, hid, o.out, 1.0f, gy, o.out, p.w3, hid, 0.0f, g2, hid);
   }
-  Mask(g2, h2, rows * hid);
+  MaskInPlace(g2, h2, rows * hid);
   if (weights) {
     Gemm(true, false, hid, hid, rows, 1.0f, g2, hid, tape.h1.data(), hid, 0.0f, g.w2, hid);
     ColumnSums(g2, rows, hid, g.b2);
   }
   Gemm(false, false, rows, hid, hid, 1.0f, g2, hid, p.w2, hid, 0.0f, g1, hid);
-  Mask(g1, tape.h1.data(), rows * hid);
+  MaskInPlace(g1, tape.h1.data(), rows * hid);
   if (weights) {
     Gemm(true, false, hid, o.in, rows, 1.0f, g1, hid, tape.x, tape.ldx, 0.0f, g.w1, o.in);
     ColumnSums(g1, rows, hid, g.b1);

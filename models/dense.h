@@ -18,6 +18,10 @@ namespace rmarl::models {
 void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a,
           int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
 
+// h <- max(h, 0), and the ReLU's backward g <- g * (h > 0), in place over `count` floats.
+void ReluInPlace(float* h, int64_t count);
+void MaskInPlace(float* g, const float* h, int64_t count);
+
 // One forward pass kept for its backward: the input (not owned) and the hidden activations
 // after ReLU; g1, g2 are the backward's scratch. Reused pass after pass without reallocating.
 struct MlpTape {

@@ -4,24 +4,18 @@
 
 #include <cmath>
 
+#include "models/dense.h"
+
 namespace rmarl::models {
 namespace {
 
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-void ReluInPlace(torch::Tensor& h) {
-  float* p = h.data_ptr<float>();
-  const int64_t n = h.numel();
-  for (int64_t k = 0; k < n; ++k) p[k] = p[k] > 0.0f ? p[k] : 0.0f;
-}
+void ReluInPlace(torch::Tensor& h) { models::ReluInPlace(h.data_ptr<float>(), h.numel()); }
 
-// g <- g * (h > 0), elementwise, in place.
 void MaskInPlace(torch::Tensor& g, const torch::Tensor& h) {
-  float* gp = g.data_ptr<float>();
-  const float* hp = h.data_ptr<float>();
-  const int64_t n = g.numel();
-  for (int64_t k = 0; k < n; ++k) gp[k] = hp[k] > 0.0f ? gp[k] : 0.0f;
+  models::MaskInPlace(g.data_ptr<float>(), h.data_ptr<float>(), g.numel());
 }
 
 // The whole 2-hidden-layer ReLU MLP as one autograd node: three GEMMs forward, the hidden
