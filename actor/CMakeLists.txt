@@ -12,7 +12,7 @@ endif()
 
 # rmarl_actor: the rollout worker's loop (ActorLoop) and its policy; LibTorch only in
 # policy.cc (the header hides it).
-add_library(rmarl_actor actor.cc policy.cc)
+add_library(rmarl_actor actor.cc policy.cc game_batch.cc)
 target_link_libraries(rmarl_actor PUBLIC rmarl_actor_rpc rmarl_models rmarl_config
                       absl::random_random PRIVATE rmarl_warnings)
 

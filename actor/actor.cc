@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "actor/actor_metrics.h"
 #include "actor/episode_reporter.h"
+#include "actor/game_batch.h"
 #include "actor/policy.h"
 #include "actor/weight_subscriber.h"
 #include "base/backoff.h"
@@ -55,7 +56,7 @@ class ActorLoop {
   absl::StatusOr<ActorResult> Run();
 
  private:
-  ActorLoop(const ActorOptions& o, int k, uint64_t seed, std::unique_ptr<envs::VectorEnv> vec);
+  ActorLoop(const ActorOptions& o, int k, uint64_t seed, std::unique_ptr<GameBatch> games);
 
   bool stopping() const { return o_.stop != nullptr && o_.stop->load(); }
   absl::Status Init();
@@ -71,7 +72,7 @@ class ActorLoop {
   const int k_;  // Games per actor.
   const uint64_t seed_;
   const uint64_t incarnation_;
-  std::unique_ptr<envs::VectorEnv> vec_;
+  std::unique_ptr<GameBatch> vec_;
   const envs::ScenarioInfo& info_;
   const v1::Schema schema_;
   const int n_;  // Agents.
@@ -82,6 +83,8 @@ class ActorLoop {
   std::unique_ptr<EpisodeReporter> reporter_;
   ChunkBuilder chunk_;
   int64_t steps_per_chunk_ = 1;
+  bool game_error_ = false;
+  absl::Time run_start_;  // Step failed on the games' output (not on the network).
   std::vector<std::vector<float>> obs_, actions_;
   std::vector<float> done_, time_limit_;
   absl::Time last_backpressure_log_ = absl::InfinitePast();
@@ -92,14 +95,14 @@ class ActorLoop {
 };
 
 ActorLoop::ActorLoop(const ActorOptions& o, int k, uint64_t seed,
-                     std::unique_ptr<envs::VectorEnv> vec)
+                     std::unique_ptr<GameBatch> vec)
     : o_(o),
       k_(k),
       seed_(seed),
       incarnation_(absl::Uniform<uint64_t>(absl::BitGen(), 1, ~uint64_t{0})),
       vec_(std::move(vec)),
       info_(vec_->info()),
-      schema_(SchemaOf(info_)),
+      schema_(*SchemaFor(o.config)),
       n_(info_.num_agents()),
       chunk_(schema_, k),
       obs_(n_),
@@ -110,8 +113,28 @@ absl::StatusOr<std::unique_ptr<ActorLoop>> ActorLoop::Create(const ActorOptions&
   const v1::ExperimentConfig& c = o.config;
   const int k = o.num_envs > 0 ? o.num_envs : c.actors().envs_per_actor();
   const uint64_t seed = o.seed != 0 ? o.seed : DeriveSeed(c.seed(), 1000 + o.actor_id);
-  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> vec,
-                         envs::VectorEnv::Create(c.env().scenario(), k, seed, EnvOptionsFor(c)));
+  std::unique_ptr<GameBatch> vec;
+  if (o.make_games) {
+    RMARL_ASSIGN_OR_RETURN(vec, o.make_games(k, seed));
+  } else if (IsExternalGame(c)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "env.scenario: '", c.env().scenario(),
+        "' is an external game (env.external): its actors are Python ones (rmarl.Actor)"));
+  } else {
+    RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::VectorEnv> built,
+                           envs::VectorEnv::Create(c.env().scenario(), k, seed, EnvOptionsFor(c)));
+    vec = WrapVectorEnv(std::move(built));
+  }
+  // The games' shape must be the config's (an external game's spaces against env.external).
+  RMARL_ASSIGN_OR_RETURN(const v1::Schema want, SchemaFor(c));
+  if (vec->num_envs() != k) {
+    return absl::InternalError(absl::StrCat("the games: ", vec->num_envs(), " games for --envs ", k));
+  }
+  v1::Schema got = SchemaOf(vec->info());
+  for (int i = 0; i < got.agents_size() && i < want.agents_size(); ++i) {
+    got.mutable_agents(i)->set_action_space(want.agents(i).action_space());
+  }
+  RMARL_RETURN_IF_ERROR(CheckSchema(want, got, "games"));
   std::unique_ptr<ActorLoop> loop(new ActorLoop(o, k, seed, std::move(vec)));
   RMARL_RETURN_IF_ERROR(loop->Init());
   return loop;
@@ -137,6 +160,10 @@ absl::Status ActorLoop::Init() {
     policy_options.obs_dims.push_back(a.obs_dim);
     policy_options.action_parts.push_back(a.part_dims());
   }
+  for (const v1::AgentSchema& a : schema_.agents()) {
+    policy_options.continuous.push_back(a.action_space() == v1::CONTINUOUS);
+  }
+  policy_options.noise_scale = c.algorithm().exploration().noise_scale();
   policy_options.hidden = c.algorithm().hidden_units();
   policy_options.glorot_init = c.algorithm().preset() != "robust-marl-pytorch";
   policy_options.seed = seed_;
@@ -239,6 +266,8 @@ absl::Status ActorLoop::Step() {
     obs_[i].assign(vec_->obs(i).begin(), vec_->obs(i).end());
     obs_spans.emplace_back(obs_[i]);
   }
+  const v1::ExplorationConfig& x = o_.config.algorithm().exploration();
+  policy_->set_noise_scale(ExplorationSigma(x, static_cast<int64_t>(r_.env_steps)));
   policy_->Act(obs_spans, k_, &actions_);
   std::vector<absl::Span<const float>> action_spans(actions_.begin(), actions_.end());
   RMARL_RETURN_IF_ERROR(vec_->Step(action_spans));
@@ -248,7 +277,8 @@ absl::Status ActorLoop::Step() {
   StepColumns step(n_);
   for (int i = 0; i < n_; ++i) {
     step.obs[i] = obs_[i].data();
-    step.action[i] = actions_[i].data();
+    const absl::Span<const float> played = vec_->played(i);
+    step.action[i] = played.empty() ? actions_[i].data() : played.data();
     step.reward[i] = (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data();
     step.next_obs[i] = vec_->next_obs(i).data();
   }
@@ -303,6 +333,7 @@ absl::Status ActorLoop::WriteChunk() {
 }
 
 absl::StatusOr<ActorResult> ActorLoop::Run() {
+  run_start_ = absl::Now();
   absl::Status status;
   while (!stopping() &&
          (o_.max_env_steps == 0 || static_cast<int64_t>(r_.env_steps) < o_.max_env_steps)) {
@@ -316,7 +347,11 @@ absl::StatusOr<ActorResult> ActorLoop::Run() {
         Swap(w, /*measure=*/true);
       }
     }
-    if (status = Step(); !status.ok()) break;
+    if (status = Step(); !status.ok()) {
+      // A game's bad output: nothing of that step was stored; what was is flushed below.
+      game_error_ = true;
+      break;
+    }
     if (chunk_.rows() >= steps_per_chunk_ * k_) {
       if (status = WriteChunk(); !status.ok()) break;
     }
@@ -325,7 +360,7 @@ absl::StatusOr<ActorResult> ActorLoop::Run() {
 }
 
 absl::StatusOr<ActorResult> ActorLoop::Finish(absl::Status status) {
-  if (!status.ok() && !absl::IsCancelled(status)) return status;
+  if (!status.ok() && !absl::IsCancelled(status) && !game_error_) return status;
   if (chunk_.rows() > 0) {
     v1::TransitionChunk last = chunk_.Take(policy_->version());
     (void)writer_->Write(&last, absl::Now() + o_.flush_timeout);
@@ -337,6 +372,8 @@ absl::StatusOr<ActorResult> ActorLoop::Finish(absl::Status status) {
   }
   r_.writer = writer_->stats();
   r_.policy_version = policy_->version();
+  r_.loop_seconds = absl::ToDoubleSeconds(absl::Now() - run_start_);
+  if (game_error_) return status;  // After the flush: the steps before it are kept.
   if (!flushed.ok() && !absl::IsDeadlineExceeded(flushed)) return flushed;
   return r_;
 }

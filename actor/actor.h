@@ -7,10 +7,13 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "actor/game_batch.h"
 #include "actor/writer.h"
 #include "rpc/security.h"
 #include "rmarl/v1/config.pb.h"
@@ -34,6 +37,11 @@ struct ActorOptions {
   // servers' HTTP ports are; the bound port is written to http_port_file when set.
   std::string http_listen;
   std::string http_port_file;
+  // The games to step (num_envs games, the actor's seed); unset: the config's built-in
+  // scenario in a VectorEnv. rmarl.Actor passes its Python games here. Their info must give
+  // the config's schema (SchemaFor).
+  std::function<absl::StatusOr<std::unique_ptr<GameBatch>>(int num_envs, uint64_t seed)>
+      make_games;
 };
 
 struct ActorResult {
@@ -43,6 +51,7 @@ struct ActorResult {
   uint64_t policy_version = 0;
   WriterStats writer;
   bool flushed = false;  // Every chunk was acked before exit.
+  double loop_seconds = 0;  // From the first step to the end of the flush (no start-up).
 };
 
 // Runs until options.stop, max_env_steps, or a permanent error: FailedPrecondition when the

@@ -10,9 +10,10 @@
 //
 // usage: learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] [--json_out=FILE]
 //                      [--scenario=simple_spread|simple_tag] [--algorithm=maddpg|m3ddpg|rmaddpg]
-//                      [--sections=seq1,seq2,parallel]
+//                      [--sections=seq1,seq2,parallel,continuous]
 // --scenario / --algorithm run that one only; --sections picks the sequential rounds at 1 and 2
-// LibTorch threads (with the inference rows) and the agent-parallel rounds (default: all three),
+// LibTorch threads (with the inference rows), the agent-parallel rounds (default: those three)
+// and `continuous`, CONTINUOUS-action rounds beside DISCRETE ones (1 thread, interleaved),
 // e.g. `--scenario=simple_spread --algorithm=maddpg --sections=seq1` for the PyTorch ratio.
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
@@ -49,7 +50,7 @@ struct Flags {
 constexpr char kUsage[] =
     "learner_bench [--rounds=50] [--reps=5] [--batch=1024] [--fill=25600] [--json_out=FILE] "
     "[--scenario=simple_spread|simple_tag] [--algorithm=maddpg|m3ddpg|rmaddpg] "
-    "[--sections=seq1,seq2,parallel]";
+    "[--sections=seq1,seq2,parallel,continuous]";
 
 double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -93,10 +94,13 @@ std::unique_ptr<replay::Table> FilledTable(const std::string& scenario, int64_t 
 // ms per update round, one batch per agent (as openai/maddpg samples). With a table, each
 // round first draws every agent's batch from it.
 // pool > 0: agent-parallel rounds on that many threads.
+// continuous: every agent's action a CONTINUOUS box (squash instead of Gumbel-softmax).
 double UpdateMs(const std::vector<int64_t>& dims, const std::vector<bool>& adversary,
-                learner::Rule rule, const Flags& f, replay::Table* table, int pool = 0) {
+                learner::Rule rule, const Flags& f, replay::Table* table, int pool = 0,
+                bool continuous = false) {
   learner::DdpgOptions o;
   o.obs_dims = dims;
+  if (continuous) o.continuous.assign(dims.size(), true);
   o.adversary = adversary;
   o.rules.assign(dims.size(), rule);
   o.nature_rho = 2.0;
@@ -209,7 +213,7 @@ int Main(int argc, char** argv) {
     return 2;
   }
   std::vector<int> sequential_threads;
-  bool parallel = false;
+  bool parallel = false, continuous = false;
   for (absl::string_view section : absl::StrSplit(f.sections, ',')) {
     if (section == "seq1") {
       sequential_threads.push_back(1);
@@ -217,8 +221,10 @@ int Main(int argc, char** argv) {
       sequential_threads.push_back(2);
     } else if (section == "parallel") {
       parallel = true;
+    } else if (section == "continuous") {
+      continuous = true;
     } else {
-      std::fprintf(stderr, "--sections: unknown section '%s' (seq1, seq2, parallel)\nusage: %s\n",
+      std::fprintf(stderr, "--sections: unknown section '%s' (seq1, seq2, parallel, continuous)\nusage: %s\n",
                    std::string(section).c_str(), kUsage);
       return 2;
     }
@@ -274,6 +280,27 @@ int Main(int argc, char** argv) {
                               sep(), sc.name, pool, algo, ms, full_ms, sequential, ms / sequential,
                               f.fill);
       }
+    }
+  }
+  // CONTINUOUS against DISCRETE rounds (1 thread, no table), side by side: the two
+  // alternate three times and each keeps the median of its medians.
+  at::set_num_threads(1);
+  for (const Scenario& sc : continuous ? scenarios : std::vector<Scenario>{}) {
+    for (const auto& [algo, rule] : rules) {
+      std::vector<double> discrete_ms, continuous_ms;
+      for (int pass = 0; pass < 3; ++pass) {
+        discrete_ms.push_back(UpdateMs(sc.dims, sc.adversary, rule, f, nullptr, 0, false));
+        continuous_ms.push_back(UpdateMs(sc.dims, sc.adversary, rule, f, nullptr, 0, true));
+      }
+      const double d = Median(discrete_ms), c = Median(continuous_ms);
+      std::fprintf(stderr,
+                   "%-14s continuous %-8s update %7.2f ms/round, discrete %7.2f: %.3fx\n",
+                   sc.name.c_str(), algo.c_str(), c, d, c / d);
+      absl::StrAppendFormat(&json,
+                            "%s{\"scenario\":\"%s\",\"threads\":1,\"algorithm\":\"%s\","
+                            "\"continuous_update_ms\":%.3f,\"discrete_update_ms\":%.3f,"
+                            "\"continuous_over_discrete\":%.3f}",
+                            sep(), sc.name, algo, c, d, c / d);
     }
   }
   json += "]}";

@@ -121,6 +121,11 @@ absl::Status CheckSchema(const v1::Schema& expected, const v1::Schema& got,
           field, ".agents[", i, "]: expected obs_dim ", e.obs_dim(), " action_dim ", e.action_dim(),
           ", got obs_dim ", g.obs_dim(), " action_dim ", g.action_dim()));
     }
+    if (g.action_space() != e.action_space()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".agents[", i, "].action_space: expected ", v1::ActionSpace_Name(e.action_space()),
+          ", got ", v1::ActionSpace_Name(g.action_space())));
+    }
   }
   return absl::OkStatus();
 }

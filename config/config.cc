@@ -1,6 +1,7 @@
 #include "config/config.h"
 
 #include <cmath>
+#include <set>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
@@ -35,13 +36,63 @@ absl::Status Require(bool ok, const char* field, T value, const char* requiremen
 
 bool Finite(double v) { return std::isfinite(v); }
 
+// An external game's shape (env.external): names, widths and action spaces.
+absl::Status ValidateExternal(const v1::EnvConfig& env) {
+  if (env.scenario().empty()) {
+    return absl::InvalidArgumentError(
+        "env.scenario: an external game (env.external) needs a name");
+  }
+  if (envs::CreateScenario(env.scenario()).ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "env.scenario: '", env.scenario(),
+        "' is a built-in game; an external game (env.external) needs a name of its own"));
+  }
+  if (env.external().agents_size() > envs::kMaxAgents) {
+    return absl::InvalidArgumentError(absl::StrCat("env.external.agents: ",
+                                                   env.external().agents_size(),
+                                                   " agents, at most ", envs::kMaxAgents));
+  }
+  std::set<std::string> names;
+  for (int i = 0; i < env.external().agents_size(); ++i) {
+    const v1::ExternalAgentConfig& a = env.external().agents(i);
+    const std::string at = absl::StrCat("env.external.agents[", i, "]");
+    if (a.name().empty() || !names.insert(a.name()).second) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          at, ".name: '", a.name(), "' (each agent needs a name of its own)"));
+    }
+    RMARL_RETURN_IF_ERROR(Require(a.obs_dim() >= 1 && a.obs_dim() <= 1'000'000,
+                                  (at + ".obs_dim").c_str(), a.obs_dim(), "in [1, 1000000]"));
+    RMARL_RETURN_IF_ERROR(Require(a.action_dim() >= 1 && a.action_dim() <= 100'000,
+                                  (at + ".action_dim").c_str(), a.action_dim(), "in [1, 100000]"));
+    RMARL_RETURN_IF_ERROR(Require(v1::ActionSpace_IsValid(a.action_space()),
+                                  (at + ".action_space").c_str(), static_cast<int>(a.action_space()),
+                                  "DISCRETE or CONTINUOUS"));
+  }
+  if (env.reward_uncertainty().placement() == v1::BEFORE_SHARED_SUM) {
+    return absl::InvalidArgumentError(
+        "env.reward_uncertainty.placement: BEFORE_SHARED_SUM needs each agent's individual "
+        "reward, which an external game does not give; use AFTER_SHARED_SUM");
+  }
+  if (env.action_space() != v1::DISCRETE) {
+    return absl::InvalidArgumentError(
+        "env.action_space: an external game states each agent's action space "
+        "(env.external.agents[i].action_space); leave env.action_space unset");
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ValidateEnv(const v1::EnvConfig& env) {
-  if (absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(env.scenario());
-      !s.ok()) {
+  if (env.external().agents_size() > 0) {
+    RMARL_RETURN_IF_ERROR(ValidateExternal(env));
+  } else if (absl::StatusOr<std::unique_ptr<envs::Scenario>> s =
+                 envs::CreateScenario(env.scenario());
+             !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
   }
   RMARL_RETURN_IF_ERROR(
       Require(env.episode_limit() >= 1, "env.episode_limit", env.episode_limit(), ">= 1"));
+  RMARL_RETURN_IF_ERROR(Require(v1::ActionSpace_IsValid(env.action_space()), "env.action_space",
+                                static_cast<int>(env.action_space()), "DISCRETE or CONTINUOUS"));
   const double lambda = env.reward_uncertainty().lambda();
   const double kappa = env.reward_uncertainty().kappa();
   RMARL_RETURN_IF_ERROR(Require(Finite(lambda) && lambda >= 0, "env.reward_uncertainty.lambda",
@@ -51,8 +102,7 @@ absl::Status ValidateEnv(const v1::EnvConfig& env) {
   RMARL_RETURN_IF_ERROR(Require(v1::NoisePlacement_IsValid(placement),
                                 "env.reward_uncertainty.placement", static_cast<int>(placement),
                                 "AFTER_SHARED_SUM or BEFORE_SHARED_SUM"));
-  if (placement == v1::BEFORE_SHARED_SUM &&
-      !(*envs::CreateScenario(env.scenario()))->info().shared_reward) {
+  if (placement == v1::BEFORE_SHARED_SUM && !GameInfoFor(env)->shared_reward) {
     return absl::InvalidArgumentError(absl::StrCat(
         "env.reward_uncertainty.placement: BEFORE_SHARED_SUM needs a shared-reward scenario; ",
         env.scenario(), " gives each agent its own reward"));
@@ -136,6 +186,15 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
       Require(a.m3ddpg_adv_eps() >= 0, "algorithm.m3ddpg_adv_eps", a.m3ddpg_adv_eps(), ">= 0"));
   RMARL_RETURN_IF_ERROR(Require(a.m3ddpg_adv_eps_s() >= 0, "algorithm.m3ddpg_adv_eps_s",
                                 a.m3ddpg_adv_eps_s(), ">= 0"));
+  const v1::ExplorationConfig& x = a.exploration();
+  RMARL_RETURN_IF_ERROR(Require(Finite(x.noise_scale()) && x.noise_scale() >= 0,
+                                "algorithm.exploration.noise_scale", x.noise_scale(),
+                                "finite and >= 0"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(x.final_noise_scale()) && x.final_noise_scale() >= 0,
+                                "algorithm.exploration.final_noise_scale", x.final_noise_scale(),
+                                "finite and >= 0"));
+  RMARL_RETURN_IF_ERROR(Require(x.decay_env_steps() >= 0, "algorithm.exploration.decay_env_steps",
+                                x.decay_env_steps(), ">= 0"));
   return absl::OkStatus();
 }
 
@@ -221,6 +280,7 @@ absl::StatusOr<v1::AlgorithmConfig> AlgorithmPreset(const std::string& name) {
   a.set_m3ddpg_adv_eps(1e-3);
   a.set_m3ddpg_adv_eps_s(1e-5);
   a.set_nature_form(v1::MODEL_BOX);
+  a.mutable_exploration()->set_noise_scale(0.1);  // TD3's N(0, 0.1) (Fujimoto et al. 2018).
   if (name == "openai-tf" || name.empty()) {
     a.set_preset("openai-tf");
     a.set_lr_actor(1e-2);
@@ -363,8 +423,8 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
 }
 
 int NumAgents(const v1::ExperimentConfig& c) {
-  absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(c.env().scenario());
-  return s.ok() ? (*s)->info().num_agents() : 1;
+  absl::StatusOr<envs::ScenarioInfo> info = GameInfoFor(c.env());
+  return info.ok() ? std::max(1, info->num_agents()) : 1;
 }
 
 v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& c) {
@@ -432,6 +492,14 @@ absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
   RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
   RMARL_RETURN_IF_ERROR(ValidateNature(
       c.algorithm(), c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda()));
+  const bool uses_nature =
+      c.algorithm().agents() == v1::RMADDPG || c.algorithm().adversaries() == v1::RMADDPG;
+  if (uses_nature && c.algorithm().nature_form() == v1::MODEL_BALL &&
+      c.env().action_space() == v1::CONTINUOUS) {
+    return absl::InvalidArgumentError(
+        "algorithm.nature_form: MODEL_BALL weighs joint actions by the actors' categorical "
+        "policies and needs env.action_space DISCRETE; use MODEL_BOX, SAMPLE_BOX or PENALIZED");
+  }
   return ValidateProcesses(c);
 }
 
@@ -498,26 +566,57 @@ envs::EnvOptions EnvOptionsFor(const v1::ExperimentConfig& c) {
   o.episode_limit = c.env().episode_limit();
   o.reward_uncertainty.lambda = c.env().reward_uncertainty().lambda();
   o.reward_uncertainty.kappa = c.env().reward_uncertainty().kappa();
+  o.continuous_actions = c.env().action_space() == v1::CONTINUOUS;
   o.reward_uncertainty.noise_before_shared_sum =
       c.env().reward_uncertainty().placement() == v1::BEFORE_SHARED_SUM;
   return o;
 }
 
-v1::Schema SchemaOf(const envs::ScenarioInfo& info) {
+v1::Schema SchemaOf(const envs::ScenarioInfo& info, v1::ActionSpace action_space) {
   v1::Schema s;
   s.set_scenario(info.name);
   for (const envs::AgentInfo& a : info.agents) {
     v1::AgentSchema* agent = s.add_agents();
     agent->set_obs_dim(a.obs_dim);
     agent->set_action_dim(a.action_dim);
+    agent->set_action_space(action_space);
   }
   return s;
 }
 
+absl::StatusOr<envs::ScenarioInfo> GameInfoFor(const v1::EnvConfig& env) {
+  if (env.external().agents_size() == 0) {
+    absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(env.scenario());
+    if (!s.ok()) return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
+    return (*s)->info();
+  }
+  envs::ScenarioInfo info;
+  info.name = env.scenario();
+  info.paper_name = env.scenario();
+  info.shared_reward = env.external().shared_reward();
+  for (const v1::ExternalAgentConfig& a : env.external().agents()) {
+    envs::AgentInfo agent;
+    agent.name = a.name();
+    agent.adversary = a.adversary();
+    agent.obs_dim = a.obs_dim();
+    agent.action_dim = a.action_dim();
+    agent.action_parts = {{envs::ActionPart::Kind::kMove, a.action_dim(), 0}};
+    info.agents.push_back(std::move(agent));
+  }
+  return info;
+}
+
+bool IsExternalGame(const v1::ExperimentConfig& config) {
+  return config.env().external().agents_size() > 0;
+}
+
 absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config) {
-  absl::StatusOr<std::unique_ptr<envs::Scenario>> s = envs::CreateScenario(config.env().scenario());
-  if (!s.ok()) return absl::InvalidArgumentError(absl::StrCat("env.", s.status().message()));
-  return SchemaOf((*s)->info());
+  RMARL_ASSIGN_OR_RETURN(const envs::ScenarioInfo info, GameInfoFor(config.env()));
+  v1::Schema schema = SchemaOf(info, config.env().action_space());
+  for (int i = 0; i < config.env().external().agents_size(); ++i) {
+    schema.mutable_agents(i)->set_action_space(config.env().external().agents(i).action_space());
+  }
+  return schema;
 }
 
 double NatureRho(const v1::ExperimentConfig& c) {

@@ -63,15 +63,22 @@ v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& config);
 // Agents of the config's scenario (1 if the scenario is unknown).
 int NumAgents(const v1::ExperimentConfig& config);
 
-// The engine options a config means (episode limit, reward uncertainty and its placement).
+// The engine options a config means (episode limit, action space, reward uncertainty and its
+// placement).
 // track_metrics is left at its default.
 envs::EnvOptions EnvOptionsFor(const v1::ExperimentConfig& config);
 
-// The schema of a scenario's transitions (each agent's obs_dim and action_dim).
-v1::Schema SchemaOf(const envs::ScenarioInfo& info);
+// The schema of a scenario's transitions (each agent's obs_dim, action_dim and action space).
+v1::Schema SchemaOf(const envs::ScenarioInfo& info, v1::ActionSpace action_space = v1::DISCRETE);
 
-// The schema of the config's scenario (InvalidArgument naming env.scenario if unknown).
+// The schema of the config's game (InvalidArgument naming env.scenario if unknown): a built-in
+// scenario's, or an external game's from env.external (each agent's own action space).
 absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config);
+
+// What the service needs of the config's game: a built-in scenario's info, or for an external
+// game (env.external) one built from it (one action part per agent, no episode metrics).
+absl::StatusOr<envs::ScenarioInfo> GameInfoFor(const v1::EnvConfig& env);
+bool IsExternalGame(const v1::ExperimentConfig& config);
 
 // Half-width of the nature's uncertainty set: algorithm.nature_rho if set, else kappa * lambda.
 double NatureRho(const v1::ExperimentConfig& config);

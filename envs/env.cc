@@ -145,6 +145,11 @@ absl::Status Env::ValidateActions(absl::Span<const T> joint) const {
         return absl::InvalidArgumentError(absl::StrCat("actions: agent ", i, " index ", k,
                                                        " is ", static_cast<double>(joint[j])));
       }
+      if (options_.continuous_actions && !(joint[j] >= 0 && joint[j] <= 1)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("actions: agent ", i, " index ", k, " is ",
+                         static_cast<double>(joint[j]), ", outside the action box [0, 1]"));
+      }
     }
   }
   return absl::OkStatus();

@@ -35,6 +35,10 @@ struct EnvOptions {
   int episode_limit = 25;  // Steps per episode (MADDPG's max_episode_len), >= 1.
   RewardUncertaintyOptions reward_uncertainty;
   bool track_metrics = true;  // Update the scenario's episode metrics every step.
+  // PettingZoo MPE's continuous_actions: every action value must lie in Box(0, 1) (Step
+  // refuses others, naming agent and index). The decoding is the same either way: the
+  // movement part's force from its 5 values, the communication part read as it is.
+  bool continuous_actions = false;
 
   // InvalidArgument naming the field if any value is out of range.
   absl::Status Validate() const;

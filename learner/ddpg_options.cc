@@ -33,11 +33,14 @@ DdpgOptions DdpgOptions::FromConfig(const v1::ExperimentConfig& config,
   o.nature_target_init_copy = c.nature_target_init_copy();
   o.reward_model_per_team = c.reward_model_scope() == v1::PER_TEAM;
   o.reward_model_next_state = c.reward_model_input() == v1::NEXT_STATE;
-  if (auto scenario = envs::CreateScenario(config.env().scenario()); scenario.ok()) {
-    const envs::ScenarioInfo& info = (*scenario)->info();
+  if (absl::StatusOr<v1::Schema> schema = SchemaFor(config); schema.ok()) {
+    const envs::ScenarioInfo info = *GameInfoFor(config.env());
     o.shared_reward = info.shared_reward;
     if (static_cast<size_t>(info.num_agents()) == o.obs_dims.size()) {
       for (const envs::AgentInfo& a : info.agents) o.action_parts.push_back(a.part_dims());
+      for (const v1::AgentSchema& a : schema->agents()) {
+        o.continuous.push_back(a.action_space() == v1::CONTINUOUS);
+      }
     }
   }
   o.lr_actor = c.lr_actor();
@@ -93,6 +96,10 @@ absl::Status DdpgOptions::Validate() const {
       }
     }
   }
+  if (!continuous.empty() && continuous.size() != obs_dims.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("agents: ", obs_dims.size(), " agents but ",
+                                                   continuous.size(), " action-space flags"));
+  }
   for (size_t i = 0; i < obs_dims.size(); ++i) {
     if (obs_dims[i] < 1) {
       return absl::InvalidArgumentError(absl::StrCat("agents[", i, "].obs_dim: must be >= 1"));
@@ -132,6 +139,13 @@ absl::Status DdpgOptions::Validate() const {
     return absl::InvalidArgumentError(
         "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
         "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
+  }
+  const bool any_box = std::find(continuous.begin(), continuous.end(), true) != continuous.end();
+  if (any_nature && nature_form == NatureForm::kModelBall && any_box) {
+    return absl::InvalidArgumentError(
+        "algorithm.nature_form: MODEL_BALL weighs joint actions by the actors' categorical "
+        "policies and needs DISCRETE actions (env.action_space is CONTINUOUS); use MODEL_BOX, "
+        "SAMPLE_BOX or PENALIZED");
   }
   return absl::OkStatus();
 }

@@ -355,10 +355,9 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   std::filesystem::create_directories(s->run_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat("--run_dir ", s->run_dir, ": ", ec.message()));
 
-  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
-                         envs::CreateScenario(c.env().scenario()));
-  const envs::ScenarioInfo& info = scenario->info();
-  s->schema = SchemaOf(info);
+  // A built-in scenario's shape, or an external game's from the config (env.external).
+  RMARL_ASSIGN_OR_RETURN(const envs::ScenarioInfo info, GameInfoFor(c.env()));
+  RMARL_ASSIGN_OR_RETURN(s->schema, SchemaFor(c));
   s->specs = ColumnsOf(s->schema);
   s->num_agents = info.num_agents();
   s->losses = std::make_unique<LossWindow>(s->num_agents);

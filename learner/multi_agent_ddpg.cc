@@ -145,15 +145,16 @@ torch::Tensor MultiAgentDdpg::Act(int agent, models::Mlp& net, const torch::Tens
   const int64_t rows = x.size(0), width = net->options().out;
   torch::Tensor z = torch::empty({rows, width}, torch::kFloat32);
   models::MlpForward(*net, x.data_ptr<float>(), x.size(1), rows, z.data_ptr<float>(), tape);
+  const models::ActionSpec spec = options_.SpecOf(agent);
   torch::Tensor u;
-  if (!options_.train_with_softmax_actions) {
+  if (!options_.train_with_softmax_actions && !spec.box()) {
     u = noise(z.sizes()).contiguous();
     TORCH_CHECK(u.sizes() == z.sizes() && u.scalar_type() == torch::kFloat32,
                 "Act: Gumbel noise of shape ", u.sizes(), " for logits of shape ", z.sizes());
   }
   torch::Tensor actions = torch::empty_like(z);
-  models::GumbelSoftmaxRows(z.data_ptr<float>(), u.defined() ? u.data_ptr<float>() : nullptr,
-                            rows, options_.PartsOf(agent), actions.data_ptr<float>());
+  models::ActionRows(spec, z.data_ptr<float>(), u.defined() ? u.data_ptr<float>() : nullptr,
+                     rows, actions.data_ptr<float>());
   if (logits != nullptr) *logits = z;
   return actions;
 }
@@ -235,7 +236,8 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   me.critic_opt->Step();
 
   // Actor: -mean Q(x with a_i = its policy's action) + actor_reg * mean(logits^2), back through
-  // the critic's input columns of a_i only (the critic's weights stay as they are).
+  // the critic's input columns of a_i only (the critic's weights stay as they are), then
+  // through the action head (softmax or squash) to the logits.
   torch::Tensor logits;
   std::vector<torch::Tensor> policy_actions = actions;
   policy_actions[i] = Act(i, me.actor, obs[i], noise, &w.actor, &logits);
@@ -269,8 +271,8 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   models::MlpBackward(*me.critic, w.critic, w.grad_q.data(), /*weights=*/false, column, adim,
                       w.grad_action.data());
   const torch::Tensor& action = policy_actions[i];
-  models::SoftmaxBackwardRows(action.data_ptr<float>(), w.grad_action.data(), rows,
-                              options_.PartsOf(i), w.grad_logits.data());
+  models::ActionBackwardRows(options_.SpecOf(i), action.data_ptr<float>(), w.grad_action.data(),
+                             rows, w.grad_logits.data());
   const float* z = logits.data_ptr<float>();
   const float reg = static_cast<float>(2.0 * options_.actor_reg / static_cast<double>(rows * adim));
   double logit_sq = 0;

@@ -27,6 +27,7 @@
 #include "learner/agent_pool.h"
 
 #include "absl/status/statusor.h"
+#include "models/action_head.h"
 #include "models/dense.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
@@ -75,6 +76,14 @@ struct DdpgOptions {
   // Agent's parts and width (action_parts[agent], or {action_dim} when action_parts is empty).
   const models::ActionParts& PartsOf(size_t agent) const;
   int64_t ActionDimOf(size_t agent) const;
+  // Per agent, whether its action is a CONTINUOUS box (a sigmoid-squashed deterministic actor,
+  // models/action_head.h) rather than categorical parts; empty: every agent categorical.
+  std::vector<bool> continuous;
+  bool ContinuousOf(size_t agent) const { return !continuous.empty() && continuous[agent]; }
+  models::ActionSpec SpecOf(size_t agent) const {
+    return {ContinuousOf(agent) ? models::ActionKind::kBox : models::ActionKind::kCategorical,
+            PartsOf(agent)};
+  }
   double lr_actor = 1e-2;
   double lr_critic = 1e-2;
   double gamma = 0.95;
@@ -153,10 +162,10 @@ class MultiAgentDdpg final : public Algorithm {
 
   explicit MultiAgentDdpg(DdpgOptions options);
   static std::vector<Agent> BuildAgents(const DdpgOptions& options);
-  // The (Gumbel-)softmax actions of `net` at obs [B, obs_dim], one softmax per action part of
-  // `agent`, through `tape`, whose pass an
-  // MlpBackward can then follow; the logits go to *logits if given.
-  // `agent` owns `net` (its action parts).
+  // The actions of `net` at obs [B, obs_dim] through `tape`, whose pass an MlpBackward can
+  // then follow: a categorical agent's (Gumbel-)softmax, one per action part; a continuous
+  // agent's squash (no noise drawn). The logits go to *logits if given. `agent` owns `net`
+  // (its action spec).
   torch::Tensor Act(int agent, models::Mlp& net, const torch::Tensor& obs,
                     const models::NoiseSource& noise, models::MlpTape* tape,
                     torch::Tensor* logits = nullptr);

@@ -40,7 +40,9 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(TrainerOptions options)
 
 Trainer::Trainer(TrainerOptions options)
     : options_(std::move(options)),
-      act_generator_(at::make_generator<at::CPUGeneratorImpl>(options_.config.seed() * 7919 + 17)) {
+      act_generator_(at::make_generator<at::CPUGeneratorImpl>(options_.config.seed() * 7919 + 17)),
+      act_gaussian_(
+          at::make_generator<at::CPUGeneratorImpl>(options_.config.seed() * 104729 + 31)) {
   act_noise_ = models::UniformNoise(act_generator_);
 }
 
@@ -99,17 +101,22 @@ absl::Status Trainer::OpenRunDir() {
   return absl::OkStatus();
 }
 
-void Trainer::Act() {
+void Trainer::Act(int64_t env_steps) {
   torch::InferenceMode guard;
+  const v1::ExplorationConfig& e = options_.config.algorithm().exploration();
+  const double sigma = models::NoiseScaleAt(e.noise_scale(), e.final_noise_scale(),
+                                            e.decay_env_steps(), env_steps);
+  const bool box = options_.config.env().action_space() == v1::CONTINUOUS;
   for (int i = 0; i < vec_->num_agents(); ++i) {
     const absl::Span<const float> o = vec_->obs(i);
     std::copy(o.begin(), o.end(), obs_[i].begin());
     const int64_t dim = vec_->info().agents[i].obs_dim;
     const torch::Tensor x = torch::from_blob(obs_[i].data(), {options_.num_envs, dim});
-    const torch::Tensor a =
-        models::GumbelSoftmax(algo_->actor(i)->forward(x), act_noise_,
-                              vec_->info().agents[i].part_dims())
-            .contiguous();
+    const models::ActionSpec spec{box ? models::ActionKind::kBox : models::ActionKind::kCategorical,
+                                  vec_->info().agents[i].part_dims()};
+    const torch::Tensor a = models::ExploringAction(algo_->actor(i)->forward(x), spec, act_noise_,
+                                                    act_gaussian_, sigma)
+                                .contiguous();
     std::memcpy(actions_[i].data(), a.data_ptr<float>(), actions_[i].size() * sizeof(float));
   }
 }
@@ -195,7 +202,7 @@ absl::StatusOr<TrainerResult> Trainer::Run() {
   w.metrics.assign(vec_->info().metric_names.size(), 0.0);
   const int64_t every = c.algorithm().update_every_env_steps();
   while (r.episodes < options_.max_episodes && !(options_.stop && options_.stop->load())) {
-    Act();
+    Act(r.env_steps);
     std::vector<absl::Span<const float>> spans(actions_.begin(), actions_.end());
     RMARL_RETURN_IF_ERROR(vec_->Step(spans));
     RMARL_RETURN_IF_ERROR(StoreStep());

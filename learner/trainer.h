@@ -53,7 +53,7 @@ class Trainer {
   explicit Trainer(TrainerOptions options);
   absl::Status Init();
   absl::Status OpenRunDir();
-  void Act();
+  void Act(int64_t env_steps);  // The exploring actions after env_steps steps of the run.
   absl::Status StoreStep();
   absl::Status UpdateRound();
   absl::Status Log(const Window& w, const TrainerResult& r, double elapsed);
@@ -67,7 +67,7 @@ class Trainer {
   std::vector<std::vector<std::vector<float>>> batch_buffers_;  // [agent batch][column].
   uint64_t sequence_ = 0;
   int64_t update_ticks_ = 0;
-  at::Generator act_generator_;
+  at::Generator act_generator_, act_gaussian_;  // Categorical and box exploration noise.
   models::NoiseSource act_noise_;
   std::unique_ptr<LossWindow> losses_;        // The recent updates' statistics (metrics.csv).
   std::unique_ptr<obs::MetricsLog> metrics_;  // metrics.csv, metrics.jsonl, TensorBoard events.

@@ -20,8 +20,8 @@ if(RMARL_NO_NUMPY)
 endif()
 
 set(RMARL_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/rmarl)
-pybind11_add_module(_rmarl src/module.cc)
-target_link_libraries(_rmarl PRIVATE rmarl_envs rmarl_eval rmarl_models)
+pybind11_add_module(_rmarl src/module.cc src/actor_binding.cc)
+target_link_libraries(_rmarl PRIVATE rmarl_envs rmarl_eval rmarl_models rmarl_actor)
 set_target_properties(_rmarl PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RMARL_PYTHON_DIR})
 # The pure-Python part, copied next to the extension at build time.
 file(GLOB RMARL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rmarl/*.py)

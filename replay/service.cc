@@ -85,19 +85,28 @@ absl::Status ReplayServiceImpl::CheckValues(const ColumnsView& chunk) const {
   const std::vector<ColumnSpec>& specs = table_->columns();
   const ColumnLayout layout = *ColumnLayout::OfColumns(specs.size());
   const double bound = limits_.max_abs_value;
+  const v1::Schema& schema = table_->options().schema;
   for (size_t c = 0; c < specs.size(); ++c) {
     const bool flag = static_cast<int>(c) == layout.done() ||
                       static_cast<int>(c) == layout.time_limit();
+    // A CONTINUOUS agent's actions lie in its Box(0, 1).
+    bool box = false;
+    for (int i = 0; i < schema.agents_size() && !box; ++i) {
+      box = static_cast<int>(c) == layout.action(i) &&
+            schema.agents(i).action_space() == v1::CONTINUOUS;
+    }
+    const double lo = box ? 0.0 : -bound, hi = box ? 1.0 : bound;
     const int64_t n = chunk.rows * specs[c].width;
     const float* v = reinterpret_cast<const float*>(chunk.columns[c]);
-    if (flag ? AllZeroOrOne(v, n) : AllWithin(v, n, -bound, bound)) continue;
+    if (flag ? AllZeroOrOne(v, n) : AllWithin(v, n, lo, hi)) continue;
     for (int64_t k = 0; k < n; ++k) {  // A bad value: find the first, to name it.
       const float x = v[k];
-      if (flag ? (x == 0.0f || x == 1.0f) : (x >= -bound && x <= bound)) continue;
+      if (flag ? (x == 0.0f || x == 1.0f) : (x >= lo && x <= hi)) continue;
       return absl::InvalidArgumentError(absl::StrCat(
           "chunk.columns.", specs[c].name, "[", k / specs[c].width, "]: ", x,
-          flag ? " is not 0 or 1"
-               : absl::StrCat(" is outside +-limits.max_abs_value (", bound, ")")));
+          flag  ? " is not 0 or 1"
+          : box ? " is outside the CONTINUOUS action box [0, 1]"
+                : absl::StrCat(" is outside +-limits.max_abs_value (", bound, ")")));
     }
   }
   return absl::OkStatus();

@@ -5,7 +5,7 @@
 #
 #   scripts/launch-local.sh [--config FILE] [--actors N] [--envs K] [--run_dir DIR]
 #                           [--set field.path=value,...] [--status_every S] [--insecure]
-#                           [--actor_metrics] [--host_replay]
+#                           [--actor_metrics] [--host_replay] [--python_env=MODULE:FUNCTION]
 #
 # Mutual TLS and per-role tokens are on by default: scripts/make-certs.sh writes a CA,
 # certificates and one token per process into RUN_DIR/credentials (kept on resume), and every
@@ -23,11 +23,19 @@
 # --host_replay) and draws rounds from its table, with no Sample RPC: on one machine the
 # cheapest layout (bench/RESULTS.md). Its log lines go to learner.log. The price: the replay's
 # contents live and die with the learner process (its checkpoints still hold them).
+#
+# --python_env=MODULE:FUNCTION: train a game written in Python (PettingZoo's Parallel API;
+# FUNCTION() builds one, MODULE is imported from the current directory or PYTHONPATH). Its
+# spaces give the config's env.external block (RUN_DIR/config.textproto: --config, then the
+# block), the replay server and learner train it from that, and the N actors are Python ones
+# (`python3 -m rmarl.launch actor`, rmarl.Actor) with the same credentials.
 set -euo pipefail
+START_DIR=$PWD
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
 CONFIG="" ACTORS="" ENVS="" RUN_DIR="" SET="" STATUS_EVERY=10 SECURE=1 ACTOR_METRICS=0 HOSTED=0
+PYENV=""
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 while (($#)); do
   case "$1" in
@@ -46,6 +54,8 @@ while (($#)); do
     --insecure) SECURE=0; shift ;;
     --actor_metrics) ACTOR_METRICS=1; shift ;;
     --host_replay) HOSTED=1; shift ;;
+    --python_env) PYENV=${2:-}; shift 2 ;;
+    --python_env=*) PYENV=${1#*=}; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -54,6 +64,9 @@ if [[ -n "$CONFIG" && ! -r "$CONFIG" ]]; then echo "launch-local: --config $CONF
 if [[ -n "$ACTORS" && ! "$ACTORS" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --actors must be a positive integer, got '$ACTORS'" >&2; exit 2; fi
 if [[ -n "$ENVS" && ! "$ENVS" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --envs must be a positive integer, got '$ENVS'" >&2; exit 2; fi
 if [[ ! "$STATUS_EVERY" =~ ^[1-9][0-9]*$ ]]; then echo "launch-local: --status_every must be a positive integer" >&2; exit 2; fi
+if [[ -n "$PYENV" && ! "$PYENV" =~ ^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_]*$ ]]; then
+  echo "launch-local: --python_env must be MODULE:FUNCTION, got '$PYENV'" >&2; exit 2
+fi
 
 BUILD=${BUILD_DIR:-build}
 BINS=("$BUILD/replay/rmarl-replay" "$BUILD/learner/rmarl-learner" "$BUILD/actor/rmarl-actor" "$BUILD/tools/rmarlctl")
@@ -66,6 +79,17 @@ mkdir -p "$RUN_DIR"
 RUN_DIR=$(cd "$RUN_DIR" && pwd)
 COMMON=()
 [[ -n "$CONFIG" ]] && COMMON+=("--config=$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")")
+if [[ -n "$PYENV" ]]; then
+  # The game's shape from its spaces, after the --config file (so env.scenario is the game).
+  export PYTHONPATH="$(cd "$BUILD" && pwd)/python:$START_DIR${PYTHONPATH:+:$PYTHONPATH}"
+  GAME_NAME=$(tr -c 'A-Za-z0-9_\n' '_' <<< "$PYENV")
+  { [[ -n "$CONFIG" ]] && cat "$CONFIG"; echo
+    /usr/bin/python3 -m rmarl.launch describe "$PYENV" "$GAME_NAME"; } > "$RUN_DIR/config.textproto.tmp" ||
+    { echo "launch-local: --python_env $PYENV: could not describe the game" >&2; exit 2; }
+  mv "$RUN_DIR/config.textproto.tmp" "$RUN_DIR/config.textproto"
+  COMMON=("--config=$RUN_DIR/config.textproto")
+  echo "launch-local: $PYENV as the external game '$GAME_NAME' ($RUN_DIR/config.textproto)"
+fi
 OVERRIDES="checkpoint.dir=$RUN_DIR/checkpoints"
 [[ -n "$SET" ]] && OVERRIDES="$OVERRIDES,$SET"
 COMMON+=("--set=$OVERRIDES")
@@ -161,7 +185,17 @@ for i in $(seq 1 "$ACTORS"); do
     ((SECURE)) && ARGS+=("--tokens_file=$CRED/tokens.txt")
   fi
   rm -f "$RUN_DIR/actor-$i.http_port"
-  "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
+  if [[ -n "$PYENV" ]]; then  # rmarl.Actor: the same config, credentials through it.
+    PYSET=$OVERRIDES
+    ((SECURE)) && PYSET+=",security.tls_cert=$CRED/actor.pem,security.tls_key=$CRED/actor.key"
+    ((SECURE)) && PYSET+=",security.tls_ca=$CRED/ca.pem,security.token_file=$CRED/actor-$i.token"
+    PYARGS=("$PYENV" "--config=$RUN_DIR/config.textproto" "--set=$PYSET" --replay="$REPLAY"
+            --learner="$LEARNER" --actor_id="$i")
+    [[ -n "$ENVS" ]] && PYARGS+=("--envs=$ENVS")
+    /usr/bin/python3 -m rmarl.launch actor "${PYARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
+  else
+    "${BINS[2]}" "${ARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
+  fi
   PIDS+=($!)
 done
 ACTOR_METRICS_URLS=""

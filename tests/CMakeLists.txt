@@ -34,7 +34,7 @@ endfunction()
 rmarl_gtest(envs_test
   SOURCES envs/world_test.cc envs/golden_test.cc envs/conformance_test.cc
           envs/reward_uncertainty_test.cc envs/vector_env_test.cc envs/bad_input_test.cc
-          envs/metrics_test.cc
+          envs/metrics_test.cc envs/continuous_actions_test.cc
   LIBS rmarl_envs_golden nlohmann_json::nlohmann_json
   DEFS RMARL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_compile_options(envs_test PRIVATE -ffp-contract=off)
@@ -122,7 +122,7 @@ if(RMARL_WITH_TORCH)
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
             learner/parallel_agents_test.cc models/models_test.cc
-    LIBS rmarl_learner)
+    LIBS rmarl_learner rmarl_eval)
 
   # The distributed service as real processes (replay, learner, actors) on loopback. Serial:
   # each test runs four processes on this 2-core machine.
@@ -154,6 +154,10 @@ if(RMARL_WITH_TORCH)
   rmarl_script_test(launch_local.tiny_run launch_local_test.sh 300 SERIAL)
   # rmarl's own game end to end: launch-local with its config, rmarlctl eval, Python.
   rmarl_script_test(own_game.end_to_end own_game_test.sh 300 SERIAL)
+  # README's game written in Python, trained by launch-local --python_env (rmarl.Actor).
+  if(RMARL_PYTHON_BUILT)
+    rmarl_script_test(launch_local.python_env python_env_test.sh 300 SERIAL)
+  endif()
   # The same with the replay server hosted by the learner (--host_replay).
   rmarl_script_test(launch_local.host_replay launch_local_test.sh 300 SERIAL ARGS --host_replay)
   # The paper reproduction and the nature study in --quick mode: train, evaluate, report.

@@ -12,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "config/config.h"
 #include "models/checkpoint.h"
+#include "models/action_head.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
 #include "base/status_macros.h"
@@ -31,9 +32,7 @@ absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::Scen
         absl::StrCat(dir, ": not a training run (needs config.textproto and algorithm.ckpt)"));
   }
   RMARL_ASSIGN_OR_RETURN(run.config, LoadCompleteExperimentConfig(config_path));
-  RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
-                         envs::CreateScenario(run.config.env().scenario()));
-  const envs::ScenarioInfo& info = scenario->info();
+  RMARL_ASSIGN_OR_RETURN(const envs::ScenarioInfo info, GameInfoFor(run.config.env()));
   if (expect != nullptr && info.name != expect->name) {
     return absl::InvalidArgumentError(
         absl::StrCat(dir, ": a run of ", info.name, ", the other team's run is ", expect->name,
@@ -68,14 +67,17 @@ absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::Scen
 
 namespace {
 
-// Plays o.episodes episodes with `policy` (one network per agent) and returns, per episode,
+// Plays o.episodes episodes with `policy` (one network per agent; `box`: continuous actions,
+// sampled with `sigma`) and returns, per episode,
 // the scenario's metrics then the agents' and (if any) the adversaries' team true returns.
 absl::StatusOr<std::vector<std::vector<double>>> Rollout(const EvalOptions& o,
                                                          const envs::ScenarioInfo& info,
                                                          envs::VectorEnv& vec,
-                                                         const std::vector<models::Mlp*>& policy) {
+                                                         const std::vector<models::Mlp*>& policy,
+                                                         bool box, double sigma) {
   const int n = info.num_agents(), k = vec.num_envs();
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(o.seed * 7919 + 3);
+  at::Generator gaussian = at::make_generator<at::CPUGeneratorImpl>(o.seed * 104729 + 5);
   const models::NoiseSource noise = models::UniformNoise(gen);
   torch::InferenceMode guard;
   std::vector<std::vector<double>> values;
@@ -87,9 +89,12 @@ absl::StatusOr<std::vector<std::vector<double>>> Rollout(const EvalOptions& o,
       obs[i].assign(vec.obs(i).begin(), vec.obs(i).end());
       const torch::Tensor x = torch::from_blob(obs[i].data(), {k, info.agents[i].obs_dim});
       const torch::Tensor logits = (*policy[i])->forward(x);
+      const models::ActionSpec spec{box ? models::ActionKind::kBox
+                                        : models::ActionKind::kCategorical,
+                                    info.agents[i].part_dims()};
       const torch::Tensor a =
-          (o.sample ? models::GumbelSoftmax(logits, noise, info.agents[i].part_dims())
-                    : models::Softmax(logits, info.agents[i].part_dims()))
+          (o.sample ? models::ExploringAction(logits, spec, noise, gaussian, sigma)
+                    : models::DeterministicAction(logits, spec))
               .contiguous();
       actions[i].assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
       spans.emplace_back(actions[i]);
@@ -135,6 +140,11 @@ absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   if (o.episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
   if (o.envs < 1) return absl::InvalidArgumentError("--envs: must be >= 1");
   RMARL_ASSIGN_OR_RETURN(Run agents, LoadRunActors(o.agents_run, nullptr));
+  if (IsExternalGame(agents.config)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        o.agents_run, ": trained on the external game '", agents.config.env().scenario(),
+        "', which only its Python code can play: evaluate it with rmarl.Policy.load(run_dir)"));
+  }
   RMARL_ASSIGN_OR_RETURN(std::unique_ptr<envs::Scenario> scenario,
                          envs::CreateScenario(agents.config.env().scenario()));
   const envs::ScenarioInfo& info = scenario->info();
@@ -142,6 +152,13 @@ absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   const bool same = o.adversaries_run.empty() || o.adversaries_run == o.agents_run;
   if (!same) {
     RMARL_ASSIGN_OR_RETURN(adversaries, LoadRunActors(o.adversaries_run, &info));
+    if (adversaries.config.env().action_space() != agents.config.env().action_space()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--adversaries_run: its env.action_space is ",
+          v1::ActionSpace_Name(adversaries.config.env().action_space()), ", the agents' run's is ",
+          v1::ActionSpace_Name(agents.config.env().action_space()),
+          " (both teams must play one action space)"));
+    }
   }
   envs::EnvOptions env_options = EnvOptionsFor(agents.config);
   if (o.lambda >= 0) env_options.reward_uncertainty.lambda = o.lambda;
@@ -152,8 +169,12 @@ absl::StatusOr<EvalResult> Evaluate(const EvalOptions& o) {
   for (int i = 0; i < info.num_agents(); ++i) {
     policy[i] = info.agents[i].adversary && !same ? &adversaries.actors[i] : &agents.actors[i];
   }
-  RMARL_ASSIGN_OR_RETURN(const std::vector<std::vector<double>> values,
-                         Rollout(o, info, *vec, policy));
+  // Continuous runs sample with the exploration sigma their actors ended on.
+  const v1::ExplorationConfig& x = agents.config.algorithm().exploration();
+  const double sigma = x.decay_env_steps() > 0 ? x.final_noise_scale() : x.noise_scale();
+  RMARL_ASSIGN_OR_RETURN(
+      const std::vector<std::vector<double>> values,
+      Rollout(o, info, *vec, policy, agents.config.env().action_space() == v1::CONTINUOUS, sigma));
   EvalResult r;
   r.scenario = info.name;
   r.episodes = o.episodes;

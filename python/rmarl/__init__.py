@@ -23,7 +23,8 @@ import numpy as np
 
 from . import _rmarl
 
-__all__ = ["parallel_env", "ParallelEnv", "VectorEnv", "Policy", "evaluate", "scenarios", "Box"]
+__all__ = ["parallel_env", "ParallelEnv", "VectorEnv", "Policy", "evaluate", "scenarios", "Box",
+           "Discrete", "Actor", "external_config", "read_replay_checkpoint", "derive_seed"]
 
 ACTION_DIM = 5  # The movement part: [no-op, +x, -x, +y, -y], MPE's real action vector.
 
@@ -72,6 +73,37 @@ class Box:
         return f"Box({self.low.flat[0]}, {self.high.flat[0]}, {self.shape}, {self.dtype})"
 
 
+class Discrete:
+    """A minimal stand-in for ``gymnasium.spaces.Discrete`` (for games written without
+    gymnasium): ``n``, ``start``, ``shape == ()``, ``sample()``, ``contains(x)``, ``seed()``."""
+
+    def __init__(self, n: int, start: int = 0):
+        if int(n) < 1:
+            raise ValueError(f"n: {n} < 1")
+        self.n, self.start, self.shape, self.dtype = int(n), int(start), (), np.dtype(np.int64)
+        self._rng = np.random.default_rng()
+
+    def seed(self, seed: Optional[int] = None) -> List[int]:
+        self._rng = np.random.default_rng(seed)
+        return [seed]
+
+    def sample(self) -> int:
+        return self.start + int(self._rng.integers(self.n))
+
+    def contains(self, x: Any) -> bool:
+        return (isinstance(x, (int, np.integer)) and not isinstance(x, bool)
+                and self.start <= int(x) < self.start + self.n)
+
+    def __contains__(self, x: Any) -> bool:
+        return self.contains(x)
+
+    def __eq__(self, other: Any) -> bool:
+        return isinstance(other, Discrete) and (self.n, self.start) == (other.n, other.start)
+
+    def __repr__(self) -> str:
+        return f"Discrete({self.n}, start={self.start})"
+
+
 def _box(low: float, high: float, shape: Tuple[int, ...], dtype) -> Any:
     try:
         import gymnasium  # Optional: not a dependency.
@@ -105,8 +137,11 @@ class ParallelEnv:
     """
 
     def __init__(self, name: str, lam: float = 0.0, kappa: float = 2.0, max_cycles: int = 25,
-                 seed: Optional[int] = None, obs_dtype=np.float32):
-        self._env = _rmarl.Env(name, float(lam), float(kappa), int(max_cycles))
+                 seed: Optional[int] = None, obs_dtype=np.float32,
+                 continuous_actions: bool = False):
+        self._env = _rmarl.Env(name, float(lam), float(kappa), int(max_cycles),
+                               bool(continuous_actions))
+        self.continuous_actions = bool(continuous_actions)
         info = self._env.info()
         self._info = info
         self._f64 = np.dtype(obs_dtype) == np.float64
@@ -214,13 +249,17 @@ class ParallelEnv:
 
 
 def parallel_env(name: str, *, lam: float = 0.0, kappa: float = 2.0, max_cycles: int = 25,
-                 seed: Optional[int] = None, obs_dtype=np.float32) -> ParallelEnv:
+                 seed: Optional[int] = None, obs_dtype=np.float32,
+                 continuous_actions: bool = False) -> ParallelEnv:
     """A game with PettingZoo's Parallel API. ``lam`` is the reward uncertainty level (the
     paper's lambda), ``kappa`` its truncation; ``obs_dtype=np.float64`` returns the engine's
     double observations (what OpenAI's MPE returns), float32 (the default) what PettingZoo's
-    MPE returns. Unknown names raise ValueError listing the valid ones."""
+    MPE returns. ``continuous_actions=True`` is PettingZoo MPE's flag: every action value
+    must lie in the ``Box(0, 1)`` (a value outside raises ValueError naming agent and index);
+    the decoding is the same as for the soft one-hot vectors of the default. Unknown names
+    raise ValueError listing the valid ones."""
     return ParallelEnv(name, lam=lam, kappa=kappa, max_cycles=max_cycles, seed=seed,
-                       obs_dtype=obs_dtype)
+                       obs_dtype=obs_dtype, continuous_actions=continuous_actions)
 
 
 class VectorEnv:
@@ -242,11 +281,11 @@ class VectorEnv:
     """
 
     def __init__(self, name: str, num_envs: int, *, lam: float = 0.0, kappa: float = 2.0,
-                 max_cycles: int = 25, seed: int = 0):
+                 max_cycles: int = 25, seed: int = 0, continuous_actions: bool = False):
         if int(seed) < 0:
             raise ValueError(f"seed: {seed} < 0")
         self._vec = _rmarl.VectorEnv(name, int(num_envs), float(lam), float(kappa),
-                                     int(max_cycles), int(seed))
+                                     int(max_cycles), int(seed), bool(continuous_actions))
         info = self._vec.info()
         self.scenario: str = info["name"]
         self.agents: List[str] = list(info["agents"])
@@ -318,6 +357,7 @@ class Policy:
         self.scenario: str = info["name"]
         self.agents: List[str] = list(info["agents"])
         self.obs_dims: List[int] = list(info["obs_dims"])
+        self.action_space: str = info["action_space"]  # "DISCRETE" or "CONTINUOUS"
         self.lam: float = impl.lam()
 
     @staticmethod
@@ -330,9 +370,11 @@ class Policy:
     def act(self, observations: ObsBatch, deterministic: bool = True):
         """Actions for a batch: ``observations`` is a dict agent -> ``[K, obs_dim]`` (or one
         ``[obs_dim]`` observation) float32 array, or a sequence in agent order (what
-        ``VectorEnv`` returns). Returns the same structure of ``[K, 5]`` (or ``[5]``) arrays:
-        the softmax of the actor's logits when deterministic (what ``rmarlctl eval`` plays),
-        else a Gumbel-softmax sample (what actors explore with)."""
+        ``VectorEnv`` returns). Returns the same structure of ``[K, action_dim]`` (or
+        ``[action_dim]``) arrays. DISCRETE runs: the softmax of the actor's logits per action
+        part when deterministic (what ``rmarlctl eval`` plays), else a Gumbel-softmax sample
+        (what actors explore with). CONTINUOUS runs: the squashed output, else it plus the
+        run's Gaussian exploration noise, clipped to [0, 1]."""
         as_dict = isinstance(observations, Mapping)
         if as_dict:
             missing = [a for a in self.agents if a not in observations]
@@ -359,3 +401,6 @@ def evaluate(agents_run: str, adversaries_run: Optional[str] = None, lam: Option
     return _rmarl.evaluate(str(agents_run), "" if adversaries_run is None else str(adversaries_run),
                            -1.0 if lam is None else float(lam), int(episodes), int(seed),
                            bool(sample))
+
+
+from .actor import Actor, derive_seed, external_config, read_replay_checkpoint  # noqa: E402

@@ -18,9 +18,12 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "config/config.h"
 #include "envs/env.h"
+#include "python/src/actor_binding.h"
 #include "envs/scenario.h"
 #include "envs/vector_env.h"
+#include "models/action_head.h"
 #include "models/gumbel.h"
 #include "tools/eval.h"
 #include "tools/run_actors.h"
@@ -48,9 +51,10 @@ void Check(const absl::Status& s) {
   if (!s.ok()) Raise(s);
 }
 
-envs::EnvOptions Options(double lam, double kappa, int max_cycles) {
+envs::EnvOptions Options(double lam, double kappa, int max_cycles, bool continuous) {
   envs::EnvOptions o;
   o.episode_limit = max_cycles;
+  o.continuous_actions = continuous;
   o.reward_uncertainty.lambda = lam;
   o.reward_uncertainty.kappa = kappa;
   if (max_cycles < 1) throw py::value_error(absl::StrCat("max_cycles: ", max_cycles, " < 1"));
@@ -66,6 +70,10 @@ envs::EnvOptions Options(double lam, double kappa, int max_cycles) {
 // PettingZoo's MPE names: adversary_<k> and agent_<k>, numbered within each role.
 std::vector<std::string> AgentNames(const envs::ScenarioInfo& info) {
   std::vector<std::string> names;
+  if (!envs::CreateScenario(info.name).ok()) {  // An external game: its own agent ids.
+    for (const envs::AgentInfo& a : info.agents) names.push_back(a.name);
+    return names;
+  }
   int adversaries = 0, agents = 0;
   for (const envs::AgentInfo& a : info.agents) {
     names.push_back(a.adversary ? absl::StrCat("adversary_", adversaries++)
@@ -194,9 +202,9 @@ envs::WorldState ReadState(const py::dict& state) {
 // One game (rmarl.parallel_env builds on it).
 class Env {
  public:
-  Env(const std::string& scenario, double lam, double kappa, int max_cycles) {
+  Env(const std::string& scenario, double lam, double kappa, int max_cycles, bool continuous) {
     absl::StatusOr<std::unique_ptr<envs::Env>> e =
-        envs::Env::Create(scenario, Options(lam, kappa, max_cycles));
+        envs::Env::Create(scenario, Options(lam, kappa, max_cycles, continuous));
     Check(e.status());
     env_ = *std::move(e);
   }
@@ -259,10 +267,11 @@ class Env {
 class VectorEnv {
  public:
   VectorEnv(const std::string& scenario, int num_envs, double lam, double kappa, int max_cycles,
-            uint64_t seed) {
+            uint64_t seed, bool continuous) {
     if (num_envs < 1) throw py::value_error(absl::StrCat("num_envs: ", num_envs, " < 1"));
     absl::StatusOr<std::unique_ptr<envs::VectorEnv>> v =
-        envs::VectorEnv::Create(scenario, num_envs, seed, Options(lam, kappa, max_cycles));
+        envs::VectorEnv::Create(scenario, num_envs, seed,
+                                Options(lam, kappa, max_cycles, continuous));
     Check(v.status());
     vec_ = *std::move(v);
     for (const envs::AgentInfo& a : vec_->info().agents) {
@@ -365,16 +374,31 @@ py::array FlagView(const py::object& self, bool time_limits) {
 class Policy {
  public:
   explicit Policy(const std::string& run_dir, uint64_t seed)
-      : generator_(at::make_generator<at::CPUGeneratorImpl>(seed)) {
+      : generator_(at::make_generator<at::CPUGeneratorImpl>(seed)),
+        gaussian_(at::make_generator<at::CPUGeneratorImpl>(seed * 104729 + 5)) {
     absl::StatusOr<tools::RunActors> r = tools::LoadRunActors(run_dir);
     Check(r.status());
     run_ = *std::move(r);
-    absl::StatusOr<std::unique_ptr<envs::Scenario>> s =
-        envs::CreateScenario(run_.config.env().scenario());
-    Check(s.status());
-    scenario_ = *std::move(s);
+    absl::StatusOr<envs::ScenarioInfo> info = GameInfoFor(run_.config.env());
+    Check(info.status());
+    info_ = *std::move(info);
+    absl::StatusOr<v1::Schema> schema = SchemaFor(run_.config);
+    Check(schema.status());
+    schema_ = *std::move(schema);
   }
-  py::dict info() const { return InfoDict(scenario_->info()); }
+  py::dict info() const {
+    py::dict d = InfoDict(info_);
+    std::vector<std::string> spaces;
+    for (const v1::AgentSchema& a : schema_.agents()) {
+      spaces.push_back(v1::ActionSpace_Name(a.action_space()));
+    }
+    d["action_spaces"] = spaces;
+    // One kind for the whole run, or "MIXED" (external games state each agent's).
+    bool same = true;
+    for (const std::string& k : spaces) same = same && k == spaces.front();
+    d["action_space"] = same && !spaces.empty() ? spaces.front() : std::string("MIXED");
+    return d;
+  }
   double lam() const { return run_.config.env().reward_uncertainty().lambda(); }
   std::string algorithm(bool adversary) const {
     return v1::Algorithm_Name(adversary ? run_.config.algorithm().adversaries()
@@ -383,7 +407,7 @@ class Policy {
   // observations: one float32 [K, obs_dim_i] array per agent -> one float32 [K, action_dim_i]
   // per agent (one softmax per action part).
   py::list act(const py::list& observations, bool deterministic) {
-    const envs::ScenarioInfo& info = scenario_->info();
+    const envs::ScenarioInfo& info = info_;
     const int n = info.num_agents();
     if (static_cast<int>(observations.size()) != n) {
       throw py::value_error(absl::StrCat("observations: ", observations.size(),
@@ -407,8 +431,8 @@ class Policy {
           torch::from_blob(const_cast<float*>(obs[i].data()), {k, info.agents[i].obs_dim});
       const torch::Tensor logits = run_.actors[i]->forward(x);
       const torch::Tensor a =
-          (deterministic ? models::Softmax(logits, info.agents[i].part_dims())
-                         : models::GumbelSoftmax(logits, noise, info.agents[i].part_dims()))
+          (deterministic ? models::DeterministicAction(logits, Spec(i))
+                         : models::ExploringAction(logits, Spec(i), noise, gaussian_, Sigma()))
               .contiguous();
       py::array_t<float> result({k, static_cast<py::ssize_t>(a.size(1))});
       std::memcpy(result.mutable_data(), a.data_ptr<float>(), a.numel() * sizeof(float));
@@ -418,9 +442,21 @@ class Policy {
   }
 
  private:
+  models::ActionSpec Spec(int i) const {
+    const bool box = schema_.agents(i).action_space() == v1::CONTINUOUS;
+    return {box ? models::ActionKind::kBox : models::ActionKind::kCategorical,
+            info_.agents[i].part_dims()};
+  }
+  // The exploration sigma the run's actors ended on (continuous runs).
+  double Sigma() const {
+    const v1::ExplorationConfig& x = run_.config.algorithm().exploration();
+    return x.decay_env_steps() > 0 ? x.final_noise_scale() : x.noise_scale();
+  }
+
   tools::RunActors run_;
-  std::unique_ptr<envs::Scenario> scenario_;
-  at::Generator generator_;
+  envs::ScenarioInfo info_;
+  v1::Schema schema_;
+  at::Generator generator_, gaussian_;
 };
 
 py::dict Evaluate(const std::string& agents_run, const std::string& adversaries_run, double lam,
@@ -460,6 +496,7 @@ py::dict Evaluate(const std::string& agents_run, const std::string& adversaries_
 PYBIND11_MODULE(_rmarl, m) {
   using namespace rmarl::python;
   m.doc() = "rmarl's C++ engine, policies and evaluation (use the rmarl package's API)";
+  BindActor(m);
   m.def("scenarios", [] {
     std::vector<std::pair<std::string, std::string>> out;
     for (const std::string& name : rmarl::envs::RegisteredScenarios()) {
@@ -469,8 +506,9 @@ PYBIND11_MODULE(_rmarl, m) {
     return out;
   });
   py::class_<Env>(m, "Env")
-      .def(py::init<const std::string&, double, double, int>(), py::arg("scenario"),
-           py::arg("lam"), py::arg("kappa"), py::arg("max_cycles"))
+      .def(py::init<const std::string&, double, double, int, bool>(), py::arg("scenario"),
+           py::arg("lam"), py::arg("kappa"), py::arg("max_cycles"),
+           py::arg("continuous") = false)
       .def("info", &Env::info)
       .def("reset", &Env::reset, py::arg("seed"))
       .def("reset_next", &Env::reset_next)
@@ -484,9 +522,9 @@ PYBIND11_MODULE(_rmarl, m) {
       .def("steps", &Env::steps)
       .def("time_limit_reached", &Env::time_limit_reached);
   py::class_<VectorEnv>(m, "VectorEnv")
-      .def(py::init<const std::string&, int, double, double, int, uint64_t>(),
+      .def(py::init<const std::string&, int, double, double, int, uint64_t, bool>(),
            py::arg("scenario"), py::arg("num_envs"), py::arg("lam"), py::arg("kappa"),
-           py::arg("max_cycles"), py::arg("seed"))
+           py::arg("max_cycles"), py::arg("seed"), py::arg("continuous") = false)
       .def("info", [](const VectorEnv& v) { return InfoDict(v.vec().info()); })
       .def_property_readonly("num_envs", [](const VectorEnv& v) { return v.vec().num_envs(); })
       .def_property_readonly("closed", &VectorEnv::closed)

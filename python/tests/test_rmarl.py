@@ -313,3 +313,44 @@ def test_vector_env_takes_each_agents_own_action_width():
     env.reset(seed=1)
     with pytest.raises(ValueError, match=r"actions\['agent_0'\]: shape \(5,\), want \(3,\)"):
         env.step({"agent_0": np.zeros(5, np.float32), "agent_1": np.zeros(5, np.float32)})
+
+
+def test_continuous_actions_env_and_policy(tmp_path):
+    """PettingZoo MPE's continuous_actions: the same episode as the soft vectors' path for the
+    same box points, values outside Box(0, 1) refused naming agent and index; a CONTINUOUS run's
+    Policy returns box actions (deterministic: the squash; sampled: noisy, still in the box)."""
+    soft = rmarl.parallel_env("simple_speaker_listener", seed=4)
+    box = rmarl.parallel_env("simple_speaker_listener", seed=4, continuous_actions=True)
+    o1, _ = soft.reset()
+    o2, _ = box.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        acts = {a: rng.random(box.action_space(a).shape, dtype=np.float32) for a in box.agents}
+        o1, r1, *_ = soft.step(acts)
+        o2, r2, *_ = box.step(acts)
+        assert r1 == r2 and all(np.array_equal(o1[a], o2[a]) for a in o1)
+    bad = {a: np.full(box.action_space(a).shape, 0.5, np.float32) for a in box.agents}
+    bad["agent_1"][2] = 1.25
+    with pytest.raises(ValueError, match=r"agent 1 index 2 is 1.25, outside the action box"):
+        box.step(bad)
+    soft.step(bad)  # The soft-vector path takes any finite value.
+
+    run = tmp_path / "cont"
+    subprocess.run([os.path.join(BUILD, "learner", "rmarl-train"), f"--run_dir={run}",
+                    "--episodes=40", "--log_every=40",
+                    "--set=env.scenario=simple_push,env.action_space=CONTINUOUS,seed=3,"
+                    "algorithm.batch_size=32,algorithm.learning_starts=64"],
+                   check=True, capture_output=True, timeout=300)
+    pol = rmarl.Policy.load(str(run))
+    assert pol.action_space == "CONTINUOUS"
+    vec = rmarl.VectorEnv("simple_push", 16, seed=1, continuous_actions=True)
+    obs = vec.reset(seed=1)
+    det = pol.act(obs)
+    assert all(np.array_equal(x, y) for x, y in zip(det, pol.act(obs)))
+    for x in det:
+        assert x.shape == (16, 5) and ((x > 0) & (x < 1)).all()
+        assert not np.allclose(x.sum(axis=1), 1.0)  # Not a softmax.
+    sampled = pol.act(obs, deterministic=False)
+    for x, d in zip(sampled, det):
+        assert ((x >= 0) & (x <= 1)).all() and not np.array_equal(x, d)
+    vec.step(sampled)

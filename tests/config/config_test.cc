@@ -101,6 +101,14 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"limits { max_abs_value: inf }", "limits.max_abs_value"},
       {"limits { max_sequence_gap: 0 }", "limits.max_sequence_gap"},
       {"replay { rate_limiter { timeout_ms: 120000 } }", "replay.rate_limiter.timeout_ms"},
+      {"algorithm { exploration { noise_scale: -0.1 } }", "algorithm.exploration.noise_scale"},
+      {"algorithm { exploration { noise_scale: nan } }", "algorithm.exploration.noise_scale"},
+      {"algorithm { exploration { final_noise_scale: -1 } }",
+       "algorithm.exploration.final_noise_scale"},
+      {"algorithm { exploration { decay_env_steps: -5 } }",
+       "algorithm.exploration.decay_env_steps"},
+      {"env { action_space: CONTINUOUS } algorithm { agents: RMADDPG nature_form: MODEL_BALL }",
+       "algorithm.nature_form"},
   };
   for (const auto& [text, field] : cases) {
     EXPECT_THAT(ParseExperimentConfig(text), StatusIs(kInvalid, HasSubstr(field + ":"))) << text;
@@ -154,6 +162,33 @@ TEST(ConfigTest, RunDirectoryConfigsKeepZeroValuesThatDifferFromTheDefaults) {
   EXPECT_EQ(ConfigToText(*back), text);
   // Read over the defaults, the same text would mean lambda 1: the trap the function avoids.
   EXPECT_EQ(ParseExperimentConfig(text)->env().reward_uncertainty().lambda(), 1.0);
+}
+
+// The action space is the config's and the schema's: DISCRETE by default, CONTINUOUS on
+// request, an unknown number refused; exploration's sigma 0 survives the run directory.
+TEST(ConfigTest, TheActionSpaceReachesTheSchemaAndTheEnvOptions) {
+  const v1::ExperimentConfig d = *ParseExperimentConfig("");
+  EXPECT_EQ(d.env().action_space(), v1::DISCRETE);
+  EXPECT_EQ(d.algorithm().exploration().noise_scale(), 0.1);
+  EXPECT_FALSE(EnvOptionsFor(d).continuous_actions);
+  const v1::Schema discrete = *SchemaFor(d);
+  ASSERT_EQ(discrete.agents_size(), 3);
+  for (const v1::AgentSchema& a : discrete.agents()) EXPECT_EQ(a.action_space(), v1::DISCRETE);
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "env { scenario: 'simple_speaker_listener' action_space: CONTINUOUS }",
+      {"algorithm.exploration.noise_scale=0"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_TRUE(EnvOptionsFor(*c).continuous_actions);
+  const v1::Schema schema = *SchemaFor(*c);
+  ASSERT_EQ(schema.agents_size(), 2);
+  for (const v1::AgentSchema& a : schema.agents()) EXPECT_EQ(a.action_space(), v1::CONTINUOUS);
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(*c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->env().action_space(), v1::CONTINUOUS);
+  EXPECT_EQ(back->algorithm().exploration().noise_scale(), 0.0);
+  v1::ExperimentConfig bad = d;
+  bad.mutable_env()->set_action_space(static_cast<v1::ActionSpace>(7));
+  EXPECT_THAT(ValidateExperimentConfig(bad), StatusIs(kInvalid, HasSubstr("env.action_space")));
 }
 
 TEST(ConfigTest, ARunDirectoryConfigWithSomeLimitsGetsTheDefaultsOfTheOthers) {

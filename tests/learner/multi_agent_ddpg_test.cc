@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "models/gumbel.h"
 #include "models/networks.h"
@@ -159,25 +160,15 @@ TEST(MaddpgTest, BothStepsTakeTheGradientsOfLibTorchAutograd) {
   }
 }
 
-// Agents of different widths, one with an action of two parts (movement 5 + communication 3,
-// each its own Gumbel-softmax): both steps of every agent against autograd of their losses,
-// the critic seeing the concatenation of all actions.
-TEST(MaddpgTest, ActionsWithPartsAndUnequalWidthsTakeTheGradientsOfAutograd) {
-  DdpgOptions o;
-  o.obs_dims = {3, 4};
-  o.action_parts = {{5, 3}, {5}};
-  o.hidden = 8;
-  o.grad_clip_norm = 1e9;
-  o.noise = [](at::IntArrayRef shape) {
-    int64_t n = 1;
-    for (int64_t d : shape) n *= d;
-    return torch::linspace(0.03, 0.96, n).view(shape);
-  };
+// One sequential round of two agents (obs 3 and 4, actions 8 and 5 wide) against autograd of
+// its losses through LibTorch's own layers: agent 0's critic step, and both actor steps (each
+// through the critic as its own step left it). `act(i, z)` is agent i's action of its logits
+// z as the reference computes it; `after_update` runs right after the round.
+void ExpectARoundOfAutogradsGradients(
+    const DdpgOptions& o, const Batch& b,
+    const std::function<torch::Tensor(int, const torch::Tensor&)>& act,
+    const std::function<void()>& after_update) {
   auto algo = *MultiAgentDdpg::Create(o);
-  EXPECT_EQ(algo->actor(0)->options().out, 8);
-  EXPECT_EQ(algo->critic(0)->options().in, 3 + 4 + 8 + 5);
-  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(21);
-  const Batch b = RandomBatch(gen, o.obs_dims, 16, {8, 5});
   auto copy = [&](models::Mlp& from) {
     models::Mlp to(models::MlpOptions(from->options()));
     models::CopyParameters(*from, *to);
@@ -191,27 +182,17 @@ TEST(MaddpgTest, ActionsWithPartsAndUnequalWidthsTakeTheGradientsOfAutograd) {
     target_actor.push_back(copy(algo->target_actor(i)));
   }
   // Sequential rounds: agent 1's target sees agent 0's soft-updated targets, so only agent 0's
-  // critic target is recomputed from the copies; agent 1's actor step is checked through the
-  // critic as its own step left it.
+  // critic target is recomputed from the copies.
   const UpdateStats stats = algo->Update({b});
-  auto act = [&](const torch::Tensor& z, const models::ActionParts& parts) {
-    const torch::Tensor u = o.noise(z.sizes());
-    std::vector<torch::Tensor> out;
-    int64_t at = 0;
-    for (int64_t p : parts) {
-      out.push_back(models::ReferenceGumbelSoftmax(z.narrow(1, at, p), u.narrow(1, at, p)));
-      at += p;
-    }
-    return torch::cat(out, 1);
-  };
+  after_update();
   torch::Tensor y;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor next = torch::cat(
-        {b.agents[0].next_obs, b.agents[1].next_obs,
-         act(target_actor[0]->ReferenceForward(b.agents[0].next_obs), {5, 3}),
-         act(target_actor[1]->ReferenceForward(b.agents[1].next_obs), {5})},
-        1);
+    const torch::Tensor next =
+        torch::cat({b.agents[0].next_obs, b.agents[1].next_obs,
+                    act(0, target_actor[0]->ReferenceForward(b.agents[0].next_obs)),
+                    act(1, target_actor[1]->ReferenceForward(b.agents[1].next_obs))},
+                   1);
     y = b.agents[0].reward + 0.95 * target_critic[0]->ReferenceForward(next).squeeze(-1);
   }
   critic[0]->ZeroGrad();
@@ -226,12 +207,7 @@ TEST(MaddpgTest, ActionsWithPartsAndUnequalWidthsTakeTheGradientsOfAutograd) {
     models::Mlp stepped = copy(algo->critic(i));
     actor[i]->ZeroGrad();
     const torch::Tensor logits = actor[i]->ReferenceForward(b.agents[i].obs);
-    const torch::Tensor policy = act(logits, i == 0 ? models::ActionParts{5, 3} : models::ActionParts{5});
-    // The policy's parts each lie on their simplex.
-    if (i == 0) {
-      EXPECT_TRUE(torch::allclose(policy.narrow(1, 0, 5).sum(1), torch::ones({16}), 1e-5, 1e-6));
-      EXPECT_TRUE(torch::allclose(policy.narrow(1, 5, 3).sum(1), torch::ones({16}), 1e-5, 1e-6));
-    }
+    const torch::Tensor policy = act(i, logits);
     const torch::Tensor joint =
         i == 0 ? torch::cat({b.agents[0].obs, b.agents[1].obs, policy, b.agents[1].action}, 1)
                : torch::cat({b.agents[0].obs, b.agents[1].obs, b.agents[0].action, policy}, 1);
@@ -242,6 +218,89 @@ TEST(MaddpgTest, ActionsWithPartsAndUnequalWidthsTakeTheGradientsOfAutograd) {
     EXPECT_TRUE(torch::allclose(algo->actor(i)->flat_grad(), actor[i]->flat_grad(), 1e-4, 1e-6));
     EXPECT_GT(actor[i]->flat_grad().abs().sum().item<float>(), 0.0f);
   }
+}
+
+models::NoiseSource Linspace(int* calls = nullptr) {
+  return [calls](at::IntArrayRef shape) {
+    if (calls != nullptr) ++*calls;
+    int64_t n = 1;
+    for (int64_t d : shape) n *= d;
+    return torch::linspace(0.03, 0.96, n).view(shape);
+  };
+}
+
+// Agents of different widths, one with an action of two parts (movement 5 + communication 3,
+// each its own Gumbel-softmax): both steps of every agent against autograd of their losses,
+// the critic seeing the concatenation of all actions.
+TEST(MaddpgTest, ActionsWithPartsAndUnequalWidthsTakeTheGradientsOfAutograd) {
+  DdpgOptions o;
+  o.obs_dims = {3, 4};
+  o.action_parts = {{5, 3}, {5}};
+  o.hidden = 8;
+  o.grad_clip_norm = 1e9;
+  o.noise = Linspace();
+  {
+    auto algo = *MultiAgentDdpg::Create(o);
+    EXPECT_EQ(algo->actor(0)->options().out, 8);
+    EXPECT_EQ(algo->critic(0)->options().in, 3 + 4 + 8 + 5);
+  }
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(21);
+  const Batch b = RandomBatch(gen, o.obs_dims, 16, {8, 5});
+  auto act = [&](int i, const torch::Tensor& z) {
+    const models::ActionParts parts = i == 0 ? models::ActionParts{5, 3} : models::ActionParts{5};
+    const torch::Tensor u = o.noise(z.sizes());
+    std::vector<torch::Tensor> out;
+    int64_t at = 0;
+    for (int64_t p : parts) {
+      out.push_back(models::ReferenceGumbelSoftmax(z.narrow(1, at, p), u.narrow(1, at, p)));
+      at += p;
+    }
+    const torch::Tensor a = torch::cat(out, 1);
+    if (i == 0) {  // The policy's parts each lie on their simplex.
+      EXPECT_TRUE(torch::allclose(a.narrow(1, 0, 5).sum(1), torch::ones({16}), 1e-5, 1e-6));
+      EXPECT_TRUE(torch::allclose(a.narrow(1, 5, 3).sum(1), torch::ones({16}), 1e-5, 1e-6));
+    }
+    return a;
+  };
+  ExpectARoundOfAutogradsGradients(o, b, act, [] {});
+}
+
+// A continuous agent (a box of 5 + 3 values, the squash sigmoid(z), no noise) beside a
+// categorical one: both steps of every agent against autograd of their losses, the actor's
+// gradient going through the squash.
+TEST(MaddpgTest, ContinuousActionsTakeTheGradientsOfAutogradThroughTheSquash) {
+  DdpgOptions o;
+  o.obs_dims = {3, 4};
+  o.action_parts = {{5, 3}, {5}};
+  o.continuous = {true, false};
+  o.hidden = 8;
+  o.grad_clip_norm = 1e9;
+  int calls = 0;
+  o.noise = Linspace(&calls);
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(22);
+  Batch b = RandomBatch(gen, o.obs_dims, 16, {8, 5});
+  b.agents[0].action = torch::rand({16, 8}, gen);  // Box actions, as an actor stores them.
+  auto act = [&](int i, const torch::Tensor& z) {
+    return i == 0 ? torch::sigmoid(z) : models::ReferenceGumbelSoftmax(z, o.noise(z.sizes()));
+  };
+  // Noise is drawn for the categorical agent's actions only: its target action in both
+  // agents' critic targets and its own actor loss.
+  ExpectARoundOfAutogradsGradients(o, b, act, [&calls] { EXPECT_EQ(calls, 3); });
+}
+
+TEST(MaddpgTest, ContinuousAgentsRefuseTheBallNatureAndFlagsOfAnotherCount) {
+  DdpgOptions o;
+  o.obs_dims = {3, 4};
+  o.continuous = {true};
+  EXPECT_THAT(MultiAgentDdpg::Create(o).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("action-space flags")));
+  o.continuous = {true, false};
+  o.rules = {Rule::kRmaddpg, Rule::kMaddpg};
+  o.nature_form = NatureForm::kModelBall;
+  EXPECT_THAT(MultiAgentDdpg::Create(o).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("MODEL_BALL")));
+  o.nature_form = NatureForm::kModelBox;
+  EXPECT_TRUE(MultiAgentDdpg::Create(o).ok());
 }
 
 TEST(MaddpgTest, ActionLayoutsThatDoNotFitAreRefusedNamingTheAgent) {

@@ -4,8 +4,11 @@
 #include <filesystem>
 #include <tuple>
 #include <fstream>
+#include <random>
 
 #include "config/config.h"
+#include "envs/vector_env.h"
+#include "tools/eval.h"
 #include "envs/scenario.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -16,6 +19,8 @@ namespace {
 
 using ::rmarl::testing::StatusIs;
 using ::testing::HasSubstr;
+
+constexpr int64_t kContinuousLearningEpisodes = 8000;
 
 v1::ExperimentConfig Small(const std::string& scenario, const std::string& algorithm) {
   return *ParseExperimentConfig(
@@ -73,15 +78,18 @@ TEST(TrainerTest, MixedTeamsAndVectorEnvsRun) {
 // rmarl-train's engine on every registered game with each algorithm (both teams): the
 // reference schedule's rounds run, the game's own metrics head metrics.csv, a checkpoint is
 // written. Games with speaking agents train their comm parts as Gumbel-softmax parts.
+// Each also with CONTINUOUS actions (every part one box, squashed deterministic actors).
 class EveryGameTrainerTest
-    : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+    : public ::testing::TestWithParam<std::tuple<std::string, std::string, bool>> {};
 
 TEST_P(EveryGameTrainerTest, TrainsAndWritesTheGamesMetrics) {
-  const auto& [scenario, algorithm] = GetParam();
-  const std::string dir = ::testing::TempDir() + "rmarl_trainer_" + scenario + "_" + algorithm;
+  const auto& [scenario, algorithm, continuous] = GetParam();
+  const std::string dir = ::testing::TempDir() + "rmarl_trainer_" + scenario + "_" + algorithm +
+                          (continuous ? "_continuous" : "");
   std::filesystem::remove_all(dir);
   TrainerOptions o;
   o.config = Small(scenario, algorithm);
+  if (continuous) o.config.mutable_env()->set_action_space(v1::CONTINUOUS);
   o.config.mutable_env()->mutable_reward_uncertainty()->set_lambda(1.0);
   o.num_envs = 4;
   o.max_episodes = 40;  // 1000 env steps.
@@ -104,10 +112,76 @@ TEST_P(EveryGameTrainerTest, TrainsAndWritesTheGamesMetrics) {
 INSTANTIATE_TEST_SUITE_P(
     AllGames, EveryGameTrainerTest,
     ::testing::Combine(::testing::ValuesIn(envs::RegisteredScenarios()),
-                       ::testing::Values("MADDPG", "M3DDPG", "RMADDPG")),
+                       ::testing::Values("MADDPG", "M3DDPG", "RMADDPG"), ::testing::Bool()),
     [](const ::testing::TestParamInfo<EveryGameTrainerTest::ParamType>& p) {
-      return std::get<0>(p.param) + "_" + std::get<1>(p.param);
+      return std::get<0>(p.param) + "_" + std::get<1>(p.param) +
+             (std::get<2>(p.param) ? "_continuous" : "");
     });
+
+// A short MADDPG run with CONTINUOUS actions on simple_spread, then its deterministic team
+// against a team that plays uniform points of the box, on the same evaluation seeds. The
+// reward is minus the summed distance of each landmark to its nearest agent (minus
+// collisions); a random team jitters around its spawn points, so its distance is what the
+// spawn gives. The margin is fixed from that design before any run: a team that learned to
+// head for the landmarks removes at least a fifth of that distance (return >= 0.8 x the
+// random team's, both negative), and the two means are apart by more than their 95%
+// intervals.
+TEST(TrainerTest, ContinuousMaddpgLearnsSimpleSpreadClearlyAboveARandomTeam) {
+  const std::string dir = ::testing::TempDir() + "rmarl_trainer_continuous_learns";
+  std::filesystem::remove_all(dir);
+  TrainerOptions o;
+  o.config = *ParseExperimentConfig(
+      "", {"env.scenario=simple_spread", "env.action_space=CONTINUOUS",
+           "env.reward_uncertainty.lambda=0", "algorithm.agents=MADDPG",
+           "algorithm.adversaries=MADDPG", "replay.capacity=1000000"});
+  o.num_envs = 8;
+  o.max_episodes = kContinuousLearningEpisodes;
+  o.log_every_episodes = 500;
+  o.run_dir = dir;
+  auto trainer = Trainer::Create(o);
+  ASSERT_TRUE(trainer.ok()) << trainer.status();
+  ASSERT_TRUE((*trainer)->Run().ok());
+  tools::EvalOptions e;
+  e.agents_run = dir;
+  e.episodes = 400;
+  e.seed = 9;
+  absl::StatusOr<tools::EvalResult> trained = tools::Evaluate(e);
+  ASSERT_TRUE(trained.ok()) << trained.status();
+  double trained_mean = 0, trained_ci = 0;
+  for (const tools::MetricStat& m : trained->metrics) {
+    if (m.name == "agents_true_return") std::tie(trained_mean, trained_ci) = std::pair(m.mean, m.ci95);
+  }
+  // The random team, on the evaluation's seeds and env count.
+  envs::EnvOptions env_options;
+  env_options.continuous_actions = true;
+  auto vec = *envs::VectorEnv::Create("simple_spread", 100, e.seed, env_options);
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<double> returns;
+  while (returns.size() < 400) {
+    std::vector<std::vector<float>> actions(vec->num_agents());
+    std::vector<absl::Span<const float>> spans;
+    for (int i = 0; i < vec->num_agents(); ++i) {
+      for (int k = 0; k < 100 * vec->info().agents[i].action_dim; ++k) actions[i].push_back(unit(gen));
+      spans.emplace_back(actions[i]);
+    }
+    ASSERT_TRUE(vec->Step(spans).ok());
+    for (const envs::EpisodeSummary& ep : vec->TakeFinishedEpisodes()) {
+      double team = 0;
+      for (double r : ep.true_return) team += r;
+      returns.push_back(team);
+    }
+  }
+  double random_mean = 0, sq = 0;
+  for (double r : returns) random_mean += r / returns.size();
+  for (double r : returns) sq += (r - random_mean) * (r - random_mean);
+  const double random_ci = 1.96 * std::sqrt(sq / (returns.size() - 1) / returns.size());
+  EXPECT_LT(random_mean, 0);
+  EXPECT_GE(trained_mean, 0.8 * random_mean)
+      << "trained " << trained_mean << " +- " << trained_ci << ", random " << random_mean
+      << " +- " << random_ci;
+  EXPECT_GT(trained_mean - trained_ci, random_mean + random_ci);
+}
 
 TEST(TrainerTest, SameSeedSameReturns) {
   auto run = [](uint64_t seed) {

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "models/action_head.h"
 #include "models/dense.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
@@ -267,6 +268,57 @@ TEST(ModelsTest, EachActionPartIsItsOwnSoftmax) {
   const torch::Tensor u5 = u.narrow(1, 0, 5).contiguous(), z5 = zc.narrow(1, 0, 5).contiguous();
   const NoiseSource fixed5 = [&](at::IntArrayRef) { return u5; };
   EXPECT_TRUE(torch::equal(GumbelSoftmax(z5, fixed5, {5}), GumbelSoftmax(z5, u5)));
+}
+
+// The box head: the squash kernel against LibTorch's sigmoid and its autograd backward, and
+// the row kernels dispatching on the kind.
+TEST(ModelsTest, SquashRowKernelsMatchLibTorchSigmoidAndItsBackward) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(31);
+  const torch::Tensor z = (torch::randn({6, 8}, gen) * 4).requires_grad_(true);
+  const torch::Tensor gy = torch::randn({6, 8}, gen);
+  const torch::Tensor ref = torch::sigmoid(z);
+  ref.backward(gy);
+  const torch::Tensor zc = z.detach().contiguous();
+  torch::Tensor y = torch::empty_like(zc), gz = torch::empty_like(zc);
+  const ActionSpec box{ActionKind::kBox, {5, 3}};
+  ActionRows(box, zc.data_ptr<float>(), nullptr, 6, y.data_ptr<float>());
+  ActionBackwardRows(box, y.data_ptr<float>(), gy.data_ptr<float>(), 6, gz.data_ptr<float>());
+  EXPECT_TRUE(torch::allclose(y, ref.detach(), 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(gz, z.grad(), 1e-5, 1e-7));
+  EXPECT_TRUE(torch::allclose(DeterministicAction(zc, box), ref.detach(), 1e-6, 1e-7));
+  // The categorical spec of the same parts is the per-part softmax.
+  const ActionSpec cat{ActionKind::kCategorical, {5, 3}};
+  ActionRows(cat, zc.data_ptr<float>(), nullptr, 6, y.data_ptr<float>());
+  EXPECT_TRUE(torch::allclose(y, Softmax(zc, {5, 3}), 1e-6, 1e-7));
+}
+
+TEST(ModelsTest, BoxExplorationStaysInTheBoxAndHasTheScaleAsked) {
+  at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(32);
+  at::Generator gaussian = at::make_generator<at::CPUGeneratorImpl>(33);
+  const NoiseSource uniform = UniformNoise(gen);
+  const ActionSpec box{ActionKind::kBox, {5}};
+  // Logits 0: mu = 0.5, far enough from both walls that clipping at sigma 0.05 is rare.
+  const torch::Tensor z = torch::zeros({20000, 5});
+  const torch::Tensor a = ExploringAction(z, box, uniform, gaussian, 0.05);
+  EXPECT_GE(a.min().item<float>(), 0.0f);
+  EXPECT_LE(a.max().item<float>(), 1.0f);
+  EXPECT_NEAR(a.mean().item<double>(), 0.5, 0.002);
+  EXPECT_NEAR(a.std().item<double>(), 0.05, 0.002);
+  // Large logits push mu to the walls: the noisy actions are clipped, never outside.
+  const torch::Tensor edge = ExploringAction(torch::full({1000, 5}, 30.0), box, uniform, gaussian, 0.5);
+  EXPECT_LE(edge.max().item<float>(), 1.0f);
+  EXPECT_GT((edge == 1.0f).sum().item<int64_t>(), 1000) << "about half the draws hit the wall";
+  // Sigma 0 is the deterministic action.
+  EXPECT_TRUE(torch::equal(ExploringAction(z, box, uniform, gaussian, 0.0), DeterministicAction(z, box)));
+}
+
+TEST(ModelsTest, NoiseScaleFollowsTheLinearSchedule) {
+  EXPECT_DOUBLE_EQ(NoiseScaleAt(0.3, 0.1, 0, 500), 0.3);  // No decay.
+  EXPECT_DOUBLE_EQ(NoiseScaleAt(0.3, 0.1, 100, 0), 0.3);
+  EXPECT_NEAR(NoiseScaleAt(0.3, 0.1, 100, 50), 0.2, 1e-15);
+  EXPECT_NEAR(NoiseScaleAt(0.3, 0.1, 100, 75), 0.15, 1e-15);
+  EXPECT_DOUBLE_EQ(NoiseScaleAt(0.3, 0.1, 100, 100), 0.1);
+  EXPECT_DOUBLE_EQ(NoiseScaleAt(0.3, 0.1, 100, 10'000), 0.1);
 }
 
 TEST(ModelsTest, FusedGumbelSoftmaxMatchesLibTorchOpsForwardAndBackward) {

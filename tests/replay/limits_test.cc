@@ -174,6 +174,27 @@ TEST_F(LimitsTest, ValuesOutOfBoundsAndFlagsOtherThanZeroOrOneAreRefused) {
   EXPECT_EQ(Insert(Chunk(0)).status().code(), 0);  // In bounds: stored.
 }
 
+// A CONTINUOUS table holds actions inside their Box(0, 1): 1.5 (within max_abs_value) is
+// refused naming the column and row; a chunk of the DISCRETE schema is refused naming the
+// agent's action_space; nothing is stored.
+TEST_F(LimitsTest, ContinuousActionsOutsideTheirBoxAreRefused) {
+  Start({"env.action_space=CONTINUOUS"});
+  schema_ = SchemaFor("simple_spread");
+  v1::InsertRequest discrete = Chunk(0);
+  const v1::InsertAck d = Insert(discrete);
+  EXPECT_EQ(d.status().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
+  EXPECT_THAT(d.status().message(), HasSubstr("agents[0].action_space: expected CONTINUOUS"));
+  for (v1::AgentSchema& a : *schema_.mutable_agents()) a.set_action_space(v1::CONTINUOUS);
+  // MakeChunk writes row r as the value r: row 1 is 1.0 (inside), row 2 is 2.0.
+  const v1::InsertAck bad = Insert(Chunk(0, 3));
+  EXPECT_EQ(bad.status().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
+  EXPECT_THAT(bad.status().message(),
+              HasSubstr("agent0.action[2]: 2 is outside the CONTINUOUS action box [0, 1]"));
+  EXPECT_EQ(server_->table().size(), 0);
+  EXPECT_EQ(Insert(Chunk(0, 2)).status().code(), 0);  // Rows 0 and 1: in the box.
+  EXPECT_EQ(server_->table().size(), 2);
+}
+
 TEST_F(LimitsTest, AcceptGapJumpsAreBoundedSoASequenceCannotBeHijacked) {
   Start();
   ASSERT_EQ(Insert(Chunk(0)).status().code(), 0);
