@@ -91,8 +91,17 @@ bool EpisodeReporter::SendOnce(v1::LearnerService::Stub& stub) {
   return true;
 }
 
+bool EpisodeReporter::HasPending() const {
+  absl::MutexLock lock(&mu_);
+  return !pending_.empty();
+}
+
 void EpisodeReporter::Run() {
   auto stub = v1::LearnerService::NewStub(MakeChannel(address_, rpc_));
+  // Reports hold at most max_per_report_ episodes: games that finish more than that per
+  // interval are sent in several reports back to back, and so is what is left at the stop,
+  // while the learner answers (bounded: a failed report ends the round).
+  constexpr int kMaxReportsInARow = 64;
   for (;;) {
     {
       absl::MutexLock lock(&mu_);
@@ -100,9 +109,11 @@ void EpisodeReporter::Run() {
       mu_.AwaitWithTimeout(absl::Condition(&stopped), interval_);
       if (stop_) break;
     }
-    SendOnce(*stub);
+    for (int k = 0; k < kMaxReportsInARow && SendOnce(*stub) && HasPending(); ++k) {
+    }
   }
-  SendOnce(*stub);  // What finished last.
+  for (int k = 0; k < kMaxReportsInARow && SendOnce(*stub) && HasPending(); ++k) {
+  }
 }
 
 }  // namespace rmarl::actor

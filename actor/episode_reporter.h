@@ -27,7 +27,9 @@ class EpisodeReporter {
   EpisodeReporter(std::string learner_address, uint64_t actor_id, uint64_t incarnation,
                   absl::Duration interval = absl::Seconds(1), size_t max_pending = 10'000,
                   size_t max_per_report = 1'000, RpcOptions rpc = {});
-  ~EpisodeReporter();  // Sends what is pending once more (bounded by one RPC deadline).
+  // Sends what is pending (in as many reports as it takes, up to 64, while the learner
+  // answers; each bounded by its RPC deadline).
+  ~EpisodeReporter();
 
   void Add(v1::EpisodeSummary episode) ABSL_LOCKS_EXCLUDED(mu_);
   void SetProgress(uint64_t env_steps, uint64_t policy_version) ABSL_LOCKS_EXCLUDED(mu_);
@@ -38,6 +40,7 @@ class EpisodeReporter {
  private:
   void Run() ABSL_LOCKS_EXCLUDED(mu_);
   bool SendOnce(v1::LearnerService::Stub& stub) ABSL_LOCKS_EXCLUDED(mu_);
+  bool HasPending() const ABSL_LOCKS_EXCLUDED(mu_);
 
   const std::string address_;
   const uint64_t actor_id_, incarnation_;

@@ -27,11 +27,7 @@ while (($#)); do
 done
 source scripts/lib/runs.sh
 require_positive_ints comm-games JOBS EPISODES
-[[ -n "$BUILD" ]] || { echo "comm-games: --build is required (scripts/grid-binaries.sh COMMIT DIR)" >&2; exit 2; }
-for b in learner/rmarl-train tools/rmarlctl; do
-  [[ -x "$BUILD/$b" ]] || { echo "comm-games: --build $BUILD has no $b" >&2; exit 2; }
-done
-BUILD=$(cd "$BUILD" && pwd)
+require_build comm-games
 mkdir -p "$OUT/runs"
 OUT=$(cd "$OUT" && pwd)
 cells=()

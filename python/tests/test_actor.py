@@ -2,6 +2,7 @@
 
 Environment as test_rmarl.py: RMARL_BUILD (the build tree), PYTHONPATH holds BUILD/python.
 """
+import json
 import os
 import signal
 import subprocess
@@ -128,6 +129,14 @@ def cluster(tmp_path):
             p.kill()
 
 
+def rmarlctl_status(cluster):
+    out = subprocess.run([os.path.join(BUILD, "tools", "rmarlctl"), "status",
+                          f"--replay={cluster['replay']}", f"--learner={cluster['learner']}",
+                          "--json"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
 def team_return(policy, episodes, rng, random_team):
     env = TwoKinds()
     total = 0.0
@@ -153,6 +162,11 @@ def test_python_game_trains_through_replay_and_learner(cluster):
     assert result["episodes"] == 3200
     assert result["transitions_acked"] == 32000
     assert result["weight_swaps"] >= 1
+    # The episodes reached the learner's training status, from actor 1.
+    def actor_one():
+        return {int(a["actor_id"]): a for a in rmarlctl_status(cluster)["status"]["actors"]}[1]
+    # Every episode, sent before run() returned (in reports of at most 1,000).
+    assert int(actor_one()["episodes"]) == 3200 and int(actor_one()["env_steps"]) == 32000
     learner = cluster["learner_proc"]
     learner.send_signal(signal.SIGTERM)  # Checkpoints on the way out.
     learner.wait(timeout=120)
@@ -176,12 +190,7 @@ def test_bad_game_data_names_agent_and_field_and_keeps_the_table(cluster, bad, f
     with pytest.raises(ValueError, match=field):
         actor.run(max_env_steps=1000)
     # The two good steps of every game were stored whole (8 transitions); nothing else.
-    out = subprocess.run([os.path.join(BUILD, "tools", "rmarlctl"), "status",
-                          f"--replay={cluster['replay']}", f"--learner={cluster['learner']}",
-                          "--json"], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0, out.stderr
-    import json
-    status = json.loads(out.stdout)
+    status = rmarlctl_status(cluster)
     assert int(status["replay"]["size"]) == 8, status["replay"]
 
 

@@ -12,6 +12,17 @@ require_positive_ints() {
   done
 }
 
+# require_build PREFIX: exit 2 unless BUILD (a --build flag) is a directory with rmarl-train
+# and rmarlctl; then makes BUILD absolute.
+require_build() {
+  local b
+  [[ -n "$BUILD" ]] || { echo "$1: --build is required (scripts/grid-binaries.sh COMMIT DIR)" >&2; exit 2; }
+  for b in learner/rmarl-train tools/rmarlctl; do
+    [[ -x "$BUILD/$b" ]] || { echo "$1: --build $BUILD has no $b" >&2; exit 2; }
+  done
+  BUILD=$(cd "$BUILD" && pwd)
+}
+
 # ensure_built: the binaries the scripts call, built by scripts/setup.sh if missing.
 ensure_built() {
   local b

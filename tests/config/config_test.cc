@@ -109,6 +109,23 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
        "algorithm.exploration.decay_env_steps"},
       {"env { action_space: CONTINUOUS } algorithm { agents: RMADDPG nature_form: MODEL_BALL }",
        "algorithm.nature_form"},
+      {"env { scenario: 'simple_spread' external { agents { name: 'a' obs_dim: 2 action_dim: 2 } } }",
+       "env.scenario"},
+      {"env { scenario: '' external { agents { name: 'a' obs_dim: 2 action_dim: 2 } } }",
+       "env.scenario"},
+      {"env { scenario: 'g' external { agents { name: 'a' obs_dim: 2 action_dim: 2 } "
+       "agents { name: 'a' obs_dim: 2 action_dim: 2 } } }",
+       "env.external.agents[1].name"},
+      {"env { scenario: 'g' external { agents { name: 'a' obs_dim: 0 action_dim: 2 } } }",
+       "env.external.agents[0].obs_dim"},
+      {"env { scenario: 'g' external { agents { name: 'a' obs_dim: 3 action_dim: 0 } } }",
+       "env.external.agents[0].action_dim"},
+      {"env { scenario: 'g' action_space: CONTINUOUS external { agents { name: 'a' obs_dim: 3 "
+       "action_dim: 2 } } }",
+       "env.action_space"},
+      {"env { scenario: 'g' reward_uncertainty { placement: BEFORE_SHARED_SUM } external { "
+       "shared_reward: true agents { name: 'a' obs_dim: 3 action_dim: 2 } } }",
+       "env.reward_uncertainty.placement"},
   };
   for (const auto& [text, field] : cases) {
     EXPECT_THAT(ParseExperimentConfig(text), StatusIs(kInvalid, HasSubstr(field + ":"))) << text;
@@ -189,6 +206,38 @@ TEST(ConfigTest, TheActionSpaceReachesTheSchemaAndTheEnvOptions) {
   v1::ExperimentConfig bad = d;
   bad.mutable_env()->set_action_space(static_cast<v1::ActionSpace>(7));
   EXPECT_THAT(ValidateExperimentConfig(bad), StatusIs(kInvalid, HasSubstr("env.action_space")));
+}
+
+// An external game's shape is the config's: names, teams, widths and each agent's own
+// action space reach the game info and the schema, and survive the run directory.
+TEST(ConfigTest, AnExternalGameIsDescribedByItsConfig) {
+  absl::StatusOr<v1::ExperimentConfig> c = ParseExperimentConfig(
+      "env { scenario: 'two_kinds' external { shared_reward: true "
+      "agents { name: 'mover' obs_dim: 3 action_dim: 2 action_space: CONTINUOUS } "
+      "agents { name: 'picker' obs_dim: 2 action_dim: 3 adversary: true } } }");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_TRUE(IsExternalGame(*c));
+  EXPECT_EQ(NumAgents(*c), 2);
+  const envs::ScenarioInfo info = *GameInfoFor(c->env());
+  EXPECT_EQ(info.name, "two_kinds");
+  EXPECT_TRUE(info.shared_reward);
+  ASSERT_EQ(info.num_agents(), 2);
+  EXPECT_EQ(info.agents[0].name, "mover");
+  EXPECT_FALSE(info.agents[0].adversary);
+  EXPECT_TRUE(info.agents[1].adversary);
+  EXPECT_EQ(info.agents[1].part_dims(), std::vector<int64_t>{3});
+  EXPECT_TRUE(info.metric_names.empty());
+  const v1::Schema schema = *SchemaFor(*c);
+  EXPECT_EQ(schema.scenario(), "two_kinds");
+  ASSERT_EQ(schema.agents_size(), 2);
+  EXPECT_EQ(schema.agents(0).obs_dim(), 3);
+  EXPECT_EQ(schema.agents(0).action_space(), v1::CONTINUOUS);
+  EXPECT_EQ(schema.agents(1).action_dim(), 3);
+  EXPECT_EQ(schema.agents(1).action_space(), v1::DISCRETE);
+  absl::StatusOr<v1::ExperimentConfig> back = ParseCompleteExperimentConfig(ConfigToText(*c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(SchemaFor(*back)->DebugString(), schema.DebugString());
+  EXPECT_FALSE(IsExternalGame(*ParseExperimentConfig("")));
 }
 
 TEST(ConfigTest, ARunDirectoryConfigWithSomeLimitsGetsTheDefaultsOfTheOthers) {
