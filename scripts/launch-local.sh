@@ -190,7 +190,8 @@ for i in $(seq 1 "$ACTORS"); do
     ((SECURE)) && PYSET+=",security.tls_cert=$CRED/actor.pem,security.tls_key=$CRED/actor.key"
     ((SECURE)) && PYSET+=",security.tls_ca=$CRED/ca.pem,security.token_file=$CRED/actor-$i.token"
     PYARGS=("$PYENV" "--config=$RUN_DIR/config.textproto" "--set=$PYSET" --replay="$REPLAY"
-            --learner="$LEARNER" --actor_id="$i")
+            --learner="$LEARNER")
+    ((SECURE)) || PYARGS+=("--actor_id=$i")  # With tokens the id follows from the token.
     [[ -n "$ENVS" ]] && PYARGS+=("--envs=$ENVS")
     /usr/bin/python3 -m rmarl.launch actor "${PYARGS[@]}" 2>"$RUN_DIR/actor-$i.log" &
   else

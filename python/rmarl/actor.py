@@ -78,7 +78,8 @@ class Actor:
 
     ``config`` is the experiment config's text (or ``config_path`` a file), with ``overrides``
     (``field.path=value``) on top; it must hold the game's ``env.external`` block
-    (``external_config``). A Discrete agent plays ``start + argmax`` of its Gumbel-softmax
+    (``external_config``). With a token (``security.token_file``) the actor's id is the
+    token's (``actor_id`` 0 or that id); without, ``actor_id`` 0 is derived from the host name. A Discrete agent plays ``start + argmax`` of its Gumbel-softmax
     sample and stores that one-hot vector; a Box agent plays ``low + a * (high - low)`` for
     its action ``a`` in [0, 1]. Env k is first reset with ``seed=derive_seed(seed, k)`` and
     then with ``reset()``. An episode ends at the first step where an agent is terminated
@@ -89,14 +90,14 @@ class Actor:
 
     def __init__(self, env_fn: Callable[[], Any], *, config: str = "",
                  config_path: Optional[str] = None, overrides: Sequence[str] = (),
-                 actor_id: int = 1, num_envs: int = 0, seed: int = 0,
+                 actor_id: int = 0, num_envs: int = 0, seed: int = 0,
                  replay: Optional[str] = None, learner: Optional[str] = None,
                  first_weights_wait_s: float = 10.0, startup_timeout_s: float = 120.0):
         if config_path is not None:
             with open(config_path) as f:
                 config = f.read()
-        if int(actor_id) < 1:
-            raise ValueError(f"actor_id: {actor_id} < 1")
+        if int(actor_id) < 0:
+            raise ValueError(f"actor_id: {actor_id} < 0")
         if int(num_envs) < 0:
             raise ValueError(f"num_envs: {num_envs} < 0")
         self._env_fn = env_fn

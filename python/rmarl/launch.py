@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     a.add_argument("--set", default="")
     a.add_argument("--replay", required=True)
     a.add_argument("--learner", required=True)
-    a.add_argument("--actor_id", type=int, required=True)
+    a.add_argument("--actor_id", type=int, default=0)  # 0: the token's, else the host's.
     a.add_argument("--envs", type=int, default=0)
     a.add_argument("--max_env_steps", type=int, default=0)
     args = p.parse_args(argv)
@@ -57,9 +57,9 @@ def main(argv=None) -> int:
     try:
         result = actor.run(max_env_steps=args.max_env_steps)
     except KeyboardInterrupt:
-        print(f"rmarl actor {args.actor_id}: stopped", file=sys.stderr)
+        print("rmarl actor: stopped", file=sys.stderr)
         return 0
-    print(f"rmarl actor {args.actor_id}: {result}", file=sys.stderr)
+    print(f"rmarl actor: {result}", file=sys.stderr)
     return 0
 
 

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <unistd.h>
+
 #include <cmath>
 #include <csignal>
 #include <deque>
@@ -23,6 +25,7 @@
 #include "actor/actor.h"
 #include "actor/game_batch.h"
 #include "base/rng.h"
+#include "base/stable_hash.h"
 #include "base/status_macros.h"
 #include "config/config.h"
 #include "envs/reward_uncertainty.h"
@@ -387,6 +390,21 @@ py::dict RunPythonActor(const py::function& env_fn, const py::list& agents,
   absl::StatusOr<ClientSecurity> security = ClientSecurityFrom(config->security());
   if (!security.ok()) RaiseStatus(security.status());
   o.security = *security;
+  // As rmarl-actor: a token names its holder, and the servers take this actor's writes only
+  // under the id of that name; without one, 0 is the host's id.
+  if (o.security.token && !o.security.token->shared()) {
+    const uint64_t own = ActorIdForName(o.security.token->name);
+    if (o.actor_id != 0 && o.actor_id != own) {
+      throw py::value_error(absl::StrCat("actor_id: ", o.actor_id, " is not the id of this ",
+                                         "actor's token '", o.security.token->name, "' (", own,
+                                         "); leave it 0"));
+    }
+    o.actor_id = own;
+  } else if (o.actor_id == 0) {
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    o.actor_id = StableActorId(host);
+  }
   const envs::EnvOptions env_options = EnvOptionsFor(*config);
   const PyGames::Interrupt interrupted = std::make_shared<std::unique_ptr<py::error_already_set>>();
   o.make_games = [&](int k, uint64_t seed) -> absl::StatusOr<std::unique_ptr<actor::GameBatch>> {

@@ -155,7 +155,7 @@ def team_return(policy, episodes, rng, random_team):
 
 def test_python_game_trains_through_replay_and_learner(cluster):
     actor = rmarl.Actor(TwoKinds, config=cluster["config"], replay=cluster["replay"],
-                        learner=cluster["learner"], num_envs=16, seed=5)
+                        learner=cluster["learner"], actor_id=1, num_envs=16, seed=5)
     assert [a["discrete"] for a in actor.agents] == [False, True]
     result = actor.run(max_env_steps=16 * 2000)  # 32,000 steps: ~1,550 update rounds.
     assert result["env_steps"] == 32000 and result["flushed"]

@@ -2,7 +2,8 @@
 # README's "A game written in Python, trained by the cluster", run as written on a small
 # budget: the game file and the launch-local command are taken from README.md, the budget
 # and run directory appended. Checks that the learner trained the external game to its end,
-# that both Python actors stepped it and that the trained policy plays it from Python.
+# that both Python actors stepped it (with mutual TLS and their own tokens, launch-local's
+# default) and that the trained policy plays it from Python.
 # Bounded by `timeout`.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -23,12 +24,15 @@ PY
 cd "$RUN"
 # Run from RUN (where reach.py lands), with the repository's launch script.
 sed -i "s|^scripts/launch-local.sh|\"$ROOT/scripts/launch-local.sh\"|" example.sh
-sed -i 's|learner.max_env_steps=300000|learner.max_env_steps=6000,replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024 --run_dir '"$RUN"'/run --status_every 5 --insecure|' example.sh
+sed -i 's|learner.max_env_steps=300000|learner.max_env_steps=6000,replay.rate_limiter.min_size_to_sample=1024,algorithm.learning_starts=1024 --run_dir '"$RUN"'/run --status_every 5|' example.sh
 BUILD_DIR="$B" timeout 240 bash example.sh >"$RUN/out.txt" 2>&1 || fail "the README example failed"
 grep -q "finished at" "$RUN/run/learner.log" || fail "the learner did not finish"
 grep -q 'scenario: "reach_make"' "$RUN/run/config.textproto" || fail "not the external game's config"
 grep -q "action_space: DISCRETE" "$RUN/run/config.textproto" || fail "no Discrete agent"
-for i in 1 2; do grep -q "policy version" "$RUN/run/actor-$i.log" || fail "actor $i did not start"; done
+for i in 1 2; do
+  grep -q "policy version" "$RUN/run/actor-$i.log" || fail "actor $i did not start"
+  grep -qE "'transitions_acked': [1-9]" "$RUN/run/actor-$i.log" || fail "actor $i stored nothing"
+done
 PYTHONPATH="$B/python:$RUN" timeout 60 /usr/bin/python3 - "$RUN/run/learner" <<'PY' || fail "python"
 import sys
 import numpy as np
