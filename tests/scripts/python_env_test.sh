@@ -2,8 +2,8 @@
 # README's "A game written in Python, trained by the cluster", run as written on a small
 # budget: the game file and the launch-local command are taken from README.md, the budget
 # and run directory appended. Checks that the learner trained the external game to its end,
-# that both Python actors stepped it (with mutual TLS and their own tokens, launch-local's
-# default) and that the trained policy plays it from Python.
+# that both Python actors started and stored its budget (with mutual TLS and their own
+# tokens, launch-local's default) and that the trained policy plays it from Python.
 # Bounded by `timeout`.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -29,10 +29,10 @@ BUILD_DIR="$B" timeout 240 bash example.sh >"$RUN/out.txt" 2>&1 || fail "the REA
 grep -q "finished at" "$RUN/run/learner.log" || fail "the learner did not finish"
 grep -q 'scenario: "reach_make"' "$RUN/run/config.textproto" || fail "not the external game's config"
 grep -q "action_space: DISCRETE" "$RUN/run/config.textproto" || fail "no Discrete agent"
-for i in 1 2; do
-  grep -q "policy version" "$RUN/run/actor-$i.log" || fail "actor $i did not start"
-  grep -qE "'transitions_acked': [1-9]" "$RUN/run/actor-$i.log" || fail "actor $i stored nothing"
-done
+for i in 1 2; do grep -q "policy version" "$RUN/run/actor-$i.log" || fail "actor $i did not start"; done
+# Together the actors stored the run's budget (which actor got there first is a race).
+stored=$(grep -ohE "'transitions_acked': [0-9]+" "$RUN"/run/actor-*.log | awk '{s += $2} END {print s + 0}')
+((stored >= 6000)) || fail "the actors stored $stored transitions, want >= 6000"
 PYTHONPATH="$B/python:$RUN" timeout 60 /usr/bin/python3 - "$RUN/run/learner" <<'PY' || fail "python"
 import sys
 import numpy as np
