@@ -114,7 +114,7 @@ rmarl_gtest(learner_service_test
   SOURCES learner/service_test.cc learner/round_prefetcher_test.cc learner/checkpointer_test.cc
           learner/progress_meter_test.cc learner/update_stats_test.cc
           learner/learner_metrics_test.cc learner/agent_pool_test.cc
-  LIBS rmarl_learner_service rmarl_config
+  LIBS rmarl_learner_service rmarl_config rmarl_actor_rpc
   TEST_PROPERTIES TIMEOUT 120)
 
 if(RMARL_WITH_TORCH)

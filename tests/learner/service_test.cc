@@ -5,6 +5,7 @@
 #include <cmath>
 #include <thread>
 
+#include "actor/episode_reporter.h"
 #include "config/config.h"
 #include "gmock/gmock.h"
 #include "grpcpp/security/server_credentials.h"
@@ -181,6 +182,33 @@ TEST(LearnerServiceTest, WatchWeightsStreamsAreBounded) {
   EXPECT_THAT(s.error_message(), ::testing::HasSubstr("limits.max_streams_per_method"));
   first.TryCancel();
   (void)held->Finish();
+  weights.Close();
+  server->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(1)));
+}
+
+// An actor whose games finish more episodes than one report holds: the reporter sends them
+// in as many reports as it takes, and every one reaches the status board by the time the
+// reporter is destroyed (an actor's exit), none dropped.
+TEST(LearnerServiceTest, AReporterDeliversEveryEpisodeInReportsOfTheLimit) {
+  const v1::ExperimentConfig config = *ParseExperimentConfig("", {"env.scenario=simple_push"});
+  WeightBoard weights;
+  StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
+  LearnerServiceImpl service(&weights, &board, [](v1::TrainingStatus*) {});
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  {
+    // Reports of at most 100 episodes, one interval (an hour) that never passes: only the
+    // drain at the stop sends.
+    actor::EpisodeReporter reporter("127.0.0.1:" + std::to_string(port), 7, 1, absl::Hours(1),
+                                    /*max_pending=*/10'000, /*max_per_report=*/100);
+    const v1::EpisodeReport one = Report(7, 1, 1, 2.0);
+    for (int e = 0; e < 2'500; ++e) reporter.Add(one.episodes(0));
+  }
+  EXPECT_EQ(board.episodes(), 2'500u);
   weights.Close();
   server->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(1)));
 }
