@@ -25,6 +25,16 @@ METRICS = [("agents_true_return", +1), ("min_dist_sum", -1), ("occupied_landmark
            ("collisions", -1), ("success", +1)]
 
 
+# The reading of the figures below, written once all six runs were in (the table is
+# regenerated from the runs; this paragraph is not).
+VERDICT = (
+    "**Verdict.** CONTINUOUS learns cooperative navigation as DISCRETE does on two seeds of "
+    "three (true return -400.9 and -402.2, against -402.2 to -404.8 for the three DISCRETE "
+    "seeds); its seed 203 settled worse (-451.0, 0.48 landmarks occupied at the end against "
+    "about 1.0). No metric separates the two at 95% over seeds; CONTINUOUS's seed spread is "
+    "the larger (±71 against ±3.3 on the return).")
+
+
 def read_csv(path):
     with open(path) as fh:
         head = fh.readline().strip().split(",")
@@ -85,7 +95,7 @@ def main(out):
         report["verdicts"][name] = v
         lines.append(f"| {name} | {'larger' if sign > 0 else 'smaller'} | {a['mean']:.4f} ± "
                      f"{a['ci95']:.4f} | {b['mean']:.4f} ± {b['ci95']:.4f} | {v} |")
-    lines += ["", "*above* / *below*: CONTINUOUS's interval lies entirely on the better / worse "
+    lines += ["", VERDICT, "", "*above* / *below*: CONTINUOUS's interval lies entirely on the better / worse "
               "side of DISCRETE's. Per-seed values: `report.json`; training curves: "
               "`curve_*.dat`, `fig_curves.png`.", ""]
     plots = subprocess.run(["sh", "-c", "command -v gnuplot"], capture_output=True).returncode == 0
