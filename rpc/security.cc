@@ -124,10 +124,19 @@ absl::StatusOr<Token> ParseToken(absl::string_view text) {
   return Token{*role, std::string(name), std::string(text)};
 }
 
+bool SameTokenDigest(absl::string_view a, absl::string_view b) {
+  constexpr size_t kHexDigest = 64;
+  return a.size() == kHexDigest && b.size() == kHexDigest &&
+         CRYPTO_memcmp(a.data(), b.data(), kHexDigest) == 0;
+}
+
 std::string Sha256Hex(absl::string_view bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr);
+  if (EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr) != 1 ||
+      length != 32) {
+    return "";  // Matches nothing (SameTokenDigest).
+  }
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
   hex.reserve(2 * length);
@@ -425,7 +434,7 @@ absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
     const std::string digest = Sha256Hex(authorization);
     const Entry* match = nullptr;
     for (const Entry& e : tokens_) {
-      if (CRYPTO_memcmp(e.digest.data(), digest.data(), digest.size()) == 0) match = &e;
+      if (SameTokenDigest(e.digest, digest)) match = &e;
     }
     if (match == nullptr) {
       return Deny(absl::StatusCode::kUnauthenticated, "the bearer token is not one of this "

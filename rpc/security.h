@@ -52,8 +52,12 @@ struct Token {
   bool shared() const;
 };
 absl::StatusOr<Token> ParseToken(absl::string_view text);
-// Lowercase hex SHA-256 of `bytes`: the tokens file's form of a token.
+// Lowercase hex SHA-256 of `bytes`: the tokens file's form of a token (64 characters); empty
+// if the digest could not be computed (OpenSSL failed).
 std::string Sha256Hex(absl::string_view bytes);
+// Whether two such digests are the same token's: both the full 64 characters and equal,
+// compared in constant time. Never true for an empty or short digest.
+bool SameTokenDigest(absl::string_view a, absl::string_view b);
 
 // What a client sends: TLS when tls_ca is set (the server verified against it, cert+key as
 // the client certificate when given), and a bearer token on every call when it has one.

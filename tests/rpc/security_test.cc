@@ -56,6 +56,22 @@ TEST(TokenTest, Sha256MatchesThePublishedVector) {
   EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
+// Issue 32, item 3: a digest that could not be computed (empty) or is short matches nothing.
+// Before, the comparison ran over the computed digest's length, so an empty one matched every
+// entry of the tokens file.
+TEST(TokenTest, OnlyFullEqualDigestsMatch) {
+  const std::string a = Sha256Hex("actor.a." + Secret('a'));
+  const std::string b = Sha256Hex("actor.b." + Secret('b'));
+  ASSERT_EQ(a.size(), 64u);
+  EXPECT_TRUE(SameTokenDigest(a, a));
+  EXPECT_FALSE(SameTokenDigest(a, b));
+  EXPECT_FALSE(SameTokenDigest(a, ""));
+  EXPECT_FALSE(SameTokenDigest("", a));
+  EXPECT_FALSE(SameTokenDigest("", ""));
+  EXPECT_FALSE(SameTokenDigest(a.substr(0, 32), a.substr(0, 32)));  // Equal but short.
+  EXPECT_FALSE(SameTokenDigest(a + "00", a + "00"));                // Equal but long.
+}
+
 TEST(LoopbackTest, KnowsLoopbackFromTheRest) {
   for (const char* a : {"127.0.0.1:1", "127.1.2.3:50051", "localhost:5", "[::1]:7", "unix:/tmp/s"}) {
     EXPECT_TRUE(IsLoopbackAddress(a)) << a;
