@@ -59,13 +59,14 @@ int TestOne(const uint8_t* data, size_t size) {
   limits.max_abs_value = 1e6;
   replay::ReplayServiceImpl service(table.get(), absl::Milliseconds(1), nullptr, nullptr, limits);
   const absl::Time now = absl::Now();  // Never wait: a full limiter refuses at once.
+  const Caller open_caller;  // An open-mode server's caller: an unnamed admin.
 
-  const v1::InsertAck first = service.HandleInsert(request, now);
+  const v1::InsertAck first = service.HandleInsert(request, now, open_caller);
   const int64_t after_first = table->size();
   if (first.status().code() == 0) {
     FUZZ_CHECK(!first.duplicate());
     FUZZ_CHECK(after_first > 0 && after_first <= kCapacity);
-    const v1::InsertAck again = service.HandleInsert(request, now);
+    const v1::InsertAck again = service.HandleInsert(request, now, open_caller);
     FUZZ_CHECK(again.status().code() == 0 && again.duplicate());
     FUZZ_CHECK(table->size() == after_first);
   } else {
@@ -74,7 +75,7 @@ int TestOne(const uint8_t* data, size_t size) {
   }
   // The next chunk of the same writer, as an actor sends it.
   request.mutable_chunk()->set_sequence(request.chunk().sequence() + 1);
-  (void)service.HandleInsert(request, now);
+  (void)service.HandleInsert(request, now, open_caller);
   CheckTableRows(*table, kCapacity, limits.max_abs_value);
   v1::ReplayInfo info;
   table->FillInfo(&info);

@@ -60,9 +60,10 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
                           v1::CheckpointInfo* response) override;
 
   // Answers one InsertRequest (exposed for tests without a network). A chunk under an actor
-  // id that is not the caller's own is refused (PERMISSION_DENIED).
+  // id that is not the caller's own is refused (PERMISSION_DENIED). `caller` is required:
+  // the authenticated caller of the stream (an open-mode server's is an unnamed admin).
   v1::InsertAck HandleInsert(const v1::InsertRequest& request, absl::Time deadline,
-                             const Caller& caller = Caller{});
+                             const Caller& caller);
 
   // Observed as the service runs, for /metrics: the wait for each batch a Sample stream
   // sends (the limiter's wait included), and the transitions of each inserted chunk.

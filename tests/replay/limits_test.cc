@@ -57,7 +57,8 @@ class LimitsTest : public ::testing::Test {
   }
 
   v1::InsertAck Insert(const v1::InsertRequest& r) {
-    return server_->service().HandleInsert(r, absl::Now() + absl::Seconds(10));
+    // The caller an open-mode server authenticates (no TLS, no tokens): an unnamed admin.
+    return server_->service().HandleInsert(r, absl::Now() + absl::Seconds(10), Caller{});
   }
 
   v1::InsertRequest Chunk(uint64_t seq, int64_t rows = 10) {
