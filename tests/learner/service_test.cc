@@ -155,17 +155,22 @@ TEST(StatusBoardLimitsTest, TrackedActorsAreBoundedAndDeadOnesMakeRoom) {
   EXPECT_THAT(ids, ::testing::UnorderedElementsAre(2u, 3u));  // Actor 1 expired.
 }
 
+// `service` on a plaintext loopback port (written to *port); null if it did not start.
+std::unique_ptr<grpc::Server> Serve(LearnerServiceImpl* service, int* port) {
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), port);
+  builder.RegisterService(service);
+  return builder.BuildAndStart();
+}
+
 TEST(LearnerServiceTest, WatchWeightsStreamsAreBounded) {
   const v1::ExperimentConfig config = *ParseExperimentConfig("", {"env.scenario=simple_push"});
   WeightBoard weights;
   weights.Publish(Version(1));
   StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
   LearnerServiceImpl service(&weights, &board, [](v1::TrainingStatus*) {}, /*max_watch_streams=*/1);
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = Serve(&service, &port);
   ASSERT_NE(server, nullptr);
   auto stub = v1::LearnerService::NewStub(MakeChannel("127.0.0.1:" + std::to_string(port)));
   grpc::ClientContext first;
@@ -194,11 +199,8 @@ TEST(LearnerServiceTest, AReporterDeliversEveryEpisodeInReportsOfTheLimit) {
   WeightBoard weights;
   StatusBoard board(config, {true, false}, {"agent_on_target_steps"});
   LearnerServiceImpl service(&weights, &board, [](v1::TrainingStatus*) {});
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = Serve(&service, &port);
   ASSERT_NE(server, nullptr);
   {
     // Reports of at most 100 episodes, one interval (an hour) that never passes: only the
