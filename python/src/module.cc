@@ -15,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/synchronization/mutex.h"
 #include "config/config.h"
 #include "envs/env.h"
 #include "python/src/actor_binding.h"
@@ -264,6 +266,12 @@ class Env {
 // K games stepped together; its buffers are exposed as numpy views (no copy). The views keep
 // this object alive (their base), so they stay valid after close() and after the Python
 // VectorEnv is dropped; close() only refuses further steps.
+//
+// The engine is not thread-safe, and the GIL is released while it runs, so two Python threads
+// could otherwise be inside it at once: every call that uses it (reset, step, take_episodes)
+// holds mu_. Each takes mu_ only after releasing the GIL, and nothing holding mu_ needs the
+// GIL, so a thread waiting for mu_ never blocks the one holding it. (The views only read the
+// buffers' addresses, which do not change.)
 class VectorEnv {
  public:
   VectorEnv(const std::string& scenario, int num_envs, double lam, double kappa, int max_cycles,
@@ -274,6 +282,7 @@ class VectorEnv {
                                 Options(lam, kappa, max_cycles, continuous));
     Check(v.status());
     vec_ = *std::move(v);
+    absl::MutexLock lock(&mu_);
     for (const envs::AgentInfo& a : vec_->info().agents) {
       actions_.emplace_back(static_cast<size_t>(num_envs) * a.action_dim);
     }
@@ -283,6 +292,8 @@ class VectorEnv {
   void close() { closed_ = true; }
   void reset(uint64_t seed) {
     CheckOpen();
+    py::gil_scoped_release release;
+    absl::MutexLock lock(&mu_);
     vec_->Reset(seed);
   }
   // actions: float32 [num_envs, joint_action_dim] (each env's agents' action vectors
@@ -302,6 +313,7 @@ class VectorEnv {
     absl::Status s;
     {
       py::gil_scoped_release release;
+      absl::MutexLock lock(&mu_);
       // [env][joint] -> per agent [env][action_dim_i], the engine's layout.
       for (int e = 0; e < k; ++e) {
         for (int i = 0; i < n; ++i) {
@@ -316,10 +328,14 @@ class VectorEnv {
     Check(s);
   }
   py::list take_episodes() {
-    py::list out;
-    for (const envs::EpisodeSummary& e : vec_->TakeFinishedEpisodes()) {
-      out.append(EpisodeDict(vec_->info(), e));
+    std::vector<envs::EpisodeSummary> finished;
+    {
+      py::gil_scoped_release release;
+      absl::MutexLock lock(&mu_);
+      finished = vec_->TakeFinishedEpisodes();
     }
+    py::list out;
+    for (const envs::EpisodeSummary& e : finished) out.append(EpisodeDict(vec_->info(), e));
     return out;
   }
 
@@ -327,9 +343,10 @@ class VectorEnv {
   void CheckOpen() const {
     if (closed_) throw std::runtime_error("VectorEnv is closed");
   }
-  std::unique_ptr<envs::VectorEnv> vec_;
-  std::vector<std::vector<float>> actions_;
-  bool closed_ = false;
+  std::unique_ptr<envs::VectorEnv> vec_;  // Set once; the engine's calls under mu_.
+  absl::Mutex mu_;
+  std::vector<std::vector<float>> actions_ ABSL_GUARDED_BY(mu_);
+  bool closed_ = false;  // Read and written with the GIL held.
 };
 
 // A read-only view of `n` floats (or bytes) at `data`, shaped `shape` with `strides`, owned by

@@ -3,12 +3,18 @@
 Environment: RMARL_GOLDEN (the golden episodes' folder), RMARL_BUILD (the build tree, for
 rmarl-train and rmarlctl). PYTHONPATH holds BUILD/python.
 """
+import collections
 import gc
 import glob
+import io
 import json
 import math
 import os
+import pickle
+import re
 import subprocess
+import threading
+import zipfile
 
 import numpy as np
 import pytest
@@ -234,10 +240,149 @@ def runs(tmp_path_factory):
     return train_run(d, "a", 11), train_run(d, "b", 12)
 
 
-def test_evaluate_equals_rmarlctl_eval(runs):
+# --- An evaluation in plain numpy, the oracle of rmarl.evaluate (and so of rmarlctl eval). ---
+
+# Storage classes of the TorchScript archive (torch::serialize) and their raw element types.
+_STORAGE_DTYPES = {"FloatStorage": "<f4", "DoubleStorage": "<f8", "LongStorage": "<i8",
+                   "IntStorage": "<i4", "BoolStorage": "?", "ByteStorage": "u1"}
+
+
+class _Module:
+    """A pickled TorchScript module: only its attributes (submodules, tensors) are read."""
+
+
+def read_checkpoint(path):
+    """RUN_DIR/algorithm.ckpt read with zipfile and pickle alone: the archive's data.pkl holds
+    the module tree, each tensor a strided view of a raw little-endian storage file in data/.
+    Returns the root _Module (attribute "agent0.actor" is agent 0's actor, and so on)."""
+    with zipfile.ZipFile(path) as z:
+        prefix = z.namelist()[0].split("/")[0]
+
+        def rebuild(storage, offset, size, stride, requires_grad, hooks, metadata=None):
+            view = np.lib.stride_tricks.as_strided(
+                storage[offset:], shape=tuple(size),
+                strides=tuple(st * storage.itemsize for st in stride))
+            return np.array(view)
+
+        class Unpickler(pickle.Unpickler):
+            def find_class(self, module, name):
+                if module.startswith("__torch__"):
+                    return _Module
+                if (module, name) == ("torch._utils", "_rebuild_tensor_v2"):
+                    return rebuild
+                if (module, name) == ("collections", "OrderedDict"):
+                    return collections.OrderedDict
+                if module == "torch" and name in _STORAGE_DTYPES:
+                    return name
+                raise pickle.UnpicklingError(f"{path}: unexpected {module}.{name}")
+
+            def persistent_load(self, pid):
+                kind, storage_type, key, _location, numel = pid
+                assert kind == "storage", pid
+                data = np.frombuffer(z.read(f"{prefix}/data/{key}"), _STORAGE_DTYPES[storage_type])
+                assert data.size == numel, pid
+                return data
+
+        return Unpickler(io.BytesIO(z.read(f"{prefix}/data.pkl"))).load()
+
+
+def numpy_actor(module):
+    """models/networks.h's actor: obs -> ReLU(fc1) -> ReLU(fc2) -> out, the logits; float32."""
+    layers = [(getattr(module, n).weight, getattr(module, n).bias) for n in ("fc1", "fc2", "out")]
+
+    def logits(x):
+        for k, (w, b) in enumerate(layers):
+            x = x @ w.T + b
+            if k < 2:
+                x = np.maximum(x, np.float32(0))
+        return x
+    return logits
+
+
+def numpy_softmax(z):
+    e = np.exp(z - z.max(axis=1, keepdims=True))
+    return e / e.sum(axis=1, keepdims=True)
+
+
+def numpy_evaluate(agents_run, adversaries_run, lam, episodes, seed):
+    """Cross-play by its definition (tools/eval.h, README "rmarlctl eval"), for simple_push runs:
+    episode k is game k of rmarl.parallel_env seeded derive_seed(seed, k) (VectorEnv's seeding,
+    which the evaluation steps), each agent acting with the softmax of its team's actor's logits,
+    computed here from the checkpoint's raw weights. The metrics come from the observations
+    (steps on which an agent touches the goal landmark: their centres closer than 0.05 + 0.05)
+    and the true rewards (each team's summed return). Returns {name: (mean, ci95)} and, per
+    count metric, how many of its tests fell within 1e-5 of the threshold, where float32
+    rounding of the policy (numpy against LibTorch) could flip the outcome."""
+    config = open(os.path.join(agents_run, "config.textproto")).read()
+    assert 'scenario: "simple_push"' in config and "CONTINUOUS" not in config
+    max_cycles = int(re.search(r"episode_limit: (\d+)", config).group(1))
+    kappa = float(re.search(r"kappa: ([0-9.e+-]+)", config).group(1))
+    if lam is None:
+        lam = float(re.search(r"lambda: ([0-9.e+-]+)", config).group(1))
+    teams = {False: read_checkpoint(os.path.join(agents_run, "algorithm.ckpt")),
+             True: read_checkpoint(os.path.join(adversaries_run or agents_run, "algorithm.ckpt"))}
+    # simple_push: agent 0 the adversary, agent 1 the good agent (who sees the goal).
+    adversary = [True, False]
+    actors = [numpy_actor(getattr(teams[adversary[i]], f"agent{i}.actor")) for i in range(2)]
+    envs = [rmarl.parallel_env("simple_push", lam=lam, kappa=kappa, max_cycles=max_cycles,
+                               obs_dtype=np.float64) for _ in range(episodes)]
+    obs = [env.reset(seed=rmarl.derive_seed(seed, k))[0] for k, env in enumerate(envs)]
+    names = envs[0].possible_agents
+    returns = np.zeros((episodes, 2))
+    on_target = np.zeros((episodes, 2))
+    near = [0, 0]
+    for _ in range(max_cycles):
+        # One batch per agent over the games, as float32 (the engine's observations in double,
+        # rounded once: what a float32 observation is).
+        acts = [numpy_softmax(actors[i](np.stack([o[names[i]] for o in obs]).astype(np.float32)))
+                for i in range(2)]
+        for k, env in enumerate(envs):
+            obs[k], _, _, _, infos = env.step({a: acts[i][k] for i, a in enumerate(names)})
+            good = obs[k][names[1]]  # vel 2, goal - self 2, ..., adversary - self (last 2).
+            goal_rel = good[2:4]
+            for i, rel in ((1, goal_rel), (0, good[-2:] - goal_rel)):
+                d = np.sqrt(rel[0] ** 2 + rel[1] ** 2) - 0.1
+                on_target[k, 0 if i == 1 else 1] += d < 0
+                near[0 if i == 1 else 1] += abs(d) < 1e-5
+            for i, a in enumerate(names):
+                returns[k, i] += infos[a]["true_reward"]
+    assert all(not env.agents for env in envs)  # Every game played its one whole episode.
+
+    def stat(values):
+        mean = sum(values) / len(values)
+        sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+        return mean, 1.96 * sd / math.sqrt(len(values))
+    out = {"agent_on_target_steps": stat(list(on_target[:, 0])),
+           "adversary_on_target_steps": stat(list(on_target[:, 1])),
+           "agents_true_return": stat(list(returns[:, 1])),
+           "adversaries_true_return": stat(list(returns[:, 0]))}
+    return out, {"agent_on_target_steps": near[0], "adversary_on_target_steps": near[1]}
+
+
+def test_evaluate_matches_a_numpy_evaluation_and_rmarlctl_eval(runs):
     a, b = runs
     for adversaries, lam in ((None, None), (b, 2.0)):
         got = rmarl.evaluate(a, adversaries, lam=lam, episodes=60, seed=3)
+        oracle, near = numpy_evaluate(a, adversaries, lam, episodes=60, seed=3)
+        assert set(got["metrics"]) == set(oracle)
+        for name, (mean, ci95) in oracle.items():
+            m = got["metrics"][name]
+            if name in near:
+                # Counts of steps: equal, unless a distance lay within 1e-5 of the threshold,
+                # where the policies' float32 rounding could tip it (LibTorch's kernels against
+                # numpy's: actions ~1e-9 apart, carried through 25 steps of smooth damped
+                # dynamics); then each such step moves the mean by at most 1 / episodes.
+                assert abs(m["mean"] - mean) <= near[name] / 60 + 1e-12, (name, m, mean)
+                if near[name] == 0:
+                    assert m["ci95"] == pytest.approx(ci95, rel=1e-9, abs=1e-12), name
+            else:
+                # Sums of 25 distances per episode: the same rounding moves them by ~1e-8
+                # (measured when this test was written), while a wrong seed, team or action
+                # moves a mean by tenths or more.
+                assert m["mean"] == pytest.approx(mean, rel=1e-6, abs=1e-5), (name, m, mean)
+                assert m["ci95"] == pytest.approx(ci95, rel=1e-6, abs=1e-5), (name, m, ci95)
+        # rmarlctl eval is the same evaluation from the command line: its JSON against the
+        # module's result.
         cmd = [os.path.join(BUILD, "tools", "rmarlctl"), "eval", f"--agents={a}", "--episodes=60",
                "--seed=3", "--json", "--progress=false"]
         if adversaries:
@@ -354,3 +499,85 @@ def test_continuous_actions_env_and_policy(tmp_path):
     for x, d in zip(sampled, det):
         assert ((x >= 0) & (x <= 1)).all() and not np.array_equal(x, d)
     vec.step(sampled)
+
+
+def _episode_key(e):
+    return json.dumps(e, sort_keys=True)
+
+
+def _run_threads(target, n):
+    """Runs target(t) on n threads released together by a barrier; re-raises the first error.
+    Bounded: a thread still running after 120 s fails the test."""
+    barrier = threading.Barrier(n)
+    errors = []
+
+    def body(t):
+        try:
+            barrier.wait(timeout=30)
+            target(t)
+        except BaseException as e:  # noqa: B902 (reported on the main thread)
+            errors.append(e)
+    threads = [threading.Thread(target=body, args=(t,)) for t in range(n)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join(timeout=120)
+        assert not th.is_alive(), "a thread did not finish within 120 s"
+    if errors:
+        raise errors[0]
+
+
+def test_vector_env_shared_by_threads_steps_as_one_thread_would():
+    """The binding releases the GIL while the engine steps, so Python threads that step, reset
+    or take episodes of one VectorEnv at once must be serialized by it. Every step takes the
+    same actions, so steps commute: 4 threads x 50 steps must end where 200 steps of one
+    thread end, with the same episodes. Then resets (one seed) among the steps: the state must
+    be one that a single thread's history reaches (k steps after the reset), and every episode
+    one of that history's."""
+    k_envs, max_cycles, threads, per_thread = 256, 5, 4, 50
+    action = np.random.default_rng(3).random((k_envs, 4, 5)).astype(np.float32)
+
+    def snapshot(vec):  # The games' state as the views show it (rewards: in the episodes).
+        return [o.copy() for o in vec.observations() + vec.next_observations()]
+
+    seq = rmarl.VectorEnv("simple_tag", k_envs, seed=5, max_cycles=max_cycles)
+    seq.reset(seed=5)
+    history, seq_episodes = [snapshot(seq)], []
+    for _ in range(threads * per_thread):
+        seq.step(action)
+        history.append(snapshot(seq))
+        seq_episodes += [_episode_key(e) for e in seq.take_episodes()]
+    seq_episodes.sort()
+    assert len(seq_episodes) == threads * per_thread // max_cycles * k_envs
+
+    shared = rmarl.VectorEnv("simple_tag", k_envs, seed=5, max_cycles=max_cycles)
+    shared.reset(seed=5)
+    taken = [[] for _ in range(threads)]
+
+    def steps_only(t):
+        for s in range(per_thread):
+            shared.step(action)
+            if s % 4 == t:
+                taken[t].extend(shared.take_episodes())
+    _run_threads(steps_only, threads)
+    episodes = sum(taken, []) + shared.take_episodes()
+    for got, want in zip(snapshot(shared), history[-1]):
+        np.testing.assert_array_equal(got, want)
+    assert sorted(_episode_key(e) for e in episodes) == seq_episodes
+
+    def with_resets(t):
+        for s in range(per_thread):
+            if s % 17 == 16 - t:
+                shared.reset(seed=5)
+            shared.step(action)
+            if s % 4 == t:
+                taken[t].extend(shared.take_episodes())
+    taken = [[] for _ in range(threads)]
+    shared.reset(seed=5)
+    _run_threads(with_resets, threads)
+    final = snapshot(shared)
+    assert any(all(np.array_equal(g, w) for g, w in zip(final, h)) for h in history), \
+        "the state is none of a single thread's history"
+    known = set(seq_episodes)
+    episodes = sum(taken, []) + shared.take_episodes()
+    assert episodes and all(_episode_key(e) in known for e in episodes)

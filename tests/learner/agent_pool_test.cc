@@ -34,7 +34,10 @@ TEST(AgentPoolTest, EachTaskRunsOnceAfterItsDependencyEveryRound) {
       int clock = 0;
       std::vector<int> runs(n, 0), began(n, -1), ended(n, -1);
       std::vector<std::thread::id> ran_on(n);
-      std::vector<bool> after_init(n, false);
+      // One byte per task, written outside the lock: distinct elements are distinct memory
+      // locations. (std::vector<bool> packs them into shared words, and two threads setting
+      // neighbouring bits at once could lose one: a data race that failed this test.)
+      std::vector<char> after_init(n, 0);
       pool->Run(n, [&](int k) {
         {
           absl::MutexLock lock(&mu);
@@ -42,14 +45,14 @@ TEST(AgentPoolTest, EachTaskRunsOnceAfterItsDependencyEveryRound) {
         }
         ++runs[k];
         ran_on[k] = std::this_thread::get_id();
-        after_init[k] = initialized;
+        after_init[k] = initialized ? 1 : 0;
         absl::MutexLock lock(&mu);
         ended[k] = clock++;
       }, after);
       for (int k = 0; k < n; ++k) {  // Run has returned: every task is done.
         EXPECT_EQ(runs[k], 1) << "task " << k << " round " << round;
         EXPECT_GE(ended[k], 0);
-        EXPECT_TRUE(after_init[k]);
+        EXPECT_EQ(after_init[k], 1) << "task " << k << " round " << round;
         EXPECT_NE(ran_on[k], std::this_thread::get_id());  // Never on the caller.
         if (after[k] >= 0) {
           EXPECT_GT(began[k], ended[after[k]]) << "task " << k;

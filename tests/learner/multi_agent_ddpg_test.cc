@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <utility>
+#include <vector>
 
 #include "models/gumbel.h"
 #include "models/networks.h"
@@ -160,14 +162,30 @@ TEST(MaddpgTest, BothStepsTakeTheGradientsOfLibTorchAutograd) {
   }
 }
 
+// A hook on the reference's joint action of agent i's losses (critic target, actor loss):
+// given the Q network the loss runs through, the observations and the actions, the actions
+// the loss sees. Identity for MADDPG.
+using ReferencePerturbation = std::function<std::vector<torch::Tensor>(
+    int i, models::Mlp& q, const std::vector<torch::Tensor>& obs,
+    std::vector<torch::Tensor> actions)>;
+
+std::vector<torch::Tensor> NoPerturbation(int, models::Mlp&, const std::vector<torch::Tensor>&,
+                                          std::vector<torch::Tensor> actions) {
+  return actions;
+}
+
 // One sequential round of two agents (obs 3 and 4, actions 8 and 5 wide) against autograd of
 // its losses through LibTorch's own layers: agent 0's critic step, and both actor steps (each
 // through the critic as its own step left it). `act(i, z)` is agent i's action of its logits
-// z as the reference computes it; `after_update` runs right after the round.
+// z as the reference computes it; `after_update` runs right after the round; `perturb` moves
+// the joint actions of the critic target (through agent 0's target critic) and of each actor
+// loss (through the agent's stepped critic). With a perturbation, the actor gradients are also
+// checked to differ from those of the unperturbed loss, so the check above them can tell.
 void ExpectARoundOfAutogradsGradients(
     const DdpgOptions& o, const Batch& b,
     const std::function<torch::Tensor(int, const torch::Tensor&)>& act,
-    const std::function<void()>& after_update) {
+    const std::function<void()>& after_update,
+    const ReferencePerturbation& perturb = NoPerturbation, bool perturbed = false) {
   auto algo = *MultiAgentDdpg::Create(o);
   auto copy = [&](models::Mlp& from) {
     models::Mlp to(models::MlpOptions(from->options()));
@@ -185,14 +203,21 @@ void ExpectARoundOfAutogradsGradients(
   // critic target is recomputed from the copies.
   const UpdateStats stats = algo->Update({b});
   after_update();
+  const std::vector<torch::Tensor> obs = {b.agents[0].obs, b.agents[1].obs};
+  const std::vector<torch::Tensor> next_obs = {b.agents[0].next_obs, b.agents[1].next_obs};
+  std::vector<torch::Tensor> next_actions;
+  {
+    torch::NoGradGuard no_grad;
+    for (int j = 0; j < 2; ++j) {
+      next_actions.push_back(act(j, target_actor[j]->ReferenceForward(next_obs[j])));
+    }
+  }
+  next_actions = perturb(0, target_critic[0], next_obs, std::move(next_actions));
   torch::Tensor y;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor next =
-        torch::cat({b.agents[0].next_obs, b.agents[1].next_obs,
-                    act(0, target_actor[0]->ReferenceForward(b.agents[0].next_obs)),
-                    act(1, target_actor[1]->ReferenceForward(b.agents[1].next_obs))},
-                   1);
+    const torch::Tensor next = torch::cat(
+        {next_obs[0], next_obs[1], next_actions[0].detach(), next_actions[1].detach()}, 1);
     y = b.agents[0].reward + 0.95 * target_critic[0]->ReferenceForward(next).squeeze(-1);
   }
   critic[0]->ZeroGrad();
@@ -205,18 +230,32 @@ void ExpectARoundOfAutogradsGradients(
   for (int i = 0; i < 2; ++i) {
     SCOPED_TRACE(i);
     models::Mlp stepped = copy(algo->critic(i));
-    actor[i]->ZeroGrad();
-    const torch::Tensor logits = actor[i]->ReferenceForward(b.agents[i].obs);
-    const torch::Tensor policy = act(i, logits);
-    const torch::Tensor joint =
-        i == 0 ? torch::cat({b.agents[0].obs, b.agents[1].obs, policy, b.agents[1].action}, 1)
-               : torch::cat({b.agents[0].obs, b.agents[1].obs, b.agents[0].action, policy}, 1);
-    const torch::Tensor actor_loss =
-        -stepped->ReferenceForward(joint).mean() + 1e-3 * logits.pow(2).mean();
-    actor_loss.backward();
-    EXPECT_NEAR(stats.actor_loss[i], actor_loss.item<double>(), 1e-4);
-    EXPECT_TRUE(torch::allclose(algo->actor(i)->flat_grad(), actor[i]->flat_grad(), 1e-4, 1e-6));
-    EXPECT_GT(actor[i]->flat_grad().abs().sum().item<float>(), 0.0f);
+    // The actor's gradient of its loss with the others' actions as `moved` makes them.
+    auto actor_step = [&](const ReferencePerturbation& moved, double* loss) {
+      actor[i]->ZeroGrad();
+      const torch::Tensor logits = actor[i]->ReferenceForward(b.agents[i].obs);
+      std::vector<torch::Tensor> actions = {b.agents[0].action, b.agents[1].action};
+      actions[i] = act(i, logits);
+      actions = moved(i, stepped, obs, std::move(actions));
+      const torch::Tensor joint = torch::cat({obs[0], obs[1], actions[0], actions[1]}, 1);
+      const torch::Tensor actor_loss =
+          -stepped->ReferenceForward(joint).mean() + 1e-3 * logits.pow(2).mean();
+      actor_loss.backward();
+      *loss = actor_loss.item<double>();
+      return actor[i]->flat_grad().clone();
+    };
+    double actor_loss = 0;
+    const torch::Tensor grad = actor_step(perturb, &actor_loss);
+    EXPECT_NEAR(stats.actor_loss[i], actor_loss, 1e-4);
+    EXPECT_TRUE(torch::allclose(algo->actor(i)->flat_grad(), grad, 1e-4, 1e-6));
+    EXPECT_GT(grad.abs().sum().item<float>(), 0.0f);
+    if (perturbed) {
+      double plain_loss = 0;
+      const torch::Tensor plain = actor_step(NoPerturbation, &plain_loss);
+      EXPECT_FALSE(torch::allclose(algo->actor(i)->flat_grad(), plain, 1e-4, 1e-6))
+          << "the perturbation does not change agent " << i << "'s actor gradient";
+      EXPECT_GT(std::abs(stats.actor_loss[i] - plain_loss), 1e-4);
+    }
   }
 }
 
@@ -286,6 +325,55 @@ TEST(MaddpgTest, ContinuousActionsTakeTheGradientsOfAutogradThroughTheSquash) {
   // Noise is drawn for the categorical agent's actions only: its target action in both
   // agents' critic targets and its own actor loss.
   ExpectARoundOfAutogradsGradients(o, b, act, [&calls] { EXPECT_EQ(calls, 3); });
+}
+
+// M3DDPG's move of the other agents' actions by its definition (learner/multi_agent_ddpg.h,
+// Li et al. 2019, one step of the inner minimization): agent j != i moves by rate[i][j] along
+// its rows of the gradient of -mean Q at the joint action given, each row scaled to unit L2
+// norm, and is held constant (no gradient flows through the move); agent i's action stays.
+ReferencePerturbation M3ddpgByDefinition(std::vector<std::vector<double>> rate) {
+  return [rate](int i, models::Mlp& q, const std::vector<torch::Tensor>& obs,
+                std::vector<torch::Tensor> actions) {
+    std::vector<torch::Tensor> leaves;
+    for (const torch::Tensor& a : actions) leaves.push_back(a.detach().requires_grad_(true));
+    std::vector<torch::Tensor> x = obs;
+    x.insert(x.end(), leaves.begin(), leaves.end());
+    const torch::Tensor lowered = -q->ReferenceForward(torch::cat(x, 1)).mean();
+    const std::vector<torch::Tensor> g = torch::autograd::grad({lowered}, leaves);
+    for (size_t j = 0; j < actions.size(); ++j) {
+      if (static_cast<int>(j) == i) continue;
+      const torch::Tensor norm = g[j].norm(2, {1}, /*keepdim=*/true).clamp_min(1e-6);
+      actions[j] = (actions[j] + rate[i][j] * g[j] / norm).detach();
+    }
+    return actions;
+  };
+}
+
+// M3DDPG at nonzero rates: agent 0's critic target and both agents' actor losses see the other
+// agent's action moved against the Q network they run through (the target critic, the critic
+// as its step left it). Both steps' gradients against autograd of those losses, the move
+// computed by its definition above; opponents move at adv_eps, teammates at adv_eps_s.
+TEST(M3ddpgTest, PerturbedStepsTakeTheGradientsOfAutogradOfTheirLosses) {
+  for (bool opponents : {true, false}) {
+    SCOPED_TRACE(opponents ? "opponents" : "teammates");
+    DdpgOptions o;
+    o.obs_dims = {3, 4};
+    o.hidden = 8;
+    o.grad_clip_norm = 1e9;
+    o.noise = Linspace();
+    o.rules = {Rule::kM3ddpg, Rule::kM3ddpg};
+    o.adversary = {true, !opponents};
+    o.m3ddpg_adv_eps = 0.3;
+    o.m3ddpg_adv_eps_s = 0.2;
+    const double rate = opponents ? 0.3 : 0.2;
+    at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(23);
+    const Batch b = RandomBatch(gen, o.obs_dims, 16);
+    auto act = [&](int, const torch::Tensor& z) {
+      return models::ReferenceGumbelSoftmax(z, o.noise(z.sizes()));
+    };
+    ExpectARoundOfAutogradsGradients(o, b, act, [] {}, M3ddpgByDefinition({{0, rate}, {rate, 0}}),
+                                     /*perturbed=*/true);
+  }
 }
 
 TEST(MaddpgTest, ContinuousAgentsRefuseTheBallNatureAndFlagsOfAnotherCount) {
@@ -361,10 +449,23 @@ TEST(RmaddpgTest, CriticLossMatchesAHandComputationWithTheTargetNaturesReward) {
   FillAll(*algo);
   FillWeights(algo->reward_model(0), 6.1);
   FillWeights(algo->nature(0), 7.3);
-  // The targets of a fresh run are independent: read them through NatureReward's inputs.
+  // The critic target reads the target pair, which a fresh run initializes independently of
+  // the online one: fill it with weights of its own, so that reading the online pair instead
+  // would change the loss.
+  FillWeights(algo->target_reward_model(0), 8.2);
+  FillWeights(algo->target_nature(0), 9.4);
   const Batch b = TinyBatch();
-  const auto r_nat = ToDoubles(algo->NatureReward(0, b, /*target=*/true));
+  // model_box (NatureForm): r_nat = Rhat'(x, a) + rho * tanh(M'(x, a)), rho = 1.5, by hand.
+  const Net t_model(algo->target_reward_model(0)), t_nature(algo->target_nature(0));
+  const Net model(algo->reward_model(0)), nature(algo->nature(0));
+  std::vector<double> r_nat, r_online;
+  for (int64_t s = 0; s < kB; ++s) {
+    const auto x = JointInput(b, s);
+    r_nat.push_back(t_model(x)[0] + 1.5 * std::tanh(t_nature(x)[0]));
+    r_online.push_back(model(x)[0] + 1.5 * std::tanh(nature(x)[0]));
+  }
   const double loss = HandCriticLoss(*algo, b, r_nat);
+  ASSERT_GT(std::abs(HandCriticLoss(*algo, b, r_online) - loss), 1e-3);
   EXPECT_NEAR(algo->Update({b}).critic_loss[0], loss, 1e-5);
 }
 

@@ -1,11 +1,18 @@
 // The replay server's hard limits (issue 13): each refusal names its limit, and the server
 // goes on serving. In process, on loopback.
+#include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
+#include <string>
 #include <thread>
+#include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "config/config.h"
 #include "gmock/gmock.h"
+#include "grpcpp/completion_queue.h"
+#include "grpcpp/support/async_stream.h"
 #include "gtest/gtest.h"
 #include "replay/client.h"
 #include "replay/server.h"
@@ -102,32 +109,86 @@ TEST_F(LimitsTest, SampleBytesAreBoundedToo) {
 
 TEST_F(LimitsTest, TwoHundredStreamsAtOnceGetResourceExhaustedPastTheLimit) {
   Start();  // Empty: every admitted Sample waits in the limiter (30 s).
-  std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
-  std::vector<std::unique_ptr<grpc::ClientReader<v1::SampleBatch>>> held;
+  // Every stream is started before any is waited on (the async API), so they reach the server
+  // together (up to 4 x 8 per connection at a time, the rest as those end) and race for its 8
+  // places: exactly 8 may get one, whatever the order the handlers run in.
+  constexpr int kStreams = 200, kLimit = 8;
+  struct Call {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientAsyncReaderInterface<v1::SampleBatch>> reader;
+    grpc::Status status;
+    bool finished = false;
+  };
+  grpc::CompletionQueue cq;
+  std::vector<std::unique_ptr<Call>> calls;
+  // Tags: 2k + 1 for call k's start, 2k + 2 for its finish (never null).
+  auto tag = [](int k, bool finish) {
+    return reinterpret_cast<void*>(static_cast<intptr_t>(2 * k + (finish ? 2 : 1)));
+  };
+  int finished = 0;
+  // Takes the next event before `deadline`; false once none came.
+  auto next = [&](absl::Time deadline) {
+    void* got = nullptr;
+    bool ok = false;
+    if (cq.AsyncNext(&got, &ok, absl::ToChronoTime(deadline)) !=
+        grpc::CompletionQueue::GOT_EVENT) {
+      return false;
+    }
+    const intptr_t t = reinterpret_cast<intptr_t>(got);
+    if (t % 2 == 0) {
+      calls[(t - 2) / 2]->finished = true;
+      ++finished;
+    }
+    return true;
+  };
+  // However the test ends: the held streams cancelled, every event drained, then the queue shut
+  // down (gRPC requires both before the queue and the calls go).
+  auto drain = absl::MakeCleanup([&] {
+    for (auto& c : calls) c->context.TryCancel();
+    const absl::Time deadline = absl::Now() + absl::Seconds(30);
+    while (finished < static_cast<int>(calls.size()) && next(deadline)) {
+    }
+    cq.Shutdown();
+    void* got;
+    bool ok;
+    while (cq.Next(&got, &ok)) {
+    }
+  });
   v1::SampleRequest request;
   request.set_batch_size(10);
-  for (int i = 0; i < 8; ++i) {
-    contexts.push_back(std::make_unique<grpc::ClientContext>());
-    held.push_back(client_->stub().Sample(contexts.back().get(), request));
+  for (int k = 0; k < kStreams; ++k) {
+    calls.push_back(std::make_unique<Call>());
+    Call& c = *calls.back();
+    // A bound on every stream, past the limiter's 30 s: one wrongly admitted still ends.
+    c.context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(60)));
+    c.reader = client_->stub().PrepareAsyncSample(&c.context, request, &cq);
+    c.reader->StartCall(tag(k, false));
+    c.reader->Finish(&c.status, tag(k, true));
   }
-  for (int i = 0; i < 3000 && server_->service().open_sample_streams() < 8; ++i) {
-    absl::SleepFor(absl::Milliseconds(10));
+  // The refused end at once; the admitted wait in the limiter. Bounded well below its 30 s.
+  const absl::Time deadline = absl::Now() + absl::Seconds(20);
+  while (finished < kStreams - kLimit && next(deadline)) {
   }
-  ASSERT_EQ(server_->service().open_sample_streams(), 8);
   int refused = 0;
-  for (int i = 0; i < 192; ++i) {
-    const grpc::Status s = SampleOnce(10);
-    if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-        s.error_message().find("limits.max_streams_per_method") != std::string::npos) {
+  for (const auto& c : calls) {
+    if (c->finished && c->status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+        c->status.error_message().find("limits.max_streams_per_method") != std::string::npos) {
       ++refused;
     }
   }
-  EXPECT_EQ(refused, 192);
+  EXPECT_EQ(refused, kStreams - kLimit);
+  for (int i = 0; i < 3000 && server_->service().open_sample_streams() < kLimit; ++i) {
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  ASSERT_EQ(server_->service().open_sample_streams(), kLimit);
   EXPECT_TRUE(client_->Info().ok());  // Unary calls are still served.
-  for (auto& c : contexts) c->TryCancel();
-  for (auto& r : held) (void)r->Finish();
+  std::move(drain).Invoke();  // Their handlers notice the cancel and end.
+  EXPECT_EQ(finished, kStreams);
+  int cancelled = 0;
+  for (const auto& c : calls) cancelled += c->status.error_code() == grpc::StatusCode::CANCELLED;
+  EXPECT_EQ(cancelled, kLimit);
   for (int i = 0; i < 3000 && server_->service().open_sample_streams() > 0; ++i) {
-    absl::SleepFor(absl::Milliseconds(10));  // Their handlers notice the cancel and end.
+    absl::SleepFor(absl::Milliseconds(10));
   }
   ASSERT_EQ(server_->service().open_sample_streams(), 0);
   ASSERT_EQ(Insert(Chunk(0, 100)).status().code(), 0);

@@ -227,16 +227,16 @@ TEST_F(ReplayServiceTest, CancellingABlockedSampleStreamReleasesTheServerAtOnce)
     if (!waiting) absl::SleepFor(absl::Milliseconds(5));
   }
   ASSERT_TRUE(waiting);
-  const absl::Time start = absl::Now();
   context.TryCancel();
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // Released by the cancel, not by the limiter's own minute: the poll gives up at half of it
+  // (a generous bound, not a timing), and no sample timed out.
   bool released = false;
-  for (int i = 0; i < 2000 && !released; ++i) {
+  for (const absl::Time end = absl::Now() + absl::Seconds(30); !released && absl::Now() < end;) {
     released = Info().rate_limiter().samples_waiting() == 0;
     if (!released) absl::SleepFor(absl::Milliseconds(5));
   }
   EXPECT_TRUE(released);
-  EXPECT_LT(absl::Now() - start, absl::Seconds(5));
   EXPECT_EQ(Info().rate_limiter().sample_timeouts(), 0u);
 }
 

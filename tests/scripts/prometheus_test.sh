@@ -2,9 +2,9 @@
 # A real Prometheus (Debian's package) scrapes a tiny secured cluster on loopback: the learner's,
 # the replay server's and the actor's /metrics (launch-local --actor_metrics), with the admin
 # token. Its HTTP API must then return rmarl_learner_updates_total > 0, rmarl_replay_size > 0,
-# the actor's acked transitions > 0 and at most the replay's inserts, and a rate of updates
-# that agrees with the status RPC's updates_per_s within 10%. Also: /metrics without the token
-# is 401, on the learner and on the actor.
+# the actor's acked transitions > 0 and at most the replay's inserts, and an updates counter
+# that is the status RPC's (never above a count read after it, reaching one read before). Also:
+# /metrics without the token is 401, on the learner and on the actor.
 # Everything in its own temp dir, bounded; Prometheus listens on 127.0.0.1 only.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -84,20 +84,34 @@ steps=$(query 'rmarl_actor_env_steps_total')
 python3 -c "import sys; sys.exit(0 if float('${steps:-0}') >= float('$acked') else 1)" \
   || fail "actor env steps '$steps' below its acked transitions '$acked'"
 
-# The rate: Prometheus over the last 10 s against the learner's own 10 s window, read at the
-# same moment; a few tries (each 2 s apart) for a steady stretch of the run.
-agreed=0
-for _ in $(seq 1 20); do
-  sleep 2
-  prom=$(query 'rate(rmarl_learner_updates_total[10s])')
-  rpc=$("$BUILD/tools/rmarlctl" status --run_dir="$T/run" --json 2>/dev/null \
-        | python3 -c 'import json,sys; print(json.loads(sys.stdin.readline())["status"]["updates_per_s"])')
-  if [[ -n $prom && -n $rpc ]] && python3 -c "
-import sys; p, r = float('$prom'), float('$rpc')
-print(f'prometheus {p:.3f} upd/s, status RPC {r:.3f} upd/s')
-sys.exit(0 if r > 0 and abs(p - r) <= 0.1 * r else 1)"; then agreed=1; break; fi
+# The series is the learner's own counter: what Prometheus scraped is never above the count
+# the status RPC gives after the query, and it reaches a count the RPC gave before (polled,
+# bounded: scrapes are 1 s apart). The two rates (Prometheus's over 10 s, the learner's own
+# window) are printed as figures, not compared: they are measurements of wall-clock stretches.
+status_field() {
+  "$BUILD/tools/rmarlctl" status --run_dir="$T/run" --json 2>/dev/null | python3 -c '
+import json, sys
+print(json.loads(sys.stdin.readline())["status"][sys.argv[1]])' "$1"
+}
+before=$(status_field updates) || fail "the status RPC gave no update count"
+reached=0
+for _ in $(seq 1 60); do
+  prom=$(query rmarl_learner_updates_total)
+  after=$(status_field updates) || fail "the status RPC gave no update count"
+  python3 -c "import sys; sys.exit(0 if float('${prom:-0}') <= float('$after') else 1)" \
+    || fail "Prometheus has $prom updates, more than the status RPC's $after read after it"
+  if python3 -c "import sys; sys.exit(0 if float('${prom:-0}') >= float('$before') else 1)"; then
+    reached=1
+    break
+  fi
+  sleep 1
 done
-((agreed)) || fail "Prometheus's rate never agreed with the status RPC within 10%"
+((reached)) || fail "Prometheus's rmarl_learner_updates_total ($prom) never reached" \
+  "the $before the status RPC reported before"
+prom_rate=$(query 'rate(rmarl_learner_updates_total[10s])')
+rpc_rate=$(status_field updates_per_s || true)
+echo "prometheus_test: updates $before (status RPC) reached by Prometheus ($prom); rates," \
+  "not checked: prometheus ${prom_rate:-none} upd/s, status RPC ${rpc_rate:-none} upd/s"
 trap - EXIT
 cleanup
 echo "prometheus_test: ok"
