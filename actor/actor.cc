@@ -111,6 +111,9 @@ ActorLoop::ActorLoop(const ActorOptions& o, int k, uint64_t seed,
 
 absl::StatusOr<std::unique_ptr<ActorLoop>> ActorLoop::Create(const ActorOptions& o) {
   const v1::ExperimentConfig& c = o.config;
+  // Before anything connects: a token goes only over TLS or to loopback.
+  RMARL_RETURN_IF_ERROR(CheckTokenTransport(o.replay_address, o.security));
+  RMARL_RETURN_IF_ERROR(CheckTokenTransport(o.learner_address, o.security));
   const int k = o.num_envs > 0 ? o.num_envs : c.actors().envs_per_actor();
   const uint64_t seed = o.seed != 0 ? o.seed : DeriveSeed(c.seed(), 1000 + o.actor_id);
   std::unique_ptr<GameBatch> vec;
@@ -194,14 +197,9 @@ absl::Status ActorLoop::Init() {
 
 absl::Status ActorLoop::StartHttp() {
   const v1::SecurityConfig& sec = o_.config.security();
-  // An actor holds no tokens file as a rule: off loopback the admin role must be checkable
-  // (tokens_file, or client certificates against tls_ca), else anyone could scrape.
-  if (!IsLoopbackAddress(o_.http_listen) && !sec.allow_insecure_remote() &&
-      sec.tokens_file().empty() && (sec.tls_cert().empty() || sec.tls_ca().empty())) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "--http_listen ", o_.http_listen, ": not a loopback address, and this actor cannot "
-        "check the admin role (no security.tokens_file, no tls_cert with tls_ca)"));
-  }
+  // An actor holds no tokens file as a rule: off loopback HttpServerOptionsFor refuses to
+  // serve unless the monitor role is checkable (tokens_file, or client certificates against
+  // tls_ca) or allow_unauthenticated says otherwise.
   RMARL_ASSIGN_OR_RETURN(http_auth_, Authorizer::Create(sec));
   RMARL_ASSIGN_OR_RETURN(obs::HttpServerOptions http,
                          HttpServerOptionsFor(sec, o_.http_listen, "--http_listen",

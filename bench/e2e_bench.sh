@@ -55,7 +55,7 @@ if ((TLS)); then
 fi
 actor_security() {  # i
   if ((TLS)); then
-    echo "--tls_cert=$C/actor.pem --tls_key=$C/actor.key --tls_ca=$C/ca.pem --token_file=$C/actor-$1.token"
+    echo "--tls_cert=$C/actor-$1.pem --tls_key=$C/actor-$1.key --tls_ca=$C/ca.pem --token_file=$C/actor-$1.token"
   else
     echo "--actor_id=$1"
   fi

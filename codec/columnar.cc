@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/client_text.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "rmarl's wire format stores float32 columns as raw little-endian bytes"
@@ -107,7 +108,8 @@ absl::Status CheckSchema(const v1::Schema& expected, const v1::Schema& got,
                          const std::string& field) {
   if (got.scenario() != expected.scenario()) {
     return absl::InvalidArgumentError(absl::StrCat(
-        field, ".scenario: expected '", expected.scenario(), "', got '", got.scenario(), "'"));
+        field, ".scenario: expected '", ClientText(expected.scenario()), "', got '",
+        ClientText(got.scenario()), "'"));
   }
   if (got.agents_size() != expected.agents_size()) {
     return absl::InvalidArgumentError(absl::StrCat(

@@ -325,6 +325,9 @@ v1::LimitsConfig DefaultLimits() {
   l.set_stall_timeout_s(120);
   l.set_max_replay_actors(100'000);
   l.set_replay_actor_expiry_s(3'600);
+  l.set_max_streams_per_caller(4);
+  l.set_max_stream_lifetime_s(3'600);
+  l.set_max_server_threads(512);
   return l;
 }
 
@@ -455,16 +458,24 @@ absl::Status ValidateLimits(const v1::LimitsConfig& l, const v1::RateLimiterConf
                                 std::pair{"limits.stall_timeout_s", l.stall_timeout_s()},
                                 std::pair{"limits.max_replay_actors", l.max_replay_actors()},
                                 std::pair{"limits.replay_actor_expiry_s",
-                                          l.replay_actor_expiry_s()}}) {
+                                          l.replay_actor_expiry_s()},
+                                std::pair{"limits.max_stream_lifetime_s",
+                                          l.max_stream_lifetime_s()}}) {
     RMARL_RETURN_IF_ERROR(Require(v >= 1, name, v, ">= 1"));
   }
   for (const auto& [name, v] :
        {std::pair{"limits.max_streams_per_method", l.max_streams_per_method()},
         std::pair{"limits.max_episodes_per_report", l.max_episodes_per_report()},
         std::pair{"limits.max_tracked_actors", l.max_tracked_actors()},
-        std::pair{"limits.max_bad_updates", l.max_bad_updates()}}) {
+        std::pair{"limits.max_bad_updates", l.max_bad_updates()},
+        std::pair{"limits.max_streams_per_caller", l.max_streams_per_caller()}}) {
     RMARL_RETURN_IF_ERROR(Require(v >= 1, name, v, ">= 1"));
   }
+  // Every stream holds a server thread: the quota must leave room for all of them.
+  RMARL_RETURN_IF_ERROR(Require(
+      l.max_server_threads() >= int64_t{3} * l.max_streams_per_method() + 16,
+      "limits.max_server_threads", l.max_server_threads(),
+      ">= 3 x limits.max_streams_per_method + 16 (a thread per open stream, and room for calls)"));
   RMARL_RETURN_IF_ERROR(Require(l.max_message_bytes() <= (int64_t{1} << 31) - 1,
                                 "limits.max_message_bytes", l.max_message_bytes(),
                                 "< 2 GiB (gRPC's int limit)"));

@@ -12,6 +12,7 @@
 #include "absl/time/time.h"
 #include "base/file_util.h"
 #include "base/status_macros.h"
+#include "rpc/security.h"
 #include "zlib.h"
 
 namespace rmarl::learner {
@@ -32,6 +33,17 @@ uint64_t GetLittleEndian(std::string_view in, int bytes) {
   uint64_t v = 0;
   for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(in[i]);
   return v;
+}
+
+// SHA-256 of a whole file (the algorithm checkpoint: a few MB).
+absl::StatusOr<std::string> FileDigest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::DataLossError(absl::StrCat(path, ": cannot be read"));
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return absl::DataLossError(absl::StrCat(path, ": read failed"));
+  std::string digest = Sha256Hex(bytes);
+  if (digest.empty()) return absl::InternalError(absl::StrCat(path, ": SHA-256 failed"));
+  return digest;
 }
 
 uint32_t Crc32(std::string_view bytes) {
@@ -98,9 +110,16 @@ std::string Checkpointer::last_error() const {
   return last_error_;
 }
 
+// The pair is committed by the state file: the algorithm goes to algorithm.ckpt.pending, the
+// state (naming algorithm.ckpt, with the pending file's digest) replaces the old state, and
+// only then does the pending file replace algorithm.ckpt. A crash before the state leaves the
+// old pair (and a stray pending file); a crash after it leaves the new state and its pending
+// file, which Resume renames into place. No crash leaves a state with the wrong network.
 absl::Status Checkpointer::Write(const LearnerCounters& c) {
   const std::string algo_path = absl::StrCat(run_dir_, "/", kAlgorithmFile);
-  RMARL_RETURN_IF_ERROR(save_(algo_path));
+  const std::string pending = algo_path + kPendingSuffix;
+  RMARL_RETURN_IF_ERROR(save_(pending));
+  RMARL_ASSIGN_OR_RETURN(const std::string digest, FileDigest(pending));
   v1::LearnerState state;
   state.set_run_id(c.run_id);
   state.set_weights_version(c.weights_version);
@@ -108,8 +127,10 @@ absl::Status Checkpointer::Write(const LearnerCounters& c) {
   state.set_env_steps(c.env_steps);
   state.set_unix_time_ms(absl::ToUnixMillis(absl::Now()));
   state.set_algorithm_checkpoint(kAlgorithmFile);
+  state.set_algorithm_sha256(digest);
   RMARL_RETURN_IF_ERROR(WriteFileAtomically(absl::StrCat(run_dir_, "/", kLearnerStateFile),
                                             FrameLearnerState(state)));
+  RMARL_RETURN_IF_ERROR(CommitFileAtomically(pending, algo_path));
   absl::MutexLock lock(&mu_);
   last_ = absl::StrCat(algo_path, " at ", c.updates, " updates (",
                        absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", absl::Now(), absl::UTCTimeZone()),
@@ -134,13 +155,42 @@ absl::StatusOr<std::optional<v1::LearnerState>> Checkpointer::Resume() {
                                             absl::CHexEscape(state.algorithm_checkpoint()),
                                             "' is not a file name inside the run directory"));
   }
-  RMARL_ASSIGN_OR_RETURN(const uint64_t updates,
-                         load_(absl::StrCat(run_dir_, "/", state.algorithm_checkpoint())));
+  const std::string algo_path = absl::StrCat(run_dir_, "/", state.algorithm_checkpoint());
+  RMARL_RETURN_IF_ERROR(MatchPair(state, path, algo_path));
+  RMARL_ASSIGN_OR_RETURN(const uint64_t updates, load_(algo_path));
   state.set_updates(updates);
   absl::MutexLock lock(&mu_);
   last_ = absl::StrCat(run_dir_, "/", state.algorithm_checkpoint(), " (resumed at ",
                        state.updates(), " updates)");
   return std::optional<v1::LearnerState>(std::move(state));
+}
+
+absl::Status Checkpointer::MatchPair(const v1::LearnerState& state, const std::string& state_path,
+                                     const std::string& algo_path) {
+  const std::string pending = algo_path + kPendingSuffix;
+  std::error_code ec;
+  const bool has_pending = std::filesystem::exists(pending, ec);
+  if (state.algorithm_sha256().empty()) {  // A state file from before the digest: as before.
+    if (has_pending) std::filesystem::remove(pending, ec);
+    return absl::OkStatus();
+  }
+  absl::StatusOr<std::string> digest = FileDigest(algo_path);
+  if (digest.ok() && SameTokenDigest(*digest, state.algorithm_sha256())) {
+    if (has_pending) std::filesystem::remove(pending, ec);  // A write that never committed.
+    return absl::OkStatus();
+  }
+  if (has_pending) {  // The state committed, the rename did not happen: finish it.
+    RMARL_ASSIGN_OR_RETURN(const std::string pending_digest, FileDigest(pending));
+    if (SameTokenDigest(pending_digest, state.algorithm_sha256())) {
+      return CommitFileAtomically(pending, algo_path);
+    }
+  }
+  return absl::DataLossError(absl::StrCat(
+      state_path, " and ", algo_path, " are not a pair: the state was written with an algorithm "
+      "file of SHA-256 ", absl::CHexEscape(state.algorithm_sha256().substr(0, 64)), ", the file ",
+      digest.ok() ? absl::StrCat("has ", *digest) : std::string(digest.status().message()),
+      " (replaced by hand, or from another run?). Restore the pair, or move both aside to start "
+      "fresh"));
 }
 
 std::string Checkpointer::last_checkpoint() const {

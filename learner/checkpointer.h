@@ -1,8 +1,11 @@
 // Checkpointer: the learner's run directory. A checkpoint is the algorithm's own file
-// (algorithm.ckpt, written by the `save` callback) and then learner_state.pb, which names it
-// and holds the counters (run id, weights version, updates, env steps); both are replaced
-// atomically (write, fsync, rename, fsync the directory), the state file last, so a crash
-// between the two leaves the previous state file naming a complete algorithm file.
+// (algorithm.ckpt, written by the `save` callback) and learner_state.pb, which names it, holds
+// its SHA-256 and the counters (run id, weights version, updates, env steps). Every file is
+// replaced atomically (write, fsync, rename, fsync the directory), and the state file commits
+// the pair: the algorithm is written as algorithm.ckpt.pending, then the state, then the
+// pending file is renamed over algorithm.ckpt. Resume finishes a rename a crash interrupted,
+// drops a pending file no state names, and refuses (DataLoss naming both files) a pair whose
+// digests differ.
 // The state file is framed: the magic "RMLSTAT1", the CRC-32 of the payload and its length
 // (little-endian u32, u64), then the LearnerState message, so an empty, truncated or
 // bit-flipped file is refused rather than read as an empty state. Resume() reads it and loads
@@ -49,16 +52,20 @@ class Checkpointer {
   // The last failed save's error; empty once a save succeeds again.
   std::string last_error() const ABSL_LOCKS_EXCLUDED(mu_);
   // nullopt when the directory holds no state file (a fresh run). Else the state, with
-  // `updates` the loaded algorithm's own count (its file can be one checkpoint newer than the
-  // state file). DataLoss when the state file does not parse or names no file in the run
-  // directory; the load callback's error when the algorithm file does not load.
+  // `updates` the loaded algorithm's own count. DataLoss when the state file does not parse,
+  // names no file in the run directory, or its algorithm file is not the one it was written
+  // with; the load callback's error when the algorithm file does not load.
   absl::StatusOr<std::optional<v1::LearnerState>> Resume() ABSL_LOCKS_EXCLUDED(mu_);
   // "<path> at <n> updates (<UTC time>)", "<path> (resumed at <n> updates)" or empty.
   std::string last_checkpoint() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
+  static constexpr char kPendingSuffix[] = ".pending";
   const std::string run_dir_;
   absl::Status Write(const LearnerCounters& counters);
+  // That `algo_path` is the file `state` was written with (finishing an interrupted commit).
+  static absl::Status MatchPair(const v1::LearnerState& state, const std::string& state_path,
+                                const std::string& algo_path);
 
   const SaveAlgorithmFn save_;
   const LoadAlgorithmFn load_;

@@ -48,6 +48,12 @@ function setSeries(c, series) {  // series: [{label, points:[{x,y}], axis}]
   });
   c.update();
 }
+// A "#token=..." fragment (never sent to the server) is kept for the tab and taken out of the
+// address bar at once: how a link or a headless browser hands the page its token.
+if (location.hash.startsWith("#token=")) {
+  sessionStorage.setItem("rmarl_token", decodeURIComponent(location.hash.slice(7)).trim());
+  history.replaceState(null, "", location.pathname + location.search);
+}
 function token() { return sessionStorage.getItem("rmarl_token") || ""; }
 async function refresh() {
   const headers = token() ? { Authorization: "Bearer " + token() } : {};
@@ -55,7 +61,8 @@ async function refresh() {
   try { r = await fetch("/api/status?after=" + next, { headers: headers, cache: "no-store" }); }
   catch (e) { document.getElementById("error").textContent = "the learner did not answer: " + e; return; }
   if (r.status === 401 || r.status === 403) {
-    const t = prompt("The learner requires the admin token (credentials/admin.token):");
+    const t = prompt("The learner requires a token: the read-only monitor token " +
+                     "(credentials/monitor.token) suffices:");
     if (t) sessionStorage.setItem("rmarl_token", t.trim());
     return;
   }

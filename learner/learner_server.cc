@@ -162,7 +162,9 @@ struct LearnerServer::State {
                            ServerCredentialsFor(options.config.security(), options.listen));
     service = std::make_unique<LearnerServiceImpl>(
         &weights, board.get(), [this](v1::TrainingStatus* st) { FillStatus(st); },
-        options.config.limits().max_streams_per_method(), auth.get());
+        options.config.limits().max_streams_per_method(), auth.get(),
+        options.config.limits().max_streams_per_caller(),
+        absl::Seconds(options.config.limits().max_stream_lifetime_s()));
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options.listen, credentials, &port);
     ConfigureServer(RpcOptionsFor(options.config.limits()), &builder);
@@ -348,6 +350,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
                            absl::FormatTime("%Y%m%dT%H%M%SZ", absl::Now(), absl::UTCTimeZone()));
   // Security first: a bad file or a plaintext remote listen fails before any work.
   RMARL_ASSIGN_OR_RETURN(ClientSecurity client_security, ClientSecurityFrom(c.security()));
+  RMARL_RETURN_IF_ERROR(CheckTokenTransport(s->replay_address, client_security));
   s->client_rpc = RpcOptionsFor(c.limits(), std::move(client_security));
   RMARL_ASSIGN_OR_RETURN(s->auth, Authorizer::Create(c.security()));
   RMARL_RETURN_IF_ERROR(ServerCredentialsFor(c.security(), options.listen).status());

@@ -11,11 +11,15 @@ namespace rmarl::learner {
 
 LearnerServiceImpl::LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
                                        std::function<void(v1::TrainingStatus*)> status,
-                                       int max_watch_streams, const Authorizer* auth)
+                                       int max_watch_streams, const Authorizer* auth,
+                                       int max_streams_per_caller,
+                                       absl::Duration max_stream_lifetime)
     : weights_(weights),
       board_(board),
       status_(std::move(status)),
-      watch_streams_("WatchWeights", max_watch_streams, "limits.max_streams_per_method"),
+      watch_streams_("WatchWeights", max_watch_streams, "limits.max_streams_per_method",
+                     max_streams_per_caller),
+      max_stream_lifetime_(max_stream_lifetime),
       auth_(auth != nullptr ? auth : &open_auth_) {}
 
 namespace {
@@ -26,7 +30,10 @@ absl::StatusOr<Caller> Authorize(const Authorizer& auth, const grpc::ServerConte
                                  std::optional<uint64_t> actor_id = std::nullopt) {
   absl::StatusOr<Caller> caller = auth.Check(context, allowed, method);
   if (caller.ok() && actor_id) {
-    if (absl::Status s = auth.CheckActorId(*caller, *actor_id); !s.ok()) return s;
+    if (absl::Status s = auth.CheckActorId(*caller, *actor_id, context ? context->peer() : "");
+        !s.ok()) {
+      return s;
+    }
   }
   return caller;
 }
@@ -36,18 +43,20 @@ absl::StatusOr<Caller> Authorize(const Authorizer& auth, const grpc::ServerConte
 grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
                                               const v1::WatchRequest* request,
                                               grpc::ServerWriter<v1::Weights>* writer) {
-  if (absl::StatusOr<Caller> c = Authorize(*auth_, context, Roles(Role::kActor), "WatchWeights",
-                                           request->actor_id());
-      !c.ok()) {
-    return ToGrpcStatus(c.status());
-  }
-  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = watch_streams_.Acquire();
+  absl::StatusOr<Caller> caller =
+      Authorize(*auth_, context, Roles(Role::kActor), "WatchWeights", request->actor_id());
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot =
+      watch_streams_.Acquire(StreamKey(*caller, context->peer()));
   if (!slot.ok()) return ToGrpcStatus(slot.status());
   uint64_t sent = request->after_version();
   // A subscriber that claims a version beyond ours (a learner restored from an older
   // checkpoint cannot publish one, see learner_server.cc) gets our latest at once.
   if (sent > weights_->version()) sent = 0;
-  while (!context->IsCancelled()) {
+  // Past its lifetime the stream ends with OK, and the subscriber reconnects: no caller keeps
+  // a server thread for good.
+  const absl::Time end = absl::Now() + max_stream_lifetime_;
+  while (!context->IsCancelled() && absl::Now() < end) {
     std::shared_ptr<const v1::Weights> w =
         weights_->WaitNewer(sent, absl::Now() + absl::Milliseconds(500));
     board_->SawActor(request->actor_id());
@@ -64,7 +73,8 @@ grpc::Status LearnerServiceImpl::WatchWeights(grpc::ServerContext* context,
 grpc::Status LearnerServiceImpl::GetStatus(grpc::ServerContext* context,
                                            const v1::StatusRequest*,
                                            v1::TrainingStatus* response) {
-  if (absl::StatusOr<Caller> c = Authorize(*auth_, context, Roles(Role::kLearner), "GetStatus");
+  if (absl::StatusOr<Caller> c =
+          Authorize(*auth_, context, Roles(Role::kLearner, Role::kMonitor), "GetStatus");
       !c.ok()) {
     return ToGrpcStatus(c.status());
   }

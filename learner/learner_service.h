@@ -6,6 +6,7 @@
 
 #include <functional>
 
+#include "absl/time/time.h"
 #include "learner/status_board.h"
 #include "learner/weight_board.h"
 #include "obs/prometheus.h"
@@ -21,10 +22,13 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // `max_watch_streams` WatchWeights streams at once (limits.max_streams_per_method).
   // `auth` (null: open) must outlive the service: actors may WatchWeights and ReportEpisodes
   // (under their own actor id); GetStatus is for admin and the learner itself (its health
-  // probe runs with the learner's credential).
+  // probe runs with the learner's credential) and the monitor role. One caller holds at most
+  // `max_streams_per_caller` WatchWeights streams (0: no cap; admin and open mode exempt), and
+  // a stream ends after `max_stream_lifetime` (the subscriber reconnects).
   LearnerServiceImpl(WeightBoard* weights, StatusBoard* board,
                      std::function<void(v1::TrainingStatus*)> status, int max_watch_streams = 64,
-                     const Authorizer* auth = nullptr);
+                     const Authorizer* auth = nullptr, int max_streams_per_caller = 0,
+                     absl::Duration max_stream_lifetime = absl::InfiniteDuration());
 
   grpc::Status WatchWeights(grpc::ServerContext* context, const v1::WatchRequest* request,
                             grpc::ServerWriter<v1::Weights>* writer) override;
@@ -41,6 +45,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   StatusBoard* board_;
   std::function<void(v1::TrainingStatus*)> status_;
   StreamLimiter watch_streams_;
+  const absl::Duration max_stream_lifetime_;
   const Authorizer open_auth_;
   const Authorizer* auth_;
   obs::Histogram* swap_seconds_ = nullptr;

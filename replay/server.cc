@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "codec/columnar.h"
 #include "config/config.h"
+#include "base/file_util.h"
 #include "base/logging.h"
 #include "base/status_macros.h"
 #include "grpcpp/security/server_credentials.h"
@@ -142,6 +143,9 @@ absl::Status ReplayServer::Restore(bool fresh) {
     std::filesystem::rename(path, aside, ec);
     if (ec)
       return absl::InternalError(absl::StrCat("--fresh: cannot move ", path, ": ", ec.message()));
+    // The move must be durable before anything new is written under the old name: else a
+    // crash could bring the discarded checkpoint back.
+    RMARL_RETURN_IF_ERROR(SyncDirectory(dir_));
     GetLogger("replay")->warn("--fresh: starting empty; the old checkpoint is kept as {}", aside);
     return absl::OkStatus();
   }

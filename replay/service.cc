@@ -4,6 +4,7 @@
 #include "codec/columnar.h"
 #include "rpc/grpc_status.h"
 #include "rpc/retry.h"
+#include "base/client_text.h"
 #include "base/logging.h"
 #include "replay/batch_prefetcher.h"
 
@@ -18,6 +19,8 @@ ServiceLimits ServiceLimits::FromConfig(const v1::LimitsConfig& l) {
   s.max_inflight_bytes = l.max_inflight_bytes();
   s.stream_idle_timeout = absl::Seconds(l.stream_idle_timeout_s());
   s.max_abs_value = l.max_abs_value();
+  s.max_streams_per_caller = l.max_streams_per_caller();
+  s.max_stream_lifetime = absl::Seconds(l.max_stream_lifetime_s());
   return s;
 }
 
@@ -30,8 +33,10 @@ ReplayServiceImpl::ReplayServiceImpl(Table* table, absl::Duration default_timeou
       extra_info_(std::move(extra_info)),
       limits_(limits),
       row_bytes_(BytesPerTransition(table->options().schema)),
-      insert_streams_("Insert", limits.max_streams_per_method, "limits.max_streams_per_method"),
-      sample_streams_("Sample", limits.max_streams_per_method, "limits.max_streams_per_method"),
+      insert_streams_("Insert", limits.max_streams_per_method, "limits.max_streams_per_method",
+                      limits.max_streams_per_caller),
+      sample_streams_("Sample", limits.max_streams_per_method, "limits.max_streams_per_method",
+                      limits.max_streams_per_caller),
       inflight_(limits.max_inflight_bytes, "limits.max_inflight_bytes"),
       idle_(limits.stream_idle_timeout),
       auth_(auth != nullptr ? auth : &open_auth_) {}
@@ -164,17 +169,25 @@ grpc::Status ReplayServiceImpl::Insert(
     grpc::ServerReaderWriter<v1::InsertAck, v1::InsertRequest>* stream) {
   absl::StatusOr<Caller> caller = auth_->Check(context, Roles(Role::kActor), "Insert");
   if (!caller.ok()) return ToGrpcStatus(caller.status());
-  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = insert_streams_.Acquire();
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot =
+      insert_streams_.Acquire(StreamKey(*caller, context->peer()));
   if (!slot.ok()) return ToGrpcStatus(slot.status());
   const std::unique_ptr<IdleWatch::Entry> watch = idle_.Watch(context);
+  const std::string peer_host = PeerHost(context->peer());
   v1::InsertRequest request;
   while (stream->Read(&request)) {
     watch->Touch();
     const v1::InsertAck ack = HandleInsert(request, Deadline(context, 0), *caller);
     const auto code = static_cast<absl::StatusCode>(ack.status().code());
-    if (code != absl::StatusCode::kOk && RetryFor(code) != Retry::kNow) {
-      GetLogger("replay")->warn("insert from actor {} sequence {} rejected: {}", ack.actor_id(),
-                                ack.sequence(), ack.status().message());
+    int64_t held = 0;
+    // The message may quote what the client sent: escaped and bounded, and the lines of one
+    // peer limited, so that a client can neither forge log lines nor fill the disk.
+    if (code != absl::StatusCode::kOk && RetryFor(code) != Retry::kNow &&
+        rejected_log_.Allow(peer_host, absl::Now(), &held)) {
+      GetLogger("replay")->warn("insert from actor {} sequence {} ({}) rejected: {}{}",
+                                ack.actor_id(), ack.sequence(), ClientText(peer_host),
+                                ClientText(ack.status().message(), 4 * kClientTextBytes),
+                                held > 0 ? absl::StrCat(" (", held, " more not logged)") : "");
     }
     if (!stream->Write(ack)) break;
     if (context->IsCancelled()) break;
@@ -185,22 +198,26 @@ grpc::Status ReplayServiceImpl::Insert(
 grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
                                        const v1::SampleRequest* request,
                                        grpc::ServerWriter<v1::SampleBatch>* writer) {
-  if (absl::StatusOr<Caller> c = auth_->Check(context, Roles(Role::kLearner), "Sample"); !c.ok()) {
-    return ToGrpcStatus(c.status());
-  }
+  absl::StatusOr<Caller> caller = auth_->Check(context, Roles(Role::kLearner), "Sample");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   if (absl::Status s = CheckSampleRequest(*request); !s.ok()) return ToGrpcStatus(s);
   // The prefetcher's two batch slots, reserved for the stream's life (before the stream
   // counts as open, so an open stream always holds its bytes).
   absl::StatusOr<std::unique_ptr<ByteBudget::Reservation>> bytes =
       inflight_.Reserve(2 * request->batch_size() * row_bytes_);
   if (!bytes.ok()) return ToGrpcStatus(bytes.status());
-  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot = sample_streams_.Acquire();
+  absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> slot =
+      sample_streams_.Acquire(StreamKey(*caller, context->peer()));
   if (!slot.ok()) return ToGrpcStatus(slot.status());
   const int64_t timeout_ms = request->timeout_ms();
   BatchPrefetcher prefetcher(table_, request->batch_size(), request->num_batches(),
                              [this, context, timeout_ms] { return Deadline(context, timeout_ms); });
+  // An endless stream (num_batches 0) ends with OK after limits.max_stream_lifetime_s; the
+  // client asks again.
+  const absl::Time end = absl::Now() + limits_.max_stream_lifetime;
   for (int64_t sent = 0; request->num_batches() == 0 || sent < request->num_batches(); ++sent) {
     if (context->IsCancelled()) return grpc::Status::CANCELLED;
+    if (absl::Now() >= end) break;
     const absl::Time wait_start = absl::Now();
     absl::StatusOr<const v1::SampleBatch*> batch =
         prefetcher.Next([context] { return context->IsCancelled(); });
@@ -213,7 +230,8 @@ grpc::Status ReplayServiceImpl::Sample(grpc::ServerContext* context,
 
 grpc::Status ReplayServiceImpl::Info(grpc::ServerContext* context, const v1::InfoRequest*,
                                      v1::ReplayInfo* response) {
-  absl::StatusOr<Caller> caller = auth_->Check(context, Roles(Role::kActor, Role::kLearner), "Info");
+  absl::StatusOr<Caller> caller =
+      auth_->Check(context, Roles(Role::kActor, Role::kLearner, Role::kMonitor), "Info");
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   if (caller->role == Role::kActor) {  // What an actor needs to write the right columns.
     *response->mutable_schema() = table_->options().schema;

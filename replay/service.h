@@ -29,6 +29,8 @@ struct ServiceLimits {
   int64_t max_inflight_bytes = int64_t{1} << 30;
   absl::Duration stream_idle_timeout = absl::Seconds(300);
   double max_abs_value = 1e6;
+  int max_streams_per_caller = 0;  // Per method and credential; 0: no cap.
+  absl::Duration max_stream_lifetime = absl::InfiniteDuration();  // Of a Sample stream.
 
   static ServiceLimits FromConfig(const v1::LimitsConfig& limits);
 };
@@ -93,6 +95,7 @@ class ReplayServiceImpl final : public v1::ReplayService::Service {
   StreamLimiter insert_streams_, sample_streams_;
   ByteBudget inflight_;
   IdleWatch idle_;
+  LogLimiter rejected_log_;  // Per peer host: rejected chunks.
   const Authorizer open_auth_;  // Used when none is given.
   const Authorizer* auth_;
 };

@@ -5,6 +5,7 @@
 
 #include "grpc/grpc.h"
 #include "grpcpp/create_channel.h"
+#include "grpcpp/resource_quota.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 
@@ -24,10 +25,22 @@ RpcOptions RpcOptionsFor(const v1::LimitsConfig& l, ClientSecurity security) {
   o.keepalive_time = absl::Milliseconds(l.keepalive_time_ms());
   o.keepalive_timeout = absl::Milliseconds(l.keepalive_timeout_ms());
   o.max_concurrent_streams = ClampToInt(int64_t{4} * l.max_streams_per_method());
+  if (l.max_server_threads() > 0) o.max_server_threads = l.max_server_threads();
   return o;
 }
 
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address, const RpcOptions& o) {
+  if (absl::Status st = CheckTokenTransport(address, o.security); !st.ok()) {
+    // A channel that fails every call with this error and never connects: the token stays
+    // here, and every caller's retry loop and log say why.
+    grpc_init();  // The lame channel is core's; the C++ channel keeps its own reference.
+    std::shared_ptr<grpc::Channel> lame = grpc::CreateChannelInternal(
+        "", grpc_lame_client_channel_create(address.c_str(), GRPC_STATUS_FAILED_PRECONDITION,
+                                            std::string(st.message()).c_str()),
+        {});
+    grpc_shutdown();
+    return lame;
+  }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(ClampToInt(o.max_message_bytes));
   args.SetMaxSendMessageSize(ClampToInt(o.max_message_bytes));
@@ -53,8 +66,12 @@ void ConfigureServer(const RpcOptions& o, grpc::ServerBuilder* builder) {
   // Accept the clients' pings at their rate (else the server answers GOAWAY "too_many_pings").
   builder->AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
                               std::max(1, keepalive_ms / 2));
-  builder->AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+  // A peer that pings faster than that (a ping flood) gets GOAWAY after a few strikes.
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
   builder->AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, o.max_concurrent_streams);
+  grpc::ResourceQuota quota("rmarl-server");
+  quota.SetMaxThreads(std::max(4, o.max_server_threads));
+  builder->SetResourceQuota(quota);
 }
 
 }  // namespace rmarl

@@ -22,6 +22,8 @@ struct RpcOptions {
   absl::Duration keepalive_time = absl::Seconds(10);     // Ping an idle connection this often.
   absl::Duration keepalive_timeout = absl::Seconds(10);  // An unanswered ping closes it.
   int max_concurrent_streams = 256;  // Per connection, server side.
+  int max_server_threads = 512;      // A server's threads (gRPC ResourceQuota): past it, calls
+                                     // get RESOURCE_EXHAUSTED instead of a new thread.
   ClientSecurity security;           // Client side: TLS and the bearer token.
 };
 
@@ -30,11 +32,14 @@ struct RpcOptions {
 RpcOptions RpcOptionsFor(const v1::LimitsConfig& limits, ClientSecurity security = {});
 
 // A channel to `address` with these limits and keepalive (pings also while no call is open,
-// so a half-open connection is noticed within keepalive_time + keepalive_timeout).
+// so a half-open connection is noticed within keepalive_time + keepalive_timeout). A bearer
+// token goes only over TLS or to loopback: otherwise (CheckTokenTransport) the channel sends
+// nothing, and every call fails with FAILED_PRECONDITION saying why.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address,
                                            const RpcOptions& options = RpcOptions());
 
-// Message sizes, keepalive (and accepting the clients' pings) and the stream cap.
+// Message sizes, keepalive (accepting the clients' pings at their rate, and closing a
+// connection that pings faster), the stream cap and the thread quota.
 void ConfigureServer(const RpcOptions& options, grpc::ServerBuilder* builder);
 
 }  // namespace rmarl

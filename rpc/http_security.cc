@@ -13,6 +13,7 @@ absl::StatusOr<obs::HttpServerOptions> HttpServerOptionsFor(const v1::SecurityCo
                                                             std::set<std::string> public_paths) {
   obs::HttpServerOptions o;
   o.listen = listen;
+  if (absl::Status st = CheckServerAuthentication(security, listen, flag); !st.ok()) return st;
   if (!IsLoopbackAddress(listen)) {
     if (security.tls_cert().empty() && !security.allow_insecure_remote()) {
       return absl::FailedPreconditionError(absl::StrCat(
@@ -27,9 +28,11 @@ absl::StatusOr<obs::HttpServerOptions> HttpServerOptionsFor(const v1::SecurityCo
   }
   o.authorize = [auth, paths = std::move(public_paths)](const obs::HttpRequestInfo& r) {
     if (paths.count(r.path) > 0) return 200;
-    const absl::StatusOr<Caller> c =
-        auth->CheckOptionalCertificate(r.authorization, r.peer_common_name, Roles(Role::kAdmin),
-                                       r.path);
+    // Everything this port serves is read only: the monitor role (Prometheus, browsers)
+    // suffices, and admin may too.
+    const absl::StatusOr<Caller> c = auth->CheckOptionalCertificate(
+        r.authorization, r.peer_common_name, Roles(Role::kMonitor), absl::StrCat("GET ", r.path),
+        /*peer=*/"");
     if (c.ok()) return 200;
     return absl::IsPermissionDenied(c.status()) ? 403 : 401;
   };

@@ -1,8 +1,8 @@
 // The HTTP port's security, from the same SecurityConfig and Authorizer as the RPC ports:
 // plaintext on loopback; elsewhere HTTPS with security.tls_cert/tls_key (client certificates
-// checked against tls_ca when presented) unless allow_insecure_remote; every request but
-// `public_paths` needs a caller of role admin (bearer token or certificate name), else 401 or
-// 403.
+// checked against tls_ca when presented) unless allow_insecure_remote; never off loopback
+// without authentication unless allow_unauthenticated. Every request but `public_paths` needs
+// a caller of role monitor or admin (bearer token or certificate name), else 401 or 403.
 #ifndef RMARL_RPC_HTTP_SECURITY_H_
 #define RMARL_RPC_HTTP_SECURITY_H_
 

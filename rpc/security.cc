@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "base/client_text.h"
 #include "base/logging.h"
 #include "base/stable_hash.h"
 #include "grpc/grpc_security_constants.h"
@@ -90,6 +91,8 @@ absl::string_view RoleName(Role role) {
       return "learner";
     case Role::kAdmin:
       return "admin";
+    case Role::kMonitor:
+      return "monitor";
   }
   return "?";
 }
@@ -100,8 +103,9 @@ absl::StatusOr<Role> ParseRole(absl::string_view name) {
   if (name == "actor") return Role::kActor;
   if (name == "learner") return Role::kLearner;
   if (name == "admin") return Role::kAdmin;
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown role '", name, "' (actor, learner or admin)"));
+  if (name == "monitor") return Role::kMonitor;
+  return absl::InvalidArgumentError(absl::StrCat("unknown role '", ClientText(name),
+                                                 "' (actor, learner, admin or monitor)"));
 }
 
 absl::StatusOr<Token> ParseToken(absl::string_view text) {
@@ -257,8 +261,40 @@ bool IsLoopbackAddress(absl::string_view address) {
   return true;
 }
 
+bool AuthenticatesCallers(const v1::SecurityConfig& c) {
+  return !c.tokens_file().empty() || (!c.tls_cert().empty() && !c.tls_ca().empty());
+}
+
+absl::Status CheckServerAuthentication(const v1::SecurityConfig& c, absl::string_view listen,
+                                       absl::string_view flag) {
+  if (IsLoopbackAddress(listen) || AuthenticatesCallers(c)) return absl::OkStatus();
+  if (!c.allow_unauthenticated()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        flag, ": '", listen, "' is not loopback and no caller is authenticated (no "
+        "--tokens_file and no mutual TLS: --tls_ca with --tls_cert): every caller that can reach "
+        "it would be admin, able to insert data, drain the sampler, checkpoint and read the run. "
+        "Give --tokens_file and/or --tls_ca (scripts/make-certs.sh writes them), or "
+        "--allow_unauthenticated if that is what you want"));
+  }
+  GetLogger("auth")->warn(
+      "{} {}: listening off loopback WITHOUT authentication (--allow_unauthenticated): anyone "
+      "who can reach this port is admin and can insert data, drain the sampler, checkpoint and "
+      "read the run",
+      std::string(flag), std::string(listen));
+  return absl::OkStatus();
+}
+
+absl::Status CheckTokenTransport(absl::string_view address, const ClientSecurity& security) {
+  if (!security.token || security.tls() || IsLoopbackAddress(address)) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrCat(
+      "security: the bearer token would go in the clear to '", address,
+      "', which is not loopback: give --tls_ca (the cluster CA) so that the channel uses TLS, "
+      "or connect over loopback"));
+}
+
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
     const v1::SecurityConfig& c, absl::string_view listen) {
+  if (absl::Status st = CheckServerAuthentication(c, listen, "--listen"); !st.ok()) return st;
   if (c.tls_cert().empty() != c.tls_key().empty()) {
     return absl::InvalidArgumentError(
         "security.tls_cert and security.tls_key: give both or neither");
@@ -356,10 +392,22 @@ absl::StatusOr<std::unique_ptr<Authorizer>> Authorizer::Create(const v1::Securit
 }
 
 absl::Status Authorizer::Deny(absl::StatusCode code, std::string message,
-                              absl::string_view method) const {
+                              absl::string_view method, absl::string_view peer) const {
   (code == absl::StatusCode::kUnauthenticated ? unauthenticated_ : permission_denied_)
       .fetch_add(1, std::memory_order_relaxed);
-  GetLogger("auth")->warn("{} refused: {}", std::string(method), message);
+  // One caller can fail as fast as it can send: its lines are limited per host, so a flood
+  // of refusals neither fills the disk nor hides other peers' lines.
+  const std::string host = PeerHost(peer);
+  int64_t held = 0;
+  if (log_limiter_.Allow(host, absl::Now(), &held)) {
+    const std::string from = peer.empty() ? "" : absl::StrCat(" from ", ClientText(peer));
+    if (held > 0) {
+      GetLogger("auth")->warn("{}{} refused: {} ({} more refusals from {} not logged)",
+                              ClientText(method), from, message, held, ClientText(host));
+    } else {
+      GetLogger("auth")->warn("{}{} refused: {}", ClientText(method), from, message);
+    }
+  }
   return absl::Status(code, std::move(message));
 }
 
@@ -383,33 +431,35 @@ absl::StatusOr<Caller> Authorizer::Check(const grpc::ServerContext& context, Rol
     std::vector<grpc::string_ref> cn = auth->FindPropertyValues(GRPC_X509_CN_PROPERTY_NAME);
     if (!cn.empty()) common_name.assign(cn.front().data(), cn.front().size());
   }
-  return CheckCredentials(authorization, common_name, allowed,
-                          absl::StrCat(method, " from ", context.peer()));
+  return CheckCredentials(authorization, common_name, allowed, method, context.peer());
 }
 
 absl::StatusOr<Caller> Authorizer::CheckCredentials(absl::string_view authorization,
                                                     absl::string_view cert_common_name,
-                                                    RoleSet allowed,
-                                                    absl::string_view method) const {
-  return Decide(authorization, cert_common_name, mutual_tls_, allowed, method);
+                                                    RoleSet allowed, absl::string_view method,
+                                                    absl::string_view peer) const {
+  return Decide(authorization, cert_common_name, mutual_tls_, allowed, method, peer);
 }
 
 absl::StatusOr<Caller> Authorizer::CheckOptionalCertificate(absl::string_view authorization,
                                                             absl::string_view cert_common_name,
                                                             RoleSet allowed,
-                                                            absl::string_view method) const {
+                                                            absl::string_view method,
+                                                            absl::string_view peer) const {
   const bool cert = mutual_tls_ && !cert_common_name.empty();
   if (!open() && !cert && tokens_.empty()) {
     return Deny(absl::StatusCode::kUnauthenticated,
-                "no client certificate, and this server has no tokens to check instead", method);
+                "no client certificate, and this server has no tokens to check instead", method,
+                peer);
   }
-  return Decide(authorization, cert_common_name, cert, allowed, method);
+  return Decide(authorization, cert_common_name, cert, allowed, method, peer);
 }
 
 absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
                                           absl::string_view cert_common_name,
                                           bool use_certificate, RoleSet allowed,
-                                          absl::string_view method) const {
+                                          absl::string_view method,
+                                          absl::string_view peer) const {
   if (open()) return Caller{};
   std::optional<Caller> by_cert;
   if (use_certificate) {
@@ -418,9 +468,9 @@ absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
     absl::StatusOr<Role> role = ParseRole(role_part);
     if (!role.ok()) {
       return Deny(absl::StatusCode::kUnauthenticated,
-                  absl::StrCat("client certificate '", cert_common_name,
-                               "' names no role (CN actor, learner or admin, or role-name)"),
-                  method);
+                  absl::StrCat("client certificate '", ClientText(cert_common_name),
+                               "' names no role (CN actor, learner, admin or monitor, or role-name)"),
+                  method, peer);
     }
     by_cert = Caller{*role, std::string(cert_common_name), role_part != cert_common_name};
   }
@@ -428,7 +478,7 @@ absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
   if (!tokens_.empty()) {
     if (!absl::ConsumePrefix(&authorization, "Bearer ") || authorization.empty()) {
       return Deny(absl::StatusCode::kUnauthenticated,
-                  "no bearer token (the server requires one: --token_file)", method);
+                  "no bearer token (the server requires one: --token_file)", method, peer);
     }
     // Every entry is compared, in constant time, so the time says nothing about which matched.
     const std::string digest = Sha256Hex(authorization);
@@ -438,13 +488,13 @@ absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
     }
     if (match == nullptr) {
       return Deny(absl::StatusCode::kUnauthenticated, "the bearer token is not one of this "
-                  "server's (security.tokens_file)", method);
+                  "server's (security.tokens_file)", method, peer);
     }
     absl::StatusOr<Token> token = ParseToken(authorization);
     if (!token.ok() || token->role != match->role || token->name != match->name) {
       return Deny(absl::StatusCode::kUnauthenticated,
                   absl::StrCat("the token of '", match->name, "' does not name its role"),
-                  method);
+                  method, peer);
     }
     by_token = Caller{match->role, match->name, !token->shared()};
   }
@@ -452,26 +502,42 @@ absl::StatusOr<Caller> Authorizer::Decide(absl::string_view authorization,
     return Deny(absl::StatusCode::kPermissionDenied,
                 absl::StrCat("the certificate says ", RoleName(by_cert->role), " but the token '",
                              by_token->name, "' says ", RoleName(by_token->role)),
-                method);
+                method, peer);
   }
-  Caller caller = by_token ? *by_token : *by_cert;
+  // A certificate of one holder ("actor-3") names the caller: a token of another holder is
+  // refused, and a shared token does not unbind it.
+  if (by_cert && by_cert->bound && by_token && by_token->bound &&
+      by_token->name != by_cert->name) {
+    return Deny(absl::StatusCode::kPermissionDenied,
+                absl::StrCat("the certificate is '", ClientText(by_cert->name),
+                             "' but the token is '", by_token->name, "'"),
+                method, peer);
+  }
+  Caller caller = (by_cert && (by_cert->bound || !by_token)) ? *by_cert : *by_token;
   if (caller.role != Role::kAdmin && (allowed & Roles(caller.role)) == 0) {
     return Deny(absl::StatusCode::kPermissionDenied,
-                absl::StrCat("'", caller.name, "' is ", RoleName(caller.role),
+                absl::StrCat("'", ClientText(caller.name), "' is ", RoleName(caller.role),
                              ", which may not call this method"),
-                method);
+                method, peer);
   }
   return caller;
 }
 
-absl::Status Authorizer::CheckActorId(const Caller& caller, uint64_t actor_id) const {
+std::string StreamKey(const Caller& caller, absl::string_view peer) {
+  if (caller.role == Role::kAdmin) return "";
+  if (caller.bound) return caller.name;
+  return absl::StrCat(caller.name, "@", ClientText(PeerHost(peer)));
+}
+
+absl::Status Authorizer::CheckActorId(const Caller& caller, uint64_t actor_id,
+                                      absl::string_view peer) const {
   if (caller.role != Role::kActor || !caller.bound) return absl::OkStatus();
   const uint64_t own = ActorIdForName(caller.name);
   if (actor_id == own) return absl::OkStatus();
   return Deny(absl::StatusCode::kPermissionDenied,
-              absl::StrCat("actor_id ", actor_id, " is not the id of '", caller.name, "' (", own,
-                           "): an actor may write only under its own id"),
-              "actor id check");
+              absl::StrCat("actor_id ", actor_id, " is not the id of '", ClientText(caller.name),
+                           "' (", own, "): an actor may write only under its own id"),
+              "actor id check", peer);
 }
 
 }  // namespace rmarl

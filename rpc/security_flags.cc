@@ -18,6 +18,11 @@ ABSL_FLAG(bool, allow_insecure_remote, false,
           "Server: listen off loopback without TLS anyway (config "
           "security.allow_insecure_remote)");
 
+ABSL_FLAG(bool, allow_unauthenticated, false,
+          "Server: listen off loopback with no authentication (no --tokens_file and no mutual "
+          "TLS): every caller that reaches the port is admin (config "
+          "security.allow_unauthenticated)");
+
 namespace rmarl {
 
 void ApplySecurityFlags(v1::SecurityConfig* s) {
@@ -31,6 +36,7 @@ void ApplySecurityFlags(v1::SecurityConfig* s) {
     s->set_tokens_file(absl::GetFlag(FLAGS_tokens_file));
   }
   if (absl::GetFlag(FLAGS_allow_insecure_remote)) s->set_allow_insecure_remote(true);
+  if (absl::GetFlag(FLAGS_allow_unauthenticated)) s->set_allow_unauthenticated(true);
 }
 
 }  // namespace rmarl

@@ -6,16 +6,51 @@
 
 namespace rmarl {
 
-StreamLimiter::StreamLimiter(std::string what, int max_streams, std::string limit_name)
-    : what_(std::move(what)), limit_name_(std::move(limit_name)), max_(max_streams) {}
+StreamLimiter::StreamLimiter(std::string what, int max_streams, std::string limit_name,
+                             int max_per_caller)
+    : what_(std::move(what)),
+      limit_name_(std::move(limit_name)),
+      max_(max_streams),
+      max_per_caller_(max_per_caller) {}
 
-absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> StreamLimiter::Acquire() {
+absl::StatusOr<std::unique_ptr<StreamLimiter::Slot>> StreamLimiter::Acquire(
+    absl::string_view caller) {
+  const bool capped = max_per_caller_ > 0 && !caller.empty();
+  if (capped) {
+    absl::MutexLock lock(&mu_);
+    int& mine = by_caller_[caller];
+    if (mine >= max_per_caller_) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "limits.max_streams_per_caller: '", caller, "' holds ", mine, " ", what_,
+          " streams already (", max_per_caller_, " per caller); close one or try again later"));
+    }
+    ++mine;
+  }
   if (open_.fetch_add(1) >= max_) {
     open_.fetch_sub(1);
+    if (capped) ReleaseCaller(std::string(caller));
     return absl::ResourceExhaustedError(
         absl::StrCat(limit_name_, ": ", max_, " ", what_, " streams are open; try again later"));
   }
-  return std::make_unique<Slot>(this);
+  return std::make_unique<Slot>(this, capped ? std::string(caller) : std::string());
+}
+
+void StreamLimiter::Release(const std::string& key) {
+  open_.fetch_sub(1);
+  ReleaseCaller(key);
+}
+
+void StreamLimiter::ReleaseCaller(const std::string& key) {
+  if (key.empty()) return;
+  absl::MutexLock lock(&mu_);
+  auto it = by_caller_.find(key);
+  if (it != by_caller_.end() && --it->second <= 0) by_caller_.erase(it);
+}
+
+int StreamLimiter::open_by(absl::string_view caller) const {
+  absl::MutexLock lock(&mu_);
+  auto it = by_caller_.find(caller);
+  return it == by_caller_.end() ? 0 : it->second;
 }
 
 ByteBudget::ByteBudget(int64_t max_bytes, std::string limit_name)

@@ -1,6 +1,8 @@
 // Bounds on a server's long streams, shared by the replay and learner services:
-//   StreamLimiter: at most N concurrent streams of one method; the N+1st is refused with
-//     RESOURCE_EXHAUSTED naming the limit, so the server keeps serving the next client.
+//   StreamLimiter: at most N concurrent streams of one method, and at most M of them held by
+//     one caller (one credential), so that one token cannot take every slot; the stream over
+//     either is refused with RESOURCE_EXHAUSTED naming the limit, so the server keeps serving
+//     the next client.
 //   ByteBudget: a server-wide budget of bytes in flight (buffers a stream holds).
 //   IdleWatch: cancels a stream that has seen no message for `idle` (a client that opened a
 //     stream and went quiet holds a server thread otherwise).
@@ -18,6 +20,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "grpcpp/server_context.h"
@@ -27,27 +30,39 @@ namespace rmarl {
 class StreamLimiter {
  public:
   // `what` names the method in errors ("Sample"); `limit_name` the config field.
-  StreamLimiter(std::string what, int max_streams, std::string limit_name);
+  // `max_per_caller` streams per caller key (limits.max_streams_per_caller); 0: no such cap.
+  StreamLimiter(std::string what, int max_streams, std::string limit_name,
+                int max_per_caller = 0);
 
   // Holds one of the streams until destroyed.
   class Slot {
    public:
-    explicit Slot(StreamLimiter* owner) : owner_(owner) {}
+    Slot(StreamLimiter* owner, std::string key) : owner_(owner), key_(std::move(key)) {}
     Slot(const Slot&) = delete;
     Slot& operator=(const Slot&) = delete;
-    ~Slot() { owner_->open_.fetch_sub(1); }
+    ~Slot() { owner_->Release(key_); }
 
    private:
     StreamLimiter* owner_;
+    std::string key_;
   };
-  // A slot, or RESOURCE_EXHAUSTED "<limit_name>: <max> <what> streams are open".
-  absl::StatusOr<std::unique_ptr<Slot>> Acquire();
+  // A slot, or RESOURCE_EXHAUSTED "<limit_name>: <max> <what> streams are open". `caller` is
+  // the key of the per-caller cap (StreamKey); empty: exempt (open mode, admin).
+  absl::StatusOr<std::unique_ptr<Slot>> Acquire(absl::string_view caller = "")
+      ABSL_LOCKS_EXCLUDED(mu_);
   int open() const { return open_.load(); }
+  int open_by(absl::string_view caller) const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
+  void Release(const std::string& key) ABSL_LOCKS_EXCLUDED(mu_);
+  void ReleaseCaller(const std::string& key) ABSL_LOCKS_EXCLUDED(mu_);
+
   const std::string what_, limit_name_;
   const int max_;
+  const int max_per_caller_;
   std::atomic<int> open_{0};
+  mutable absl::Mutex mu_;
+  absl::flat_hash_map<std::string, int> by_caller_ ABSL_GUARDED_BY(mu_);
 };
 
 class ByteBudget {

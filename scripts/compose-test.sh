@@ -180,7 +180,7 @@ sed "s/checkpoint_interval_s: [0-9]*/checkpoint_interval_s: $CKPT_S/" \
 grep -q "checkpoint_interval_s: $CKPT_S" "$T/configs/simple_spread.textproto" \
   || fail "the shipped config has no replay.checkpoint_interval_s to shorten"
 /usr/bin/python3 deploy/test/compose_hostnet.py --in deploy/docker-compose.yml --out "$T/compose.yml" \
-  --image "$IMAGE" --actors 2 --credentials "$T/credentials" --configs "$T/configs"
+  --image "$IMAGE" --credentials "$T/credentials" --configs "$T/configs"
 "${COMPOSE[@]}" config -q || fail "the derived compose file does not validate"
 
 CTL=("$T/rmarlctl")
@@ -293,7 +293,13 @@ say "3. stop (${STOP_S} s, every exit code 0) and up: replay size >= $size0, upd
 restarts0=$($DOCKER inspect -f '{{.RestartCount}}' "$(cid actor-1)")
 crash actor-1
 wait_restarted actor-1 "$restarts0" 60
-wait_for 120 'any(a["actor_id"] in ("1", 1) and a["alive"] and int(a["policy_version"]) >= int(s["weights_version"]) - 2 for a in s["actors"])' \
+# actor-1's id: its token's name's (base/stable_hash.h: FNV-1a 64, 47 bits, odd).
+ACTOR1_ID=$(/usr/bin/python3 -c '
+h = 0xcbf29ce484222325
+for b in b"actor-1":
+    h = ((h ^ b) * 0x100000001b3) % 2**64
+print((h & 0x7fffffffffff) | 1)')
+wait_for 120 'any(int(a["actor_id"]) == '"$ACTOR1_ID"' and a["alive"] and int(a["policy_version"]) >= int(s["weights_version"]) - 2 for a in s["actors"])' \
   "actor-1 did not rejoin with the latest weights"
 say "4. actor-1 SIGKILLed, restarted by its restart policy, rejoined with the latest weights"
 
@@ -324,12 +330,21 @@ for a in actor-1 actor-2; do
   ((rc >= 1)) || fail "$a did not reconnect after the replay server's restart: $line"
   ACKED=$((ACKED + m))
 done
+# The bound is in transitions, not seconds: of the W = Ipre - I0 written over the three
+# checkpoint intervals before the kill, a replay server that restores a checkpoint at most one
+# interval old loses about W / 3 (plus the moments between reading Ipre and the kill), one
+# that restored nothing of them all W. Two thirds of W lies generously between the two. The
+# write rate is printed as a figure only.
 read -r LOST BOUND RATE < <(python3 -c "
 rate = ($Ipre - $I0) / max(1e-9, $twk - $tw0)
-print($ACKED - ($I1 - $I0), int(rate * 1.5 * $CKPT_S), f'{rate:.0f}')")
-say "5. replay SIGKILLed: actors acked $ACKED transitions, the replay holds $((I1 - I0)) of them; lost $LOST (bound: 1.5 x ${CKPT_S} s x $RATE/s = $BOUND)"
+print($ACKED - ($I1 - $I0), 2 * ($Ipre - $I0) // 3, f'{rate:.0f}')")
+say "5. replay SIGKILLed: actors acked $ACKED transitions, the replay holds $((I1 - I0)) of them;" \
+  "lost $LOST (bound: 2/3 of the $((Ipre - I0)) written in the 3 intervals before the kill =" \
+  "$BOUND; writing at $RATE/s)"
+((Ipre > I0)) || fail "the actors wrote nothing in the three intervals before the kill"
 ((LOST >= 0)) || fail "the replay counted $((-LOST)) more transitions than the actors had acked"
-((LOST <= BOUND)) || fail "lost $LOST acked transitions, more than one checkpoint interval's $BOUND"
+((LOST <= BOUND)) || fail "lost $LOST acked transitions, more than the bound $BOUND" \
+  "(one checkpoint interval's worth is about $(( (Ipre - I0) / 3 )))"
 
 # The learner's compose healthcheck (rmarlctl health with its own credential) passes.
 hs=$($DOCKER inspect -f '{{.State.Health.Status}}' "$(cid learner)")

@@ -174,7 +174,7 @@ DASHBOARD="http://127.0.0.1:$(wait_port "$RUN_DIR/learner.http_port" "$LEARNER_P
 for i in $(seq 1 "$ACTORS"); do
   ARGS=("${COMMON[@]}" --replay="$REPLAY" --learner="$LEARNER")
   if ((SECURE)); then  # The id follows from the token's name (actor-i).
-    ARGS+=("--tls_cert=$CRED/actor.pem" "--tls_key=$CRED/actor.key" "--tls_ca=$CRED/ca.pem"
+    ARGS+=("--tls_cert=$CRED/actor-$i.pem" "--tls_key=$CRED/actor-$i.key" "--tls_ca=$CRED/ca.pem"
            "--token_file=$CRED/actor-$i.token")
   else
     ARGS+=("--actor_id=$i")
@@ -187,7 +187,7 @@ for i in $(seq 1 "$ACTORS"); do
   rm -f "$RUN_DIR/actor-$i.http_port"
   if [[ -n "$PYENV" ]]; then  # rmarl.Actor: the same config, credentials through it.
     PYSET=$OVERRIDES
-    ((SECURE)) && PYSET+=",security.tls_cert=$CRED/actor.pem,security.tls_key=$CRED/actor.key"
+    ((SECURE)) && PYSET+=",security.tls_cert=$CRED/actor-$i.pem,security.tls_key=$CRED/actor-$i.key"
     ((SECURE)) && PYSET+=",security.tls_ca=$CRED/ca.pem,security.token_file=$CRED/actor-$i.token"
     PYARGS=("$PYENV" "--config=$RUN_DIR/config.textproto" "--set=$PYSET" --replay="$REPLAY"
             --learner="$LEARNER")
@@ -207,7 +207,9 @@ if ((ACTOR_METRICS)); then
   done
 fi
 # Run discovery: `rmarlctl status --run_dir=RUN_DIR` (or, from this directory, no flag at all
-# for the newest run under runs/) reads the addresses and the admin credential from here.
+# for the newest run under runs/) reads the addresses and the read-only monitor credential
+# from here (what status, scrapes and the dashboard need; rmarlctl's admin commands take
+# the admin files of $CRED as flags).
 EP_CRED=""
 ((SECURE)) && EP_CRED=$CRED
 python3 - "$RUN_DIR" "$REPLAY" "$LEARNER" "$EP_CRED" "$DASHBOARD" "$REPLAY_METRICS" \
@@ -219,8 +221,8 @@ e = {"run_dir": run_dir, "replay": replay, "learner": learner, "dashboard": dash
 if actor_metrics:
     e["actor_metrics"] = actor_metrics.split(",")
 if cred:
-    e.update(tls_cert=f"{cred}/admin.pem", tls_key=f"{cred}/admin.key", tls_ca=f"{cred}/ca.pem",
-             token_file=f"{cred}/admin.token")
+    e.update(tls_cert=f"{cred}/monitor.pem", tls_key=f"{cred}/monitor.key",
+             tls_ca=f"{cred}/ca.pem", token_file=f"{cred}/monitor.token")
 print(json.dumps(e, indent=2))
 PY
 mv "$RUN_DIR/endpoints.json.tmp" "$RUN_DIR/endpoints.json"
@@ -231,7 +233,7 @@ else
 fi
 echo "launch-local: logs in $RUN_DIR; status: ${BINS[3]} status --run_dir=$RUN_DIR --watch"
 TOKEN_NOTE=""
-((SECURE)) && TOKEN_NOTE="; the page asks for the admin token, in $CRED/admin.token"
+((SECURE)) && TOKEN_NOTE="; the page asks for a token: the read-only one is $CRED/monitor.token"
 echo "launch-local: dashboard $DASHBOARD; Prometheus: ${DASHBOARD}metrics, $REPLAY_METRICS$TOKEN_NOTE"
 
 while kill -0 "$LEARNER_PID" 2>/dev/null; do

@@ -5,23 +5,33 @@
 #                                  server certificates (CN replay / learner), their SANs the
 #                                  compose and k8s service names (replay, rmarl-replay, ...),
 #                                  localhost, 127.0.0.1 and --hosts
-#   actor.pem/.key, admin.pem/.key client certificates (CN actor / admin; the learner's own
+#   actor-1.pem/.key ... actor-N.pem/.key
+#                                  one client certificate per actor (CN actor-i): the servers
+#                                  take its writes only under the id of that name, whatever
+#                                  token it also holds
+#   admin.pem/.key, monitor.pem/.key
+#                                  client certificates (CN admin / monitor; the learner's own
 #                                  certificate is its client certificate to the replay server)
-#   actor-1.token ... actor-N.token, learner.token, admin.token
+#   actor-1.token ... actor-N.token, learner.token, admin.token, monitor.token
 #                                  bearer tokens role.name.secret, one per holder: an actor
-#                                  with its own token may write only under its own id
-#   actor.token                    the actors' shared token, for replicas that cannot get one
-#                                  each (compose --scale, a k8s Deployment): role only
+#                                  with its own token may write only under its own id; monitor
+#                                  may only read (/metrics, /api/status, the dashboard,
+#                                  GetStatus): what Prometheus and browsers should hold
 #   tokens.txt                     what the servers accept: "role name sha256" lines (digests
 #                                  only: the file reveals no token)
+#   With --shared_actor_token also actor.pem/.key (CN actor) and actor.token, shared by
+#   replicas that cannot get credentials each (compose --scale, a k8s Deployment). WEAKER: they
+#   prove the role only, so any holder may write under any actor id. Off by default; without
+#   the flag an earlier actor.token is left out of tokens.txt (the servers refuse it).
 #
-#   scripts/make-certs.sh DIR [--actors N] [--days D] [--hosts "name ..."] [--force]
+#   scripts/make-certs.sh DIR [--actors N] [--days D] [--hosts "name ..."]
+#                             [--shared_actor_token] [--force]
 #
 # Files that exist are kept (a resumed run keeps its credentials), except with --force. Run it
 # again with a larger --actors to add tokens. Exit 2 on bad arguments, 1 if openssl fails.
 set -euo pipefail
 usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
-DIR="" ACTORS=8 DAYS=365 HOSTS="" FORCE=0
+DIR="" ACTORS=8 DAYS=365 HOSTS="" FORCE=0 SHARED=0
 while (($#)); do
   case "$1" in
     --actors) ACTORS=$2; shift 2 ;;
@@ -31,6 +41,7 @@ while (($#)); do
     --hosts) HOSTS=$2; shift 2 ;;
     --hosts=*) HOSTS=${1#*=}; shift ;;
     --force) FORCE=1; shift ;;
+    --shared_actor_token) SHARED=1; shift ;;
     -h|--help) usage; exit 0 ;;
     -*) echo "make-certs: unknown flag '$1'" >&2; usage >&2; exit 2 ;;
     *) [[ -z $DIR ]] || { echo "make-certs: one DIR only" >&2; exit 2; }; DIR=$1; shift ;;
@@ -84,20 +95,25 @@ server_san() {
 }
 leaf replay replay "$(server_san replay)"
 leaf learner learner "$(server_san learner)"
-leaf actor actor ""
 leaf admin admin ""
+leaf monitor monitor ""
+for i in $(seq 1 "$ACTORS"); do leaf "actor-$i" "actor-$i" ""; done
+((SHARED)) && leaf actor actor ""
 
 token() {  # FILE ROLE NAME
   have "$1" || printf '%s.%s.%s\n' "$2" "$3" "$(openssl rand -hex 32)" > "$1"
 }
 token learner.token learner learner
 token admin.token admin admin
-token actor.token actor actor   # Shared by replicas (compose --scale, a k8s Deployment).
+token monitor.token monitor monitor
+((SHARED)) && token actor.token actor actor   # Shared by replicas: role only (weaker).
 for i in $(seq 1 "$ACTORS"); do token "actor-$i.token" actor "actor-$i"; done
 
+accepted=(learner.token admin.token monitor.token)
+((SHARED)) && accepted+=(actor.token)
 {
   echo "# role name sha256(token): written by scripts/make-certs.sh"
-  for f in learner.token admin.token actor.token actor-*.token; do
+  for f in "${accepted[@]}" actor-*.token; do
     t=$(tr -d '\n' < "$f")
     IFS=. read -r role name _ <<< "$t"
     echo "$role $name $(printf '%s' "$t" | sha256sum | cut -d' ' -f1)"
@@ -105,4 +121,4 @@ for i in $(seq 1 "$ACTORS"); do token "actor-$i.token" actor "actor-$i"; done
 } > tokens.txt.tmp
 mv tokens.txt.tmp tokens.txt
 chmod 0644 ca.pem ./*.pem tokens.txt
-echo "make-certs: CA, certificates and $(ls actor-*.token | wc -l) actor tokens in $PWD"
+echo "make-certs: CA, certificates and $(ls actor-*.token | wc -l) per-actor credentials in $PWD$( ((SHARED)) && echo ' (and the shared actor token: role only)')"

@@ -85,6 +85,24 @@ rmarl_gtest(security_test
   LIBS rmarl_replay_rpc rmarl_learner_service rmarl_config OpenSSL::Crypto
   TEST_PROPERTIES TIMEOUT 120)
 
+# The holes of issue 32's review, each against real servers on loopback: open mode off
+# loopback, tokens in the clear, certificate identity, the monitor role, per-caller stream
+# caps and lifetimes, refusal-log limits, client text in logs; every method against every role.
+rmarl_gtest(security_review_test
+  SOURCES rpc/security_review_test.cc rpc/test_certs.cc
+  LIBS rmarl_replay_rpc rmarl_learner_service rmarl_config rmarl_obs OpenSSL::Crypto
+  TEST_PROPERTIES TIMEOUT 180)
+
+# Item 3 of issue 32 end to end: OpenSSL's EVP_Digest made to fail by a preloaded shim.
+add_library(evp_digest_fail_shim SHARED rpc/evp_digest_fail_shim.cc)
+target_link_libraries(evp_digest_fail_shim PRIVATE ${CMAKE_DL_LIBS})
+add_executable(digest_failure_test rpc/digest_failure_test.cc rpc/test_certs.cc)
+target_link_libraries(digest_failure_test PRIVATE rmarl_rpc rmarl_config OpenSSL::Crypto
+                      GTest::gtest_main rmarl_warnings)
+add_test(NAME digest_failure_test COMMAND digest_failure_test)
+set_tests_properties(digest_failure_test PROPERTIES TIMEOUT 60 ENVIRONMENT
+                     "LD_PRELOAD=$<TARGET_FILE:evp_digest_fail_shim>")
+
 # The actor's network side against in-process servers on loopback: the replay writer (acks,
 # resend, accept_gap, refusal, backpressure) and the weight subscriber.
 rmarl_gtest(actor_rpc_test

@@ -52,7 +52,7 @@ spec:
       app.kubernetes.io/component: learner
   template:
     metadata:
-      annotations:  # The usual scrape annotations (the scraper needs the admin token: README).
+      annotations:  # The usual scrape annotations (the scraper needs the monitor token: README).
         prometheus.io/scrape: "true"
         prometheus.io/scheme: "https"
         prometheus.io/port: "50062"
@@ -81,7 +81,7 @@ spec:
             - --tls_key=/run/secrets/rmarl/rmarl_learner_key
             - --tls_ca=/run/secrets/rmarl/rmarl_ca
             - --tokens_file=/run/secrets/rmarl/rmarl_tokens
-            - --http_listen=0.0.0.0:50062  # /metrics (HTTPS; admin token or certificate)
+            - --http_listen=0.0.0.0:50062  # /metrics (HTTPS; monitor token or certificate)
             - --token_file=/run/secrets/rmarl/rmarl_learner_token
             # Agent-parallel update rounds on 2 threads, matching the CPU request below (the
             # container sees the node's cores, so the pool is sized here).
@@ -99,7 +99,7 @@ spec:
           # limits.stall_timeout_s while the replay server holds data, or after divergence.
           livenessProbe:
             exec:
-              # With the learner's own credential (GetStatus: admin and the learner).
+              # With the learner's own credential (GetStatus: admin, monitor and the learner).
               command: ["rmarlctl", "health", "--learner=127.0.0.1:50052", "--timeout_s=5",
                         "--tls_cert=/run/secrets/rmarl/rmarl_learner_cert",
                         "--tls_key=/run/secrets/rmarl/rmarl_learner_key",

@@ -1,7 +1,7 @@
 # Who may connect to whom (enforced by a CNI that implements NetworkPolicy). mTLS and tokens
 # decide what a caller may do; these decide who can open a connection at all.
 # The replay server: actors (Insert, the schema) and the learner (Sample, UpdatePriorities,
-# Info) only; admin pods reach its /metrics port alone.
+# Info) only; monitor and admin pods reach its /metrics port alone.
 apiVersion: networking.k8s.io/v1
 kind: NetworkPolicy
 metadata:
@@ -27,8 +27,12 @@ spec:
       ports:
         - protocol: TCP
           port: 50051
-    # /metrics: admin pods (label rmarl.io/role: admin: Prometheus with the admin token).
+    # /metrics: monitor pods (label rmarl.io/role: monitor: Prometheus with the read-only
+    # monitor token) and admin pods.
     - from:
+        - podSelector:
+            matchLabels:
+              rmarl.io/role: monitor
         - podSelector:
             matchLabels:
               rmarl.io/role: admin
@@ -62,8 +66,11 @@ spec:
       ports:
         - protocol: TCP
           port: 50052
-    # /metrics and the dashboard: admin pods only.
+    # /metrics and the dashboard: monitor and admin pods only.
     - from:
+        - podSelector:
+            matchLabels:
+              rmarl.io/role: monitor
         - podSelector:
             matchLabels:
               rmarl.io/role: admin

@@ -56,7 +56,7 @@ spec:
       app.kubernetes.io/component: replay
   template:
     metadata:
-      annotations:  # The usual scrape annotations (the scraper needs the admin token: README).
+      annotations:  # The usual scrape annotations (the scraper needs the monitor token: README).
         prometheus.io/scrape: "true"
         prometheus.io/scheme: "https"
         prometheus.io/port: "50061"
@@ -84,7 +84,7 @@ spec:
             - --tls_key=/run/secrets/rmarl/rmarl_replay_key
             - --tls_ca=/run/secrets/rmarl/rmarl_ca
             - --tokens_file=/run/secrets/rmarl/rmarl_tokens
-            - --http_listen=0.0.0.0:50061  # /metrics (HTTPS; admin token or certificate)
+            - --http_listen=0.0.0.0:50061  # /metrics (HTTPS; monitor token or certificate)
           ports:
             - name: grpc
               containerPort: 50051

@@ -10,20 +10,20 @@ gets network_mode: host, and:
   - extra_hosts maps the service names (replay, learner) to 127.0.0.1, so the shipped
     commands (--replay=replay:50051) work unchanged and TLS still checks those names;
   - `build` is dropped and `image` set to --image (the test builds the image itself);
-  - the one `actor` service becomes --actors services actor-1..N: on the host network every
-    container has the host's name, so replicas would derive the same actor id; each gets
-    --actor_id=i (the shared actors' token allows any id);
+  - the actor services (actor-1..N, each with its own credentials) are kept as they are:
+    their ids follow from their tokens' names, so the shared host name does not matter;
   - relative paths (secrets, the configs mount) become absolute, against the shipped file's
     directory, or --credentials for the secrets and --configs for the configs mount.
 Everything else (commands, secrets, named volumes, restart policy, init, healthcheck, stop
 grace period) is kept as shipped: that is what the test checks.
 
   compose_hostnet.py --in deploy/docker-compose.yml --out FILE --image TAG
-                     [--actors 2] [--credentials DIR] [--configs DIR]
+                     [--credentials DIR] [--configs DIR]
 """
 import argparse
 import copy
 import os
+import re
 import sys
 
 import yaml
@@ -39,17 +39,15 @@ def main():
     ap.add_argument("--in", dest="src", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--image", required=True)
-    ap.add_argument("--actors", type=int, default=2)
     ap.add_argument("--credentials", default="")
     ap.add_argument("--configs", default="")
     a = ap.parse_args()
-    if a.actors < 1:
-        sys.exit("compose_hostnet: --actors must be >= 1")
     base = os.path.dirname(os.path.abspath(a.src))
     doc = yaml.safe_load(open(a.src))
     services = doc.get("services")
-    if not isinstance(services, dict) or not {"replay", "learner", "actor"} <= set(services):
-        sys.exit(f"compose_hostnet: {a.src}: services replay, learner and actor are expected")
+    if (not isinstance(services, dict) or not {"replay", "learner"} <= set(services)
+            or not any(re.fullmatch(r"actor-[0-9]+", n) for n in services)):
+        sys.exit(f"compose_hostnet: {a.src}: services replay, learner and actor-N are expected")
 
     def absolute(path):
         return path if os.path.isabs(path) else os.path.normpath(os.path.join(base, path))
@@ -82,13 +80,7 @@ def main():
             vols.append(v)
         if vols:
             svc["volumes"] = vols
-        if name != "actor":
-            out[name] = svc
-            continue
-        for i in range(1, a.actors + 1):
-            s = copy.deepcopy(svc)
-            s["command"] = list(s["command"]) + [f"--actor_id={i}"]
-            out[f"actor-{i}"] = s
+        out[name] = svc
     doc["services"] = out
     # The shared x- anchors were expanded by the loader; drop the extension keys.
     for k in [k for k in doc if isinstance(k, str) and k.startswith("x-")]:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Static checks of the deployment files (no Docker daemon, no cluster needed):
 #   (a) deploy/docker-compose.yml: `docker-compose config` accepts it; services replay, learner
-#       and actor exist; actor is scalable (no container_name, no host ports); the --config
+#       and actor-1..N exist; actors have no container_name and no host ports; the --config
 #       files it names exist in deploy/configs.
 #   (b) deploy/k8s/*.yaml parse; every object has apiVersion, kind, metadata.name; the kinds
 #       StatefulSet, Deployment, Service, ConfigMap, ResourceQuota appear; the learner's
@@ -13,13 +13,16 @@
 #   (d) deploy/k8s/configmap.yaml: each *.textproto entry equals deploy/configs/<same name>,
 #       and simple_spread.textproto is there.
 #   (e) security: in compose and k8s, both servers run mutual TLS with a tokens file, actors
-#       present a certificate and a token, no one has --allow_insecure_remote, and every
-#       credential path names a file of a secret that service mounts (compose secrets; k8s
-#       Secrets from the Kustomization's secretGenerator). NetworkPolicies: the replay server
+#       present a certificate and a token, no one has --allow_insecure_remote or
+#       --allow_unauthenticated, and every credential path names a file of a secret that
+#       service mounts (compose secrets; k8s Secrets from the Kustomization's
+#       secretGenerator). Every actor has credentials of its own: no two actor services or
+#       workloads mount the same certificate, key or token, none is the shared actor.pem or
+#       actor.token, and a k8s actor workload runs one pod. NetworkPolicies: the replay server
 #       admits only actors and the learner, the learner only actors and admin pods.
 #   (f) deploy/test/compose_hostnet.py (what scripts/compose-test.sh runs): the file it derives
 #       validates, every service is on the host network with no ports, listens on 127.0.0.1
-#       only, maps replay and learner to 127.0.0.1, and the actors have distinct ids.
+#       only, maps replay and learner to 127.0.0.1, and the actors keep distinct credentials.
 # Needs the Debian packages docker-compose and python3-yaml (scripts/setup.sh). Exits 1
 # naming every check that failed. Usage: tests/deploy/check_deploy.sh (from anywhere).
 set -uo pipefail
@@ -55,23 +58,27 @@ if ((have_compose)); then
     fail "compose: docker-compose -f $COMPOSE_FILE config -q rejected the file: $out"
   else
     services=$(docker-compose -f "$COMPOSE_FILE" config --services 2>&1)
-    for s in replay learner actor; do
+    for s in replay learner actor-1; do
       grep -qx "$s" <<<"$services" || fail "compose: service '$s' missing (services: ${services//$'\n'/ })"
     done
     if ((have_yaml)); then
       # The resolved file (variables substituted, anchors merged), checked in Python.
       if ! msg=$(docker-compose -f "$COMPOSE_FILE" config 2>&1 | "$PYTHON" -c '
 import re, sys, yaml
+import os
 cfg = yaml.safe_load(sys.stdin)
 services = cfg.get("services", {})
 errors = []
-actor = services.get("actor", {})
+actors = {n: s for n, s in services.items() if re.fullmatch(r"actor-[0-9]+", n)}
+if not actors:
+    errors.append("no actor-N service")
 health = (services.get("learner", {}).get("healthcheck") or {}).get("test") or []
 if "rmarlctl" not in health or "health" not in health:
     errors.append("service learner has no healthcheck running `rmarlctl health`")
-for key in ("container_name", "ports"):
-    if key in actor:
-        errors.append("service actor has %s (it must scale with --scale actor=N)" % key)
+for name, actor in sorted(actors.items()):
+    for key in ("container_name", "ports"):
+        if key in actor:
+            errors.append("service %s has %s" % (name, key))
 for name, svc in sorted(services.items()):
     cmd = svc.get("command") or []
     if isinstance(cmd, str):
@@ -91,6 +98,7 @@ for name, svc in sorted(services.items()):
                               % (name, c, m.group(1)))
 # (e) Security: credential flags name mounted secrets.
 top_secrets = cfg.get("secrets") or {}
+owner = {}  # A credential file -> the actor service that uses it.
 need = {"replay": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file"],
         "learner": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"],
         "actor": ["--tls_cert", "--tls_key", "--tls_ca", "--token_file"]}
@@ -99,9 +107,10 @@ for name, svc in sorted(services.items()):
     if isinstance(cmd, str):
         cmd = cmd.split()
     health = (svc.get("healthcheck") or {}).get("test") or []
-    mounted = set()
+    mounted = {}  # The file name under /run/secrets -> the secret.
     for entry in svc.get("secrets") or []:
-        mounted.add(entry if isinstance(entry, str) else entry.get("source"))
+        src = entry if isinstance(entry, str) else entry.get("source")
+        mounted[src if isinstance(entry, str) else (entry.get("target") or src)] = src
     flags = {}
     for a in list(cmd) + list(health):
         if "=" in str(a):
@@ -109,11 +118,20 @@ for name, svc in sorted(services.items()):
             flags.setdefault(k, v)
             if k in ("--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"):
                 m = re.fullmatch(r"/run/secrets/([A-Za-z0-9_.-]+)", v)
-                if not m or m.group(1) not in mounted or m.group(1) not in top_secrets:
+                if not m or m.group(1) not in mounted or mounted[m.group(1)] not in top_secrets:
                     errors.append("service %s: %s=%s is not a secret it mounts" % (name, k, v))
-    if "--allow_insecure_remote" in cmd:
-        errors.append("service %s runs --allow_insecure_remote" % name)
-    for k in need.get(name, []):
+                elif name in actors and k != "--tls_ca":
+                    f = os.path.basename((top_secrets[mounted[m.group(1)]] or {}).get("file", ""))
+                    if f in ("actor.pem", "actor.key", "actor.token"):
+                        errors.append("service %s: %s is the shared %s (per-actor credentials)"
+                                      % (name, k, f))
+                    if f in owner and owner[f] != name:
+                        errors.append("services %s and %s both use %s" % (owner[f], name, f))
+                    owner[f] = name
+    for bad in ("--allow_insecure_remote", "--allow_unauthenticated"):
+        if bad in cmd:
+            errors.append("service %s runs %s" % (name, bad))
+    for k in need.get("actor" if name in actors else name, []):
         if k not in flags:
             errors.append("service %s has no %s (mutual TLS and tokens)" % (name, k))
 for sname, spec in sorted(top_secrets.items()):
@@ -201,6 +219,7 @@ for path, d in objects:
 # (e) Security: mounted Secrets exist in the secretGenerator and hold every credential file
 # the args name; servers run mutual TLS with tokens; actors present certificate and token.
 generated = {}
+sources = {}  # Secret -> {key: credentials/file}
 for k in kustomizations:
     for g in k.get("secretGenerator") or []:
         keys = set()
@@ -209,7 +228,9 @@ for k in kustomizations:
             if not src.startswith("credentials/"):
                 errors.append("secretGenerator %s: %s is not under credentials/" % (g.get("name"), f))
             keys.add(key)
+            sources.setdefault(g.get("name"), {})[key] = src
         generated[g.get("name")] = keys
+actor_file_owner = {}
 need = {"replay": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file"],
         "learner": ["--tls_cert", "--tls_key", "--tls_ca", "--tokens_file", "--token_file"],
         "actor": ["--tls_cert", "--tls_key", "--tls_ca", "--token_file"]}
@@ -217,9 +238,13 @@ for path, d in objects:
     if d.get("kind") not in ("Deployment", "StatefulSet"):
         continue
     name = d["metadata"]["name"]
-    role = name.replace("rmarl-", "")
+    role = re.sub(r"-[0-9]+$", "", name.replace("rmarl-", ""))
     pod = d.get("spec", {}).get("template", {}).get("spec", {})
     secret_of_volume = {}
+    if role == "actor":
+        if d.get("kind") != "StatefulSet" or d.get("spec", {}).get("replicas") != 1:
+            errors.append("%s %s: an actor workload must be a StatefulSet of 1 replica (its "
+                          "credentials are its own)" % (path, name))
     for v in pod.get("volumes") or []:
         if "secret" in v:
             sn = v["secret"].get("secretName")
@@ -227,6 +252,14 @@ for path, d in objects:
                 errors.append("%s %s: volume %s mounts Secret %s, which nothing generates"
                               % (path, name, v.get("name"), sn))
             secret_of_volume[v.get("name")] = generated.get(sn, set())
+            if role == "actor":
+                for key, src in sorted(sources.get(sn, {}).items()):
+                    if key == "rmarl_ca":
+                        continue
+                    if os.path.basename(src) in ("actor.pem", "actor.key", "actor.token"):
+                        errors.append("%s %s: Secret %s holds the shared %s" % (path, name, sn, src))
+                    if actor_file_owner.setdefault(src, name) != name:
+                        errors.append("%s and %s both mount %s" % (actor_file_owner[src], name, src))
     for c in pod.get("containers") or []:
         dirs = {m.get("mountPath"): secret_of_volume[m.get("name")]
                 for m in c.get("volumeMounts") or [] if m.get("name") in secret_of_volume}
@@ -240,8 +273,9 @@ for path, d in objects:
                 parent, _, key = v.rpartition("/")
                 if key not in dirs.get(parent, set()):
                     errors.append("%s %s: %s=%s is not a file of a mounted Secret" % (path, name, k, v))
-        if "--allow_insecure_remote" in args:
-            errors.append("%s %s runs --allow_insecure_remote" % (path, name))
+        for bad in ("--allow_insecure_remote", "--allow_unauthenticated"):
+            if bad in args:
+                errors.append("%s %s runs %s" % (path, name, bad))
         for k in need.get(role, []):
             if k not in flags:
                 errors.append("%s %s has no %s (mutual TLS and tokens)" % (path, name, k))
@@ -250,7 +284,7 @@ def selects(selector, component):
     labels = (selector or {}).get("matchLabels") or {}
     return labels.get("app.kubernetes.io/component") == component
 policies = [d for _, d in objects if d.get("kind") == "NetworkPolicy"]
-# Per target: who may reach the gRPC port, and who the /metrics port (admin only).
+# Per target: who may reach the gRPC port, and who the /metrics port (monitor and admin).
 HTTP_PORT = {"replay": 50061, "learner": 50062}
 for target, allowed in (("replay", {"actor", "learner"}), ("learner", {"actor", "admin"})):
     mine = [p for p in policies if selects(p.get("spec", {}).get("podSelector"), target)]
@@ -264,12 +298,14 @@ for target, allowed in (("replay", {"actor", "learner"}), ("learner", {"actor", 
         for rule in spec.get("ingress") or []:
             peers = rule.get("from")
             ports = {q.get("port") for q in rule.get("ports") or []}
-            if ports == {HTTP_PORT[target]}:  # The metrics port: admin pods only.
+            if ports == {HTTP_PORT[target]}:  # The metrics port: monitor and admin pods only.
                 for peer in peers or []:
                     labels = ((peer.get("podSelector") or {}).get("matchLabels") or {})
-                    if labels != {"rmarl.io/role": "admin"} or set(peer) - {"podSelector"}:
+                    if (labels not in ({"rmarl.io/role": "admin"}, {"rmarl.io/role": "monitor"})
+                            or set(peer) - {"podSelector"}):
                         errors.append("NetworkPolicy %s admits %s to the %s's /metrics port "
-                                      "(admin pods only)" % (p["metadata"]["name"], peer, target))
+                                      "(monitor and admin pods only)"
+                                      % (p["metadata"]["name"], peer, target))
                 if not peers:
                     errors.append("NetworkPolicy %s admits every source" % p["metadata"]["name"])
                 continue
@@ -317,12 +353,13 @@ fi
 if command -v kubectl >/dev/null 2>&1; then
   scratch=$(mktemp -d)
   cp -r "$K8S_DIR" "$scratch/k8s" && rm -rf "$scratch/k8s/credentials"
-  if ! scripts/make-certs.sh "$scratch/k8s/credentials" --actors 1 >/dev/null 2>&1; then
+  n_actors=$(grep -c "^kind: StatefulSet$" "$K8S_DIR/actor.yaml")
+  if ! scripts/make-certs.sh "$scratch/k8s/credentials" --actors "$n_actors" >/dev/null 2>&1; then
     fail "k8s: scripts/make-certs.sh failed"
   elif ! out=$(kubectl kustomize "$scratch/k8s" 2>&1); then
     fail "k8s: kubectl kustomize $K8S_DIR failed: $out"
-  elif [[ $(grep -c "^kind: Secret$" <<<"$out") -ne 3 ]]; then
-    fail "k8s: kubectl kustomize rendered $(grep -c "^kind: Secret$" <<<"$out") Secrets, expected 3"
+  elif [[ $(grep -c "^kind: Secret$" <<<"$out") -ne $((2 + n_actors)) ]]; then
+    fail "k8s: kubectl kustomize rendered $(grep -c "^kind: Secret$" <<<"$out") Secrets, expected $((2 + n_actors))"
   fi
   rm -rf "$scratch"
 fi
@@ -348,7 +385,7 @@ fi
 if ((have_compose && have_yaml)); then
   scratch=$(mktemp -d)
   if ! out=$("$PYTHON" deploy/test/compose_hostnet.py --in "$COMPOSE_FILE" --out "$scratch/c.yml" \
-        --image rmarl:check --actors 3 --credentials "$scratch/cred" 2>&1); then
+        --image rmarl:check --credentials "$scratch/cred" 2>&1); then
     fail "hostnet: compose_hostnet.py failed: $out"
   elif ! out=$(docker-compose -f "$scratch/c.yml" config -q 2>&1); then
     fail "hostnet: the derived file does not validate: $out"
@@ -357,9 +394,9 @@ import sys, yaml
 d = yaml.safe_load(sys.stdin)
 svc = d["services"]
 errs = []
-if sorted(svc) != ["actor-1", "actor-2", "actor-3", "learner", "replay"]:
+if sorted(svc) != ["actor-1", "actor-2", "learner", "replay"]:
     errs.append(f"services {sorted(svc)}")
-ids = set()
+tokens = set()
 for name, s in svc.items():
     if s.get("network_mode") != "host": errs.append(name + ": network_mode " + str(s.get("network_mode")))
     if s.get("ports"): errs.append(f"{name}: has ports")
@@ -368,10 +405,12 @@ for name, s in svc.items():
         errs.append(name + ": extra_hosts " + str(s.get("extra_hosts")))
     for c in s["command"]:
         if "listen=" in c and "=127.0.0.1:" not in c: errs.append(f"{name}: {c}")
-        if c.startswith("--actor_id="): ids.add(c)
+        if c.startswith("--actor_id="): errs.append(f"{name}: {c} (ids follow from tokens)")
+    for e in s.get("secrets", []):
+        if isinstance(e, dict) and e.get("target") == "rmarl_actor_token": tokens.add(e["source"])
 for n, sec in d.get("secrets", {}).items():
     if not sec["file"].startswith(sys.argv[1]): errs.append("secret " + n + ": " + sec["file"])
-if len(ids) != 3: errs.append(f"actor ids {sorted(ids)}")
+if len(tokens) != 2: errs.append(f"actor token secrets {sorted(tokens)}")
 print("; ".join(errs)); sys.exit(1 if errs else 0)' "$scratch/cred"); then
     fail "hostnet: $msg"
   fi
@@ -382,4 +421,4 @@ if ((${#failures[@]})); then
   echo "check_deploy: ${#failures[@]} check(s) failed: ${failures[*]%%:*}" >&2
   exit 1
 fi
-echo "check_deploy: OK (compose: replay, learner, actor; k8s manifests; Dockerfile; configmap; security; host-network derivation)"
+echo "check_deploy: OK (compose: replay, learner, actor-N; k8s manifests; Dockerfile; configmap; security, per-actor credentials; host-network derivation)"

@@ -67,10 +67,50 @@ TEST(CheckpointerTest, SaveThenResumeRestoresTheCountersAndTheAlgorithm) {
   EXPECT_EQ(reader.last_checkpoint(), dir + "/algorithm.ckpt (resumed at 1234 updates)");
 }
 
-TEST(CheckpointerTest, TheUpdateCountComesFromTheAlgorithmFile) {
-  // A crash after the algorithm file but before the state file: the state is one checkpoint
-  // behind, the algorithm (and so the count the learner continues from) is not.
-  const std::string dir = FreshDir("behind");
+// A crash in the middle of a save, at each point of the commit: the state resumed and the
+// algorithm loaded are always one checkpoint's pair.
+TEST(CheckpointerTest, ACrashMidSaveResumesAPair) {
+  // Before the state file: the new algorithm was written as the pending file only.
+  {
+    const std::string dir = FreshDir("crash_before_state");
+    FakeAlgorithm algo{100};
+    ASSERT_TRUE(Checkpointer(dir, algo.save(), algo.load()).Save({"run", 1, 100, 1000}).ok());
+    algo.updates = 200;
+    ASSERT_TRUE(algo.save()(dir + "/algorithm.ckpt.pending").ok());
+    FakeAlgorithm fresh;
+    absl::StatusOr<std::optional<v1::LearnerState>> state =
+        Checkpointer(dir, fresh.save(), fresh.load()).Resume();
+    ASSERT_TRUE(state.ok() && state->has_value()) << state.status();
+    EXPECT_EQ((*state)->updates(), 100u);
+    EXPECT_EQ((*state)->env_steps(), 1000u);
+    EXPECT_EQ(fresh.updates, 100u);
+    EXPECT_FALSE(std::filesystem::exists(dir + "/algorithm.ckpt.pending"));
+  }
+  // After the state file, before the rename: the new state, the old algorithm.ckpt, and the
+  // new algorithm still pending. Resume finishes the rename.
+  {
+    const std::string dir = FreshDir("crash_before_rename");
+    FakeAlgorithm algo{100};
+    ASSERT_TRUE(Checkpointer(dir, algo.save(), algo.load()).Save({"run", 1, 100, 1000}).ok());
+    std::filesystem::copy_file(dir + "/algorithm.ckpt", dir + "/old.ckpt");
+    algo.updates = 200;
+    ASSERT_TRUE(Checkpointer(dir, algo.save(), algo.load()).Save({"run", 2, 200, 2000}).ok());
+    std::filesystem::rename(dir + "/algorithm.ckpt", dir + "/algorithm.ckpt.pending");
+    std::filesystem::rename(dir + "/old.ckpt", dir + "/algorithm.ckpt");
+    FakeAlgorithm fresh;
+    absl::StatusOr<std::optional<v1::LearnerState>> state =
+        Checkpointer(dir, fresh.save(), fresh.load()).Resume();
+    ASSERT_TRUE(state.ok() && state->has_value()) << state.status();
+    EXPECT_EQ((*state)->env_steps(), 2000u);
+    EXPECT_EQ(fresh.updates, 200u);
+    EXPECT_FALSE(std::filesystem::exists(dir + "/algorithm.ckpt.pending"));
+  }
+}
+
+// An algorithm file the state was not written with (another checkpoint's, put back by hand):
+// refused, naming both files, instead of training on from the wrong network.
+TEST(CheckpointerTest, AMismatchedPairIsRefused) {
+  const std::string dir = FreshDir("mismatch");
   FakeAlgorithm algo{100};
   Checkpointer c(dir, algo.save(), algo.load());
   ASSERT_TRUE(c.Save({"run", 1, 100, 1000}).ok());
@@ -79,9 +119,11 @@ TEST(CheckpointerTest, TheUpdateCountComesFromTheAlgorithmFile) {
   FakeAlgorithm fresh;
   absl::StatusOr<std::optional<v1::LearnerState>> state =
       Checkpointer(dir, fresh.save(), fresh.load()).Resume();
-  ASSERT_TRUE(state.ok() && state->has_value());
-  EXPECT_EQ((*state)->updates(), 200u);
-  EXPECT_EQ((*state)->env_steps(), 1000u);
+  EXPECT_EQ(state.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(state.status().message(), HasSubstr("not a pair"));
+  EXPECT_THAT(state.status().message(), HasSubstr(dir + "/learner_state.pb"));
+  EXPECT_THAT(state.status().message(), HasSubstr(dir + "/algorithm.ckpt"));
+  EXPECT_EQ(fresh.updates, 0u);  // Nothing loaded.
 }
 
 TEST(CheckpointerTest, ACorruptStateFileIsDataLossNamingTheFile) {
@@ -132,8 +174,10 @@ TEST(CheckpointerTest, AFailedSaveIsCountedAndKeptForTheStatusUntilOneSucceeds) 
   bool fail = true;
   Checkpointer c(
       dir,
-      [&](const std::string&) {
-        return fail ? absl::InternalError("disk full") : absl::OkStatus();
+      [&](const std::string& path) {
+        if (fail) return absl::InternalError("disk full");
+        std::ofstream(path) << "weights";
+        return absl::OkStatus();
       },
       [](const std::string&) -> absl::StatusOr<uint64_t> { return 0; });
   EXPECT_FALSE(c.Save({"run", 1, 1, 1}).ok());
@@ -163,12 +207,19 @@ TEST(CheckpointerTest, AStateFileNamingAPathOutsideTheRunDirectoryIsRefused) {
   }
 }
 
+// The pair matches (the state was written with this very file), but the file does not load:
+// the load callback's error, not a fresh start.
 TEST(CheckpointerTest, AnUnloadableAlgorithmFileFailsResume) {
   const std::string dir = FreshDir("unloadable");
   FakeAlgorithm algo{5};
-  Checkpointer c(dir, algo.save(), algo.load());
+  Checkpointer c(
+      dir,
+      [](const std::string& path) {
+        std::ofstream(path) << "garbage";
+        return absl::OkStatus();
+      },
+      algo.load());
   ASSERT_TRUE(c.Save({"run", 1, 5, 50}).ok());
-  std::ofstream(dir + "/algorithm.ckpt") << "garbage";
   EXPECT_EQ(c.Resume().status().code(), absl::StatusCode::kInvalidArgument);
 }
 

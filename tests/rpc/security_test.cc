@@ -37,9 +37,8 @@ std::string MakeDir(const std::string& prefix) {
 constexpr int kPermissionDenied = static_cast<int>(absl::StatusCode::kPermissionDenied);
 
 std::string Secret(char c) { return std::string(40, c); }
-std::string TokenText(absl::string_view role, absl::string_view name, char c) {
-  return absl::StrCat(role, ".", name, ".", Secret(c));
-}
+using testing::TokenText;
+using testing::TokensFile;
 
 TEST(TokenTest, ParsesRoleNameAndSecret) {
   absl::StatusOr<Token> t = ParseToken(TokenText("actor", "actor-3", 'a'));
@@ -80,18 +79,6 @@ TEST(LoopbackTest, KnowsLoopbackFromTheRest) {
                         "128.0.0.1:1", "127.0.0.256:1"}) {
     EXPECT_FALSE(IsLoopbackAddress(a)) << a;
   }
-}
-
-// A tokens file (what scripts/make-certs.sh writes) for the given tokens.
-std::string TokensFile(const std::string& dir, const std::vector<std::string>& tokens) {
-  std::string text = "# role name sha256\n";
-  for (const std::string& t : tokens) {
-    const Token parsed = *ParseToken(t);
-    absl::StrAppend(&text, RoleName(parsed.role), " ", parsed.name, " ", Sha256Hex(t), "\n");
-  }
-  const std::string path = dir + "/tokens.txt";
-  WriteFile(path, text);
-  return path;
 }
 
 class AuthorizerTest : public ::testing::Test {
@@ -239,7 +226,9 @@ TEST(ClientSecurityTest, BadFilesNameTheField) {
 }
 
 TEST(ServerCredentialsTest, PlaintextOffLoopbackIsRefusedUnlessAllowed) {
+  const std::string dir = MakeDir("rmarl_plain_remote_");
   v1::SecurityConfig c;
+  c.set_tokens_file(TokensFile(dir, {TokenText("admin", "ops", 'c')}));
   EXPECT_TRUE(ServerCredentialsFor(c, "127.0.0.1:0").ok());
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> s = ServerCredentialsFor(c, "0.0.0.0:0");
   ASSERT_FALSE(s.ok());
@@ -256,7 +245,7 @@ TEST(ServerCredentialsTest, TheReplayServerRefusesAPlaintextRemoteListen) {
   options.checkpoint_dir = MakeDir("rmarl_remote_");
   absl::StatusOr<std::unique_ptr<replay::ReplayServer>> s = replay::ReplayServer::Start(options);
   ASSERT_FALSE(s.ok());
-  EXPECT_THAT(s.status().message(), HasSubstr("not loopback and TLS is off"));
+  EXPECT_THAT(s.status().message(), HasSubstr("no caller is authenticated"));
 }
 
 // A replay server with the given security fields, and clients with their own.

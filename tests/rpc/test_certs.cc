@@ -124,4 +124,28 @@ void WriteFile(const std::string& path, const std::string& text) {
   Check(static_cast<bool>(out), "write file");
 }
 
+std::string TokenText(const std::string& role, const std::string& name, char c) {
+  return role + "." + name + "." + std::string(40, c);
+}
+
+std::string TokensFile(const std::string& dir, const std::vector<std::string>& tokens) {
+  std::string text = "# role name sha256\n";
+  for (const std::string& t : tokens) {
+    const size_t a = t.find('.'), b = t.find('.', a + 1);
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int n = 0;
+    Check(EVP_Digest(t.data(), t.size(), digest, &n, EVP_sha256(), nullptr) == 1, "sha256");
+    std::string hex;
+    static const char kHex[] = "0123456789abcdef";
+    for (unsigned int i = 0; i < n; ++i) {
+      hex += kHex[digest[i] >> 4];
+      hex += kHex[digest[i] & 15];
+    }
+    text += t.substr(0, a) + " " + t.substr(a + 1, b - a - 1) + " " + hex + "\n";
+  }
+  const std::string path = dir + "/tokens.txt";
+  WriteFile(path, text);
+  return path;
+}
+
 }  // namespace rmarl::testing

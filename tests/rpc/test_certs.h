@@ -25,6 +25,12 @@ Pem MakeLeaf(const Pem& ca, const std::string& cn, const std::vector<std::string
 // Writes `text` to `path` (whole file, replaced).
 void WriteFile(const std::string& path, const std::string& text);
 
+// A bearer token "role.name.<40 times c>".
+std::string TokenText(const std::string& role, const std::string& name, char c);
+// A tokens file (what scripts/make-certs.sh writes: "role name sha256") for `tokens`, written
+// to dir/tokens.txt; its path.
+std::string TokensFile(const std::string& dir, const std::vector<std::string>& tokens);
+
 }  // namespace rmarl::testing
 
 #endif  // RMARL_TESTS_RPC_TEST_CERTS_H_
