@@ -44,7 +44,7 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # /metrics and the dashboard.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # The tests' HTTP(S) client (the server is obs/).
 find_package(OpenSSL REQUIRED)  # SHA-256 of bearer tokens (gRPC links it anyway).
 # The executables' allocator. glibc's malloc gives each thread its own arena and unmaps or
 # re-carves the hundreds of KB-sized tensors an update allocates and frees each round, so the

@@ -13,6 +13,7 @@ absl::StatusOr<obs::HttpServerOptions> HttpServerOptionsFor(const v1::SecurityCo
                                                             std::set<std::string> public_paths) {
   obs::HttpServerOptions o;
   o.listen = listen;
+  o.reload_interval_s = security.reload_interval_s() > 0 ? security.reload_interval_s() : 10;
   if (absl::Status st = CheckServerAuthentication(security, listen, flag); !st.ok()) return st;
   if (!IsLoopbackAddress(listen)) {
     if (security.tls_cert().empty() && !security.allow_insecure_remote()) {
@@ -32,7 +33,7 @@ absl::StatusOr<obs::HttpServerOptions> HttpServerOptionsFor(const v1::SecurityCo
     // suffices, and admin may too.
     const absl::StatusOr<Caller> c = auth->CheckOptionalCertificate(
         r.authorization, r.peer_common_name, Roles(Role::kMonitor), absl::StrCat("GET ", r.path),
-        /*peer=*/"");
+        absl::StrCat("http:", r.peer));
     if (c.ok()) return 200;
     return absl::IsPermissionDenied(c.status()) ? 403 : 401;
   };

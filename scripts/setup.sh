@@ -16,7 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   docker-compose python3-yaml  # The deploy check: `docker-compose config`, k8s YAML parse.
   python3 gnuplot-nox          # reproduce-paper.sh: tables and plots.
-  libcpp-httplib-dev libjs-chart.js  # /metrics and the dashboard (Chart.js served from its path).
+  libcpp-httplib-dev libjs-chart.js  # the tests' HTTP client; Chart.js for the dashboard (served from its path).
   prometheus chromium  # Tests: a real Prometheus scrape and a headless browser on the dashboard.
   pybind11-dev python3-dev python3-numpy python3-pytest  # The Python module and its tests.
 )
