@@ -275,7 +275,8 @@ class VectorEnv:
     shows the new episode's first), ``[num_envs, num_agents]`` rewards with and without the
     model error, and ``[num_envs]`` uint8 flags (dones are always 0). They are read-only views
     of the engine's buffers: no copy, overwritten by the next step (copy what you keep). The
-    GIL is released while stepping. ``next_observations()`` gives the transitions' next
+    GIL is released while stepping; calls from several threads (step, reset, take_episodes)
+    run one at a time. ``next_observations()`` gives the transitions' next
     observations (before any reset). After ``close()`` steps are refused; views taken before
     stay valid.
     """
