@@ -198,8 +198,9 @@ status_json() {
   "${CTL[@]}" status --learner=127.0.0.1:50052 --replay=127.0.0.1:50051 "${ADMIN[@]}" \
     --json --timeout_s=5 2>/dev/null | head -n1 || true
 }
-# field EXPR: a Python expression over s (status) and r (replay info) of the current status.
-field() {
+# field_once EXPR: a Python expression over s (status) and r (replay info) of the current
+# status; fails when the learner does not answer.
+field_once() {
   status_json | python3 -c '
 import json, sys
 line = sys.stdin.readline()
@@ -207,11 +208,21 @@ if not line.strip(): sys.exit(1)
 j = json.loads(line); s, r = j["status"], j.get("replay") or {}
 print(eval(sys.argv[1]))' "$1" 2>/dev/null
 }
+# field EXPR: the same, asked until the learner answers (a loaded machine can miss one 5 s
+# deadline; an unanswered status must fail the test by name, not end it without a word).
+field() {
+  local v
+  for _ in $(seq 1 30); do
+    if v=$(field_once "$1"); then echo "$v"; return 0; fi
+    sleep 1
+  done
+  fail "no status from the learner for 30 s (reading $1)"
+}
 # wait_for SECONDS EXPR what: until EXPR is True (bounded).
 wait_for() {
   local end=$(( $(date +%s) + $1 ))
   while (( $(date +%s) < end )); do
-    [[ $(field "$2" || true) == True ]] && return 0
+    [[ $(field_once "$2" || true) == True ]] && return 0
     # A service that keeps failing (restart: on-failure) will not get there: say so now.
     for c in $("${COMPOSE[@]}" ps -q); do
       (( $($DOCKER inspect -f '{{.RestartCount}}' "$c") > RESTARTS_OK )) \
