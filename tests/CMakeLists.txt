@@ -140,7 +140,10 @@ if(RMARL_WITH_TORCH)
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
             learner/parallel_agents_test.cc models/models_test.cc
-    LIBS rmarl_learner rmarl_eval)
+    LIBS rmarl_learner rmarl_eval
+    # Learning tests train thousands of episodes: ~2 min on a quiet 2-core machine, near 5 on
+    # a loaded one; the bound is for a hang, not a speed.
+    TEST_PROPERTIES TIMEOUT 900)
 
   # The distributed service as real processes (replay, learner, actors) on loopback. Serial:
   # each test runs four processes on this 2-core machine.
