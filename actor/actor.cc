@@ -88,6 +88,14 @@ class ActorLoop {
   std::vector<std::vector<float>> obs_, actions_;
   std::vector<float> done_, time_limit_;
   absl::Time last_backpressure_log_ = absl::InfinitePast();
+  bool lost_on_stop_ = false;  // A chunk could not be queued within the flush bound at stop.
+  absl::Time stop_deadline_ = absl::InfiniteFuture();
+  // What the stop does (the chunk in hand, the last partial one, the flush) shares one bound:
+  // flush_timeout from the first of them.
+  absl::Time StopDeadline() {
+    if (stop_deadline_ == absl::InfiniteFuture()) stop_deadline_ = absl::Now() + o_.flush_timeout;
+    return stop_deadline_;
+  }
   ActorResult r_;
   ActorCounters counters_;  // r_'s figures for the HTTP threads, and the histograms.
   std::unique_ptr<Authorizer> http_auth_;
@@ -317,7 +325,12 @@ absl::Status ActorLoop::WriteChunk() {
     absl::Status s = writer_->Write(&ch, absl::Now() + absl::Milliseconds(2));
     if (s.ok() || !absl::IsDeadlineExceeded(s)) return s;
     if (!waited) ++counters_.backpressure_waits;
-    if (stopping()) return absl::CancelledError("stopping");
+    if (stopping()) {
+      // The chunk in hand gets the flush's bound, as the last partial one does in Finish:
+      // dropping it would lose transitions already counted as made.
+      if (!writer_->Write(&ch, StopDeadline()).ok()) lost_on_stop_ = true;
+      return absl::CancelledError("stopping");
+    }
     // Waiting for the replay server is between steps too: take new weights now.
     if (std::shared_ptr<const v1::Weights> w = weights_->Newer(policy_->version())) {
       Swap(w, /*measure=*/true);
@@ -361,10 +374,10 @@ absl::StatusOr<ActorResult> ActorLoop::Finish(absl::Status status) {
   if (!status.ok() && !absl::IsCancelled(status) && !game_error_) return status;
   if (chunk_.rows() > 0) {
     v1::TransitionChunk last = chunk_.Take(policy_->version());
-    (void)writer_->Write(&last, absl::Now() + o_.flush_timeout);
+    if (!writer_->Write(&last, StopDeadline()).ok()) lost_on_stop_ = true;
   }
-  const absl::Status flushed = writer_->Flush(absl::Now() + o_.flush_timeout);
-  r_.flushed = flushed.ok();
+  const absl::Status flushed = writer_->Flush(StopDeadline());
+  r_.flushed = flushed.ok() && !lost_on_stop_;
   if (!flushed.ok()) {
     log_->warn("actor {}: on exit: {}", o_.actor_id, std::string(flushed.message()));
   }

@@ -97,18 +97,21 @@ bool EpisodeReporter::HasPending() const {
 }
 
 void EpisodeReporter::Run() {
-  auto stub = v1::LearnerService::NewStub(MakeChannel(address_, rpc_));
+  std::shared_ptr<grpc::Channel> channel = MakeChannel(address_, rpc_);
+  auto stub = v1::LearnerService::NewStub(channel);
   // Reports hold at most max_per_report_ episodes: games that finish more than that per
   // interval are sent in several reports back to back, and so is what is left at the stop,
   // while the learner answers (bounded: a failed report ends the round).
   constexpr int kMaxReportsInARow = 64;
   for (;;) {
-    {
+    // Between reports, watching the channel: a plain sleep would stall its reconnection
+    // after a failure (and leave its keepalive pings' acks unread).
+    auto stopped = [this] {
       absl::MutexLock lock(&mu_);
-      auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_; };
-      mu_.AwaitWithTimeout(absl::Condition(&stopped), interval_);
-      if (stop_) break;
-    }
+      return stop_;
+    };
+    SleepWatchingChannel(*channel, absl::Now() + interval_, stopped);
+    if (stopped()) break;
     for (int k = 0; k < kMaxReportsInARow && SendOnce(*stub) && HasPending(); ++k) {
     }
   }

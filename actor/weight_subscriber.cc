@@ -51,7 +51,8 @@ bool WeightSubscriber::connected() const {
 }
 
 void WeightSubscriber::Run() {
-  auto stub = v1::LearnerService::NewStub(MakeChannel(address_, rpc_));
+  std::shared_ptr<grpc::Channel> channel = MakeChannel(address_, rpc_);
+  auto stub = v1::LearnerService::NewStub(channel);
   Backoff backoff(absl::Milliseconds(50), absl::Seconds(5));
   auto log = GetLogger("actor");
   for (;;) {
@@ -75,15 +76,20 @@ void WeightSubscriber::Run() {
       weights = std::make_shared<v1::Weights>();
     }
     const grpc::Status status = reader->Finish();
-    absl::MutexLock lock(&mu_);
-    context_ = nullptr;
-    connected_ = false;
-    if (stop_) return;
+    {
+      absl::MutexLock lock(&mu_);
+      context_ = nullptr;
+      connected_ = false;
+      if (stop_) return;
+    }
     if (RetryFor(FromGrpcStatus(status).code()) != Retry::kNow) {  // Not a lifetime end.
       log->debug("weights stream from {} ended: {}", address_, status.error_message());
     }
-    auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_; };
-    mu_.AwaitWithTimeout(absl::Condition(&stopped), backoff.Next());
+    // The backoff, watching the channel: a plain sleep would stall its reconnection.
+    SleepWatchingChannel(*channel, absl::Now() + backoff.Next(), [this] {
+      absl::MutexLock lock(&mu_);
+      return stop_;
+    });
   }
 }
 

@@ -86,13 +86,18 @@ void Writer::Run() {
     }
     first = false;
     const bool progressed = Session(*stub);
-    absl::MutexLock lock(&mu_);
-    if (stop_ || !error_.ok()) return;
-    if (progressed) backoff.Reset();
-    const absl::Duration wait = backoff.Next();
-    auto stopped = [this]() ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_; };
-    mu_.AwaitWithTimeout(absl::Condition(&stopped), wait);
-    if (stop_) return;
+    absl::Time until;
+    {
+      absl::MutexLock lock(&mu_);
+      if (stop_ || !error_.ok()) return;
+      if (progressed) backoff.Reset();
+      until = absl::Now() + backoff.Next();
+    }
+    // The backoff, watching the channel: a plain sleep would stall its reconnection.
+    SleepWatchingChannel(*channel, until, [this] {
+      absl::MutexLock lock(&mu_);
+      return stop_;
+    });
   }
 }
 

@@ -55,6 +55,20 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address, const Rpc
                                                                  TokenInterceptors(o.security));
 }
 
+void SleepWatchingChannel(grpc::Channel& channel, absl::Time until,
+                          const std::function<bool()>& stop) {
+  for (absl::Time now = absl::Now(); now < until && !(stop && stop()); now = absl::Now()) {
+    // Watching a channel's state polls its connections: their handshakes and pings advance.
+    const grpc_connectivity_state state = channel.GetState(/*try_to_connect=*/true);
+    const absl::Time slice = std::min(until, now + absl::Milliseconds(100));
+    if (state == GRPC_CHANNEL_SHUTDOWN) {  // Nothing to watch, and no change to wait for.
+      absl::SleepFor(slice - now);
+      continue;
+    }
+    channel.WaitForStateChange(state, absl::ToChronoTime(slice));
+  }
+}
+
 void ConfigureServer(const RpcOptions& o, grpc::ServerBuilder* builder) {
   builder->SetMaxReceiveMessageSize(ClampToInt(o.max_message_bytes));
   builder->SetMaxSendMessageSize(ClampToInt(o.max_message_bytes));

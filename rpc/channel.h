@@ -6,6 +6,7 @@
 #define RMARL_RPC_CHANNEL_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -37,6 +38,16 @@ RpcOptions RpcOptionsFor(const v1::LimitsConfig& limits, ClientSecurity security
 // nothing, and every call fails with FAILED_PRECONDITION saying why.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address,
                                            const RpcOptions& options = RpcOptions());
+
+// Sleeps until `until`, or until `stop` (when given) returns true, checked every 100 ms,
+// watching `channel` meanwhile (and asking it to connect). Retry loops back off with this,
+// not with a plain sleep: a channel in TRANSIENT_FAILURE fails calls at once, and while no
+// thread waits on it only gRPC's backup poller (every 5 s) drives its reconnection. A TLS
+// handshake then takes several of those polls, and a connection that does come up is closed
+// by its own keepalive when limits.keepalive_timeout_ms is below 5 s (no one reads the ping's
+// ack): after a partition a client would not reconnect (scripts/netfault-test.sh).
+void SleepWatchingChannel(grpc::Channel& channel, absl::Time until,
+                          const std::function<bool()>& stop = {});
 
 // Message sizes, keepalive (accepting the clients' pings at their rate, and closing a
 // connection that pings faster), the stream cap and the thread quota.

@@ -76,7 +76,7 @@ rmarl_gtest(obs_test
   TEST_PROPERTIES TIMEOUT 60)
 
 rmarl_gtest(rpc_test
-  SOURCES rpc/retry_test.cc actor/ack_policy_test.cc
+  SOURCES rpc/retry_test.cc rpc/sleep_watching_test.cc actor/ack_policy_test.cc
   LIBS rmarl_actor_rpc)
 
 # TLS and per-role authorization over loopback, with certificates the test makes (OpenSSL).
@@ -124,6 +124,11 @@ add_test(NAME deploy.check
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/check_deploy.sh
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(deploy.check PROPERTIES TIMEOUT 60)
+
+# scripts/netfault-test.sh's packet delayer: delay, jitter, loss and reordering of the packets
+# an iptables NFQUEUE rule hands it (the kernels it runs on lack sch_netem). No dependencies.
+add_executable(netem-lite netfault/netem_lite.cc)
+target_link_libraries(netem-lite PRIVATE rmarl_warnings)
 
 # The learner's serving and feeding side without LibTorch: boards and LearnerService (called
 # directly), the round prefetcher (against an in-process replay server), the checkpointer and

@@ -53,5 +53,10 @@ data:
       max_env_steps: 1500000  # 60,000 episodes x 25 steps.
       actor_timeout_s: 30
     }
+    # Keepalive on every channel and server, for a real network: a half-open connection (a host
+    # lost, a link cut) is closed after about keepalive_time + keepalive_timeout, freeing its
+    # streams, and clients reconnect once the network heals (scripts/netfault-test.sh; the
+    # defaults are 10 s + 10 s).
+    limits { keepalive_time_ms: 5000 keepalive_timeout_ms: 5000 }
     addresses { replay: "127.0.0.1:50051" learner: "127.0.0.1:50052" }
     checkpoint { dir: "runs/simple_spread/checkpoints" }

@@ -62,6 +62,26 @@ spec:
         app.kubernetes.io/component: learner
     spec:
       terminationGracePeriodSeconds: 60  # SIGTERM -> checkpoint and exit.
+      # Near the replay server: the learner draws each update round with one Sample call, so
+      # its rate is bound by the round trip (scripts/netfault-test.sh: ~190 updates/s on one
+      # host, ~14 at 50 ms RTT). Same node preferred, same zone at least preferred.
+      affinity:
+        podAffinity:
+          preferredDuringSchedulingIgnoredDuringExecution:
+            - weight: 100
+              podAffinityTerm:
+                topologyKey: topology.kubernetes.io/zone
+                labelSelector:
+                  matchLabels:
+                    app.kubernetes.io/name: rmarl
+                    app.kubernetes.io/component: replay
+            - weight: 50
+              podAffinityTerm:
+                topologyKey: kubernetes.io/hostname
+                labelSelector:
+                  matchLabels:
+                    app.kubernetes.io/name: rmarl
+                    app.kubernetes.io/component: replay
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
@@ -91,10 +111,19 @@ spec:
               containerPort: 50052
             - name: http
               containerPort: 50062
+          # Ready once it answers GetStatus over mutual TLS with a token (an open port is not
+          # enough: a broken certificate or tokens file would pass a tcpSocket probe). Not
+          # `rmarlctl health`: a learner waiting out a partition or a replay restart must keep
+          # serving weights and status (scripts/netfault-test.sh: it resumes within seconds).
           readinessProbe:
-            tcpSocket:
-              port: grpc
-            periodSeconds: 5
+            exec:
+              command: ["rmarlctl", "status", "--learner=127.0.0.1:50052", "--timeout_s=5",
+                        "--tls_cert=/run/secrets/rmarl/rmarl_learner_cert",
+                        "--tls_key=/run/secrets/rmarl/rmarl_learner_key",
+                        "--tls_ca=/run/secrets/rmarl/rmarl_ca",
+                        "--token_file=/run/secrets/rmarl/rmarl_learner_token"]
+            periodSeconds: 10
+            timeoutSeconds: 10
           # Training itself, not just the port: `rmarlctl health` fails when no update came for
           # limits.stall_timeout_s while the replay server holds data, or after divergence.
           livenessProbe:
