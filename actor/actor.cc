@@ -213,7 +213,7 @@ absl::Status ActorLoop::StartHttp() {
                          HttpServerOptionsFor(sec, o_.http_listen, "--http_listen",
                                               http_auth_.get()));
   std::map<std::string, obs::HttpHandler> routes;
-  routes["/metrics"] = [this](const obs::HttpRequestInfo&) {
+  routes["/metrics"] = [this](const obs::HttpRequestInfo& request) {
     ActorSnapshot snap;
     snap.actor_id = o_.actor_id;
     snap.num_envs = k_;
@@ -221,7 +221,8 @@ absl::Status ActorLoop::StartHttp() {
     snap.latest_version = weights_->latest_version();
     snap.weights_connected = weights_->connected();
     return obs::HttpResponse{200, obs::Exposition::kContentType,
-                             ActorMetricsText(counters_, snap)};
+                             ActorMetricsText(counters_, snap) +
+                                 obs::HttpServerMetricsText(request.server)};
   };
   RMARL_ASSIGN_OR_RETURN(http_, obs::HttpServer::Start(http, std::move(routes)));
   log_->info("actor {}: /metrics on {}://{}/metrics (port {})", o_.actor_id,

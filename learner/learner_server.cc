@@ -198,9 +198,10 @@ struct LearnerServer::State {
     std::ifstream in(kChartJsPath, std::ios::binary);
     if (in) chart_js.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     std::map<std::string, obs::HttpHandler> routes;
-    routes["/metrics"] = [this](const obs::HttpRequestInfo&) {
+    routes["/metrics"] = [this](const obs::HttpRequestInfo& request) {
       return obs::HttpResponse{200, obs::Exposition::kContentType,
-                               LearnerMetricsText(FullStatus(), histograms)};
+                               LearnerMetricsText(FullStatus(), histograms) +
+                                   obs::HttpServerMetricsText(request.server)};
     };
     routes["/api/status"] = [this](const obs::HttpRequestInfo& r) {
       uint64_t after = 0;

@@ -33,6 +33,7 @@
 #include "absl/synchronization/mutex.h"
 #include "base/logging.h"
 #include "obs/http_wire.h"
+#include "obs/prometheus.h"
 #include "obs/tls_server_context.h"
 
 namespace rmarl::obs {
@@ -666,7 +667,9 @@ class HttpServer::Impl {
                                 code == 401 ? "WWW-Authenticate: Bearer\r\n" : "", job.head_only);
         }
       }
-      const HttpResponse r = (*job.handler)(job.info);
+      HttpRequestInfo info = job.info;
+      info.server = Stats();
+      const HttpResponse r = (*job.handler)(info);
       return FormatResponse(r.status, r.content_type, r.body, "", job.head_only);
     } catch (const std::exception& e) {
       log_->error("http: handler of {} threw: {}", job.info.path, e.what());
@@ -750,5 +753,36 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
 HttpServer::~HttpServer() = default;
 
 HttpServerStats HttpServer::stats() const { return impl_->Stats(); }
+
+std::string HttpServerMetricsText(const HttpServerStats& s) {
+  Exposition e;
+  e.Counter("rmarl_http_connections_accepted_total", "HTTP(S) connections accepted.",
+            static_cast<double>(s.accepted));
+  e.Gauge("rmarl_http_connections_open", "HTTP(S) connections open now.",
+          static_cast<double>(s.open));
+  e.Counter("rmarl_http_requests_total", "Complete HTTP request heads, whatever the answer.",
+            static_cast<double>(s.requests));
+  const char* closed_help =
+      "HTTP(S) connections the server closed early, by cause: no complete request head in "
+      "time (head_timeout), a response not taken in time (write_timeout), closed for a new "
+      "connection at a cap (evicted), refused at a cap (refused), a head over the size cap "
+      "(oversize), a failed TLS handshake (tls_handshake).";
+  const std::pair<const char*, uint64_t> closed[] = {
+      {"head_timeout", s.timed_out}, {"write_timeout", s.write_timed_out},
+      {"evicted", s.evicted},        {"refused", s.refused},
+      {"oversize", s.oversize},      {"tls_handshake", s.tls_handshake_failed}};
+  for (const auto& [cause, n] : closed) {
+    e.Counter("rmarl_http_connections_closed_total", closed_help, static_cast<double>(n),
+              {{"cause", cause}});
+  }
+  const char* reload_help =
+      "Changed certificate files seen by the HTTPS server: now in use (ok), or not loadable "
+      "with the old ones kept (failed).";
+  e.Counter("rmarl_http_tls_reloads_total", reload_help, static_cast<double>(s.tls_reloads),
+            {{"result", "ok"}});
+  e.Counter("rmarl_http_tls_reloads_total", reload_help,
+            static_cast<double>(s.tls_reload_failed), {{"result", "failed"}});
+  return e.Text();
+}
 
 }  // namespace rmarl::obs

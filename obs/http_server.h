@@ -26,12 +26,28 @@
 
 namespace rmarl::obs {
 
+// Counts since Start, for tests and metrics.
+struct HttpServerStats {
+  uint64_t accepted = 0;
+  uint64_t requests = 0;         // Complete request heads (answered, whatever the status).
+  uint64_t timed_out = 0;        // Closed at request_timeout_ms without a complete head.
+  uint64_t write_timed_out = 0;  // Closed at write_timeout_ms with a response unsent.
+  uint64_t evicted = 0;          // Closed to make room for a new connection at a cap.
+  uint64_t refused = 0;          // New connections closed at a cap with nothing to evict.
+  uint64_t oversize = 0;         // Heads over max_header_bytes.
+  uint64_t tls_handshake_failed = 0;
+  uint64_t tls_reloads = 0;        // Changed certificate files now in use.
+  uint64_t tls_reload_failed = 0;  // Changed files that did not load (the old ones serve).
+  int64_t open = 0;                // Connections open now.
+};
+
 struct HttpRequestInfo {
   std::string path;
   std::string authorization;     // The Authorization header ("" if none).
   std::string peer_common_name;  // The client certificate's CN under mutual TLS, else "".
   std::map<std::string, std::string> params;  // The query string's parameters (the last of each).
   std::string peer;  // The client's address (no port): what refusal logs are limited by.
+  HttpServerStats server;  // The serving server's counters as the handler starts (/metrics).
 };
 
 struct HttpResponse {
@@ -69,20 +85,9 @@ struct HttpServerOptions {
   int reload_interval_s = 10;
 };
 
-// Counts since Start, for tests and metrics.
-struct HttpServerStats {
-  uint64_t accepted = 0;
-  uint64_t requests = 0;         // Complete request heads (answered, whatever the status).
-  uint64_t timed_out = 0;        // Closed at request_timeout_ms without a complete head.
-  uint64_t write_timed_out = 0;  // Closed at write_timeout_ms with a response unsent.
-  uint64_t evicted = 0;          // Closed to make room for a new connection at a cap.
-  uint64_t refused = 0;          // New connections closed at a cap with nothing to evict.
-  uint64_t oversize = 0;         // Heads over max_header_bytes.
-  uint64_t tls_handshake_failed = 0;
-  uint64_t tls_reloads = 0;        // Changed certificate files now in use.
-  uint64_t tls_reload_failed = 0;  // Changed files that did not load (the old ones serve).
-  int64_t open = 0;                // Connections open now.
-};
+// The counters of `s` in Prometheus text (rmarl_http_*: connections accepted, open and closed
+// by cause, requests, certificate reloads), to append to a /metrics body.
+std::string HttpServerMetricsText(const HttpServerStats& s);
 
 class HttpServer {
  public:

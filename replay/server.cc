@@ -98,7 +98,7 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
                            HttpServerOptionsFor(options.config.security(), options.http_listen,
                                                 "--http_listen", server->auth_.get()));
     std::map<std::string, obs::HttpHandler> routes;
-    routes["/metrics"] = [self](const obs::HttpRequestInfo&) {
+    routes["/metrics"] = [self](const obs::HttpRequestInfo& request) {
       v1::ReplayInfo info;
       self->table_->FillInfo(&info);
       {
@@ -109,7 +109,8 @@ absl::StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Start(
       info.set_unauthenticated_calls(self->auth_->unauthenticated());
       info.set_permission_denied_calls(self->auth_->permission_denied());
       return obs::HttpResponse{200, obs::Exposition::kContentType,
-                               ReplayMetricsText(info, *self->service_)};
+                               ReplayMetricsText(info, *self->service_) +
+                                   obs::HttpServerMetricsText(request.server)};
     };
     RMARL_ASSIGN_OR_RETURN(server->http_, obs::HttpServer::Start(http, std::move(routes)));
     GetLogger("replay")->info("/metrics on {}://{}/metrics (port {})", server->http_->tls() ? "https" : "http",

@@ -488,6 +488,37 @@ TEST(HttpServerSlowClients, OversizeHeadIsRefused) {
   EXPECT_EQ(got.rfind("HTTP/1.1 200", 0), 0u) << got.substr(0, 200);
 }
 
+// A handler sees the server's counters as it starts (what /metrics appends): after one
+// connection closed for an oversize head, the scrape's own connection is the second accepted,
+// the only one open and the only complete request head.
+TEST(HttpServerMetrics, AHandlerSeesTheServersCounters) {
+  HttpServerOptions o;
+  auto s = HttpServer::Start(
+      o, {{"/metrics", [](const HttpRequestInfo& r) {
+             return HttpResponse{200, "text/plain; version=0.0.4", HttpServerMetricsText(r.server)};
+           }}});
+  ASSERT_TRUE(s.ok()) << s.status();
+  bool closed = false;
+  (void)Exchange((*s)->port(), PaddedRequest(64), &closed);
+  ASSERT_TRUE(closed);
+  const std::string got = Exchange((*s)->port(), PaddedRequest(0), &closed);
+  ASSERT_EQ(got.rfind("HTTP/1.1 200", 0), 0u) << got.substr(0, 200);
+  const std::string body = got.substr(got.find("\r\n\r\n") + 4);
+  for (const char* line : {"rmarl_http_connections_accepted_total 2\n",
+                           "rmarl_http_connections_open 1\n", "rmarl_http_requests_total 1\n",
+                           "rmarl_http_connections_closed_total{cause=\"oversize\"} 1\n",
+                           "rmarl_http_connections_closed_total{cause=\"head_timeout\"} 0\n",
+                           "rmarl_http_tls_reloads_total{result=\"failed\"} 0\n",
+                           "# TYPE rmarl_http_connections_closed_total counter\n"}) {
+    EXPECT_NE(body.find(line), std::string::npos) << "no line " << line << " in:\n" << body;
+  }
+  // One HELP and TYPE per family, whatever the number of its samples.
+  size_t types = 0;
+  for (size_t at = body.find("# TYPE "); at != std::string::npos; at = body.find("# TYPE ", at + 1))
+    ++types;
+  EXPECT_EQ(types, 5u) << body;
+}
+
 TEST(HttpServer, ParsesTheQueryAnswersHeadAndRefusesOtherMethods) {
   const HttpHandler echo = [](const HttpRequestInfo& r) {
     std::string body = r.path;

@@ -80,6 +80,16 @@ python3 -c "
 import sys; a, i = float('${acked:-0}'), float('${inserts:-0}')
 print(f'actor acked {a:.0f} transitions, replay inserted {i:.0f}')
 sys.exit(0 if 0 < a <= i else 1)" || fail "actor acked '$acked' against replay inserts '$inserts'"
+# Every /metrics port counts its own connections: each target that is up has answered
+# Prometheus's scrapes, so its request counter is above 0 (bounded poll: 1 s scrapes).
+for _ in $(seq 1 30); do
+  up=$(query 'count(up == 1)')
+  served=$(query 'count(rmarl_http_requests_total > 0)')
+  [[ -n $up && $up == "$served" ]] && break
+  sleep 1
+done
+[[ -n $up && $up == "$served" ]] || fail "$up targets up, but ${served:-no} rmarl_http_requests_total above 0"
+echo "prometheus_test: rmarl_http_requests_total > 0 on all $up targets"
 steps=$(query 'rmarl_actor_env_steps_total')
 python3 -c "import sys; sys.exit(0 if float('${steps:-0}') >= float('$acked') else 1)" \
   || fail "actor env steps '$steps' below its acked transitions '$acked'"
