@@ -231,6 +231,49 @@ def side_verdicts(old, new, report):
     return out
 
 
+def written_verdict(report):
+    """The verdict in words, from the verdict table and the curves: where R-MADDPG's interval
+    lies apart from MADDPG's (above, below; from which lambda), where MADDPG breaks."""
+    above, below, pending = [], [], []
+    for sc in GAMES:
+        for side, metric, sign, label in MAIN[sc]:
+            key = f"{sc}:{side}:{metric}"
+            pts = report["curves"][key]
+            what = f"{TITLE[sc]}, {label}" + ("" if "side" in label else f" ({side} side)")
+            ups = [lam for lam in LAMBDAS_CURVE if pts[str(lam)]["verdict"] == "above"]
+            downs = [lam for lam in LAMBDAS_CURVE if pts[str(lam)]["verdict"] == "below"]
+            if any(pts[str(lam)]["verdict"] == "pending" for lam in LAMBDAS_CURVE):
+                pending.append(what)
+            lams = lambda ls: ", ".join(str(lam) for lam in ls)
+            if ups:
+                above.append(f"{what}: at λ = {lams(ups)}")
+            if downs:
+                below.append(f"{what}: at λ = {lams(downs)}")
+    out = ["**R-MADDPG beats MADDPG** (its interval entirely on the better side), "
+           + ("; ".join(above) if above else "nowhere") + ".", "",
+           "**R-MADDPG loses to MADDPG** (its interval entirely on the worse side), "
+           + ("; ".join(below) if below else "nowhere") + ".", "",
+           "Everywhere else the intervals overlap."]
+    broke, held = [], []
+    for sc in GAMES:
+        for side, metric, sign, label in MAIN[sc]:
+            b = report.get("breaks", {}).get(f"{sc}:{side}:{metric}")
+            if b == "n/a":
+                continue
+            (broke if b is not None else held).append(
+                f"{TITLE[sc]}, {label}" + (f" at λ = {b}" if b is not None else ""))
+    out += ["", "**Where MADDPG breaks** (its main metric below half its λ = 0 value; for the "
+            "prey's touches, where fewer is better, above twice it): "
+            + ("; ".join(broke) if broke else "nowhere")
+            + ". It does not break, up to the largest λ evaluated, on "
+            + ("; ".join(held) if held else "none") + "."]
+    if pending:
+        out += ["", "Not final: cells pending in " + "; ".join(pending) + "."]
+    report["written_verdict"] = {"above": above, "below": below, "breaks": broke,
+                                 "holds": held, "pending": pending}
+    return out
+
+
 def curve_tables_and_plots(new, report, plots):
     out = []
     for sc in GAMES:
@@ -402,6 +445,7 @@ def main():
     tables = paper_tables(args.old, args.new, report)
     verdicts = side_verdicts(args.old, args.new, report)
     curves = curve_tables_and_plots(args.new, report, plots)
+    words = written_verdict(report)
     retrain = retrain_check(args.old, args.new, report)
     bud = budget(args.new, report, plots)
     lines = [
@@ -430,6 +474,10 @@ def main():
         "scripts/commit-runs.sh results/2026-12-21-tables",
         "python3 scripts/tables_report.py results/2026-12-21-tables",
         "```",
+        "",
+        "## Verdict",
+        "",
+        *words,
         "",
         "## R-MADDPG against MADDPG, per game, side and λ",
         "",

@@ -114,6 +114,8 @@ rmarl_gtest(actor_rpc_test
 rmarl_script_test(layering.check layering_test.sh 60)
 # No committed result holds a path of the machine that made it (scripts/strip_run_paths.py).
 rmarl_script_test(results.no_machine_paths results_paths_test.sh 60)
+# scripts/tables_report.py on planted evaluations: cells, verdicts, MADDPG's break, the budget.
+rmarl_script_test(results.tables_report tables_report_test.sh 60)
 if(RMARL_MALLOC STREQUAL "jemalloc" AND RMARL_WITH_TORCH)
   rmarl_script_test(allocator.executables_run_on_jemalloc allocator_test.sh 120)
 endif()
