@@ -336,8 +336,10 @@ def curve_tables_and_plots(new, report, plots):
 
 def retrain_check(old, new, report):
     """Each retrained cell's seed value against the old cell's interval."""
-    out = ["| cell | side: metric | old seeds 201-203 (mean ± t95) | retrained seed 201 | inside |",
-           "|---|---|---|---|---|"]
+    out = ["| cell | side: metric | old seeds 201-203 (mean ± t95) | old seeds' values | "
+           "one more seed's 95% prediction interval | retrained seed 201 | inside the mean's "
+           "interval | inside the prediction interval |",
+           "|---|---|---|---|---|---|---|---|"]
     checks = [("simple_adversary", 2, "RMADDPG"), ("simple_adversary", 2, "MADDPG"),
               ("simple_spread", 0, "MADDPG")]
     report["retrain"] = []
@@ -362,14 +364,41 @@ def retrain_check(old, new, report):
             new_v = sum(xs) / len(xs) if len(xs) == want else None
             inside = (None if o is None or new_v is None
                       else o[0] - o[1] <= new_v <= o[0] + o[1])
+            # One new seed is one draw: its interval is t95 * sd * sqrt(1 + 1/n), the mean's
+            # half-width times sqrt(n + 1).
+            pred = None if o is None else o[1] * math.sqrt(len(o[2]) + 1)
+            in_pred = (None if pred is None or new_v is None
+                       else o[0] - pred <= new_v <= o[0] + pred)
             report["retrain"].append({"scenario": sc, "lambda": lam, "algorithm": algo,
                                       "side": side, "metric": metric,
                                       "old": None if o is None else list(o[:2]),
                                       "old_seeds": None if o is None else o[2],
-                                      "retrained": new_v, "inside": inside})
+                                      "retrained": new_v, "inside": inside,
+                                      "prediction_half_width": pred,
+                                      "inside_prediction": in_pred})
+            yes = lambda b: "pending" if b is None else ("yes" if b else "no")
+            vals = "pending" if o is None else ", ".join(f"{v:.3f}" for v in o[2])
+            pi = "pending" if pred is None else f"{o[0]:.3f} ± {pred:.3f}"
             out.append(f"| {TITLE[sc]}, {gr.SHORT_LONG[algo]}, λ = {lam} | {side}: {metric} | "
-                       f"{fmt(o)} | {'pending' if new_v is None else f'{new_v:.3f}'} | "
-                       f"{'pending' if inside is None else ('yes' if inside else 'no')} |")
+                       f"{fmt(o)} | {vals} | {pi} | "
+                       f"{'pending' if new_v is None else f'{new_v:.3f}'} | {yes(inside)} | "
+                       f"{yes(in_pred)} |")
+    rs = report["retrain"]
+    if all(r["inside"] is not None for r in rs):
+        out_mean = [f"{TITLE[r['scenario']]} {gr.SHORT_LONG[r['algorithm']]} λ = {r['lambda']}, "
+                    f"{r['side']}' {r['metric']}" for r in rs if not r["inside"]]
+        out_pred = [r for r in rs if not r["inside_prediction"]]
+        out += ["", f"{sum(r['inside'] for r in rs)} of {len(rs)} retrained values lie inside "
+                "the old cell's interval of the mean"
+                + ("." if not out_mean else "; outside: " + "; ".join(out_mean) + ".")
+                + " That interval is for the mean of 3 seeds; one retrained seed is one more "
+                "draw, and the interval it should land in is the prediction interval for one "
+                f"more seed. {len(rs) - len(out_pred)} of {len(rs)} lie inside that: "
+                + ("the new binaries train like the old ones, within seed-to-seed variation, "
+                   "so the λ ∈ {0, 2} grid and this one are mixed in one table fairly."
+                   if not out_pred else
+                   "the cells outside it differ beyond seed-to-seed variation, and the columns "
+                   "at λ ∈ {0, 2} and at the other λ are not comparable there.")]
     return out
 
 
