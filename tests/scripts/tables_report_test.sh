@@ -29,6 +29,13 @@ for lam, algos in covered.items():
             with open(f"{d}/s{seed}.json", "w") as f:
                 json.dump({"metrics": {"covered_any_step": {"mean": v},
                                        "agents_true_return": {"mean": -500 + 100 * v}}}, f)
+# The retrain check: navigation MADDPG lambda 0 retrained at 0.90, outside the old mean's
+# interval (0.82 +- 0.050) and inside one more seed's prediction interval (+- 0.099).
+d = f"{new}/retrain/eval/simple_spread/lambda0/MADDPG"
+os.makedirs(d)
+with open(f"{d}/s201.json", "w") as f:
+    json.dump({"metrics": {"covered_any_step": {"mean": 0.90},
+                           "agents_true_return": {"mean": -410.0}}}, f)
 run = f"{new}/budget/runs/simple_spread/MADDPG_lambda0_seed201"
 os.makedirs(run)
 open(f"{run}/DONE", "w").write("1\n")
@@ -59,6 +66,11 @@ for lam, v in expect.items():
     assert mine == v, (lam, mine, v)  # The planted values mean what this test says.
     want(f"| {lam} | {cell(rm)} | {cell(ma)} | {v} |")
 want("| 10 | pending | pending | pending |")
+m, h = (float(x) for x in cell(covered[0]["MADDPG"]).split(" ± "))
+pred = T95_2DF * 0.02 * math.sqrt(1 + 1 / 3)  # sd 0.02 of 0.80, 0.82, 0.84.
+assert abs(0.90 - m) > h and abs(0.90 - m) < pred
+want(f"| cooperative navigation, MADDPG, λ = 0 | agents: covered_any_step | {cell(covered[0]['MADDPG'])} "
+     f"| 0.800, 0.820, 0.840 | 0.820 ± {pred:.3f} | 0.900 | no | yes |")
 want("**R-MADDPG beats MADDPG** (its interval entirely on the better side), cooperative "
      "navigation, every landmark covered at some step (agents side): at λ = 1; cooperative "
      "navigation, true return (agents side): at λ = 1.")
