@@ -306,7 +306,9 @@ def curve_tables_and_plots(new, report, plots):
                 report.setdefault("breaks", {})[key] = broke
                 rule = "below half" if sign > 0 else "above twice"
                 out.append(f"\nMADDPG breaks ({rule} its λ = 0 value): "
-                           + ("not up to λ = 10 (or pending)" if broke is None else f"at λ = {broke}")
+                           + ((("not up to λ = 10 (some λ pending)" if any(
+                               pts[str(lam)]["MADDPG"] is None for lam in LAMBDAS_CURVE)
+                               else "not up to λ = 10") if broke is None else f"at λ = {broke}"))
                            + ".\n")
             dat = os.path.join(new, f"curve_{sc}_{side}_{metric}.dat")
             with open(dat, "w") as fh:
