@@ -24,6 +24,7 @@
 #include "grpcpp/server_builder.h"
 #include "learner/batch.h"
 #include "learner/checkpointer.h"
+#include "learner/policy_writer.h"
 #include "learner/dashboard.h"
 #include "learner/learner_metrics.h"
 #include "learner/learner_service.h"
@@ -74,6 +75,7 @@ struct LearnerServer::State {
   ProgressMeter meter;
   WeightBoard weights;
   std::unique_ptr<StatusBoard> board;
+  envs::ScenarioInfo info;                    // The game's agents (the policy export's header).
   std::vector<std::string> metric_names;      // The scenario's episode metrics.
   std::unique_ptr<obs::MetricsLog> metrics;   // run_dir/metrics.csv, .jsonl, TensorBoard events.
   LearnerHistograms histograms;
@@ -118,8 +120,12 @@ struct LearnerServer::State {
     return true;
   }
 
+  // The training state, then the policy export beside it (what evaluation reads).
   absl::Status Checkpoint() {
-    return checkpointer->Save({run_id, version.load(), updates.load(), env_steps.load()});
+    RMARL_RETURN_IF_ERROR(
+        checkpointer->Save({run_id, version.load(), updates.load(), env_steps.load()}));
+    return WritePolicyExport(*algo, options.config, info, env_steps.load(), "rmarl-learner",
+                             run_dir);
   }
 
   absl::Status Resume() {
@@ -360,7 +366,8 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   if (ec) return absl::InternalError(absl::StrCat("--run_dir ", s->run_dir, ": ", ec.message()));
 
   // A built-in scenario's shape, or an external game's from the config (env.external).
-  RMARL_ASSIGN_OR_RETURN(const envs::ScenarioInfo info, GameInfoFor(c.env()));
+  RMARL_ASSIGN_OR_RETURN(s->info, GameInfoFor(c.env()));
+  const envs::ScenarioInfo& info = s->info;
   RMARL_ASSIGN_OR_RETURN(s->schema, SchemaFor(c));
   s->specs = ColumnsOf(s->schema);
   s->num_agents = info.num_agents();

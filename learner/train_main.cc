@@ -57,8 +57,13 @@ int main(int argc, char** argv) {
   options.config = *config;
   options.num_envs = absl::GetFlag(FLAGS_envs);
   const int64_t episodes = absl::GetFlag(FLAGS_episodes);
-  options.max_episodes =
-      episodes > 0 ? episodes : config->learner().max_env_steps() / config->env().episode_limit();
+  // --episodes is folded into the config the run directory keeps, so that its
+  // config.textproto says what really ran.
+  if (episodes > 0) {
+    config->mutable_learner()->set_max_env_steps(episodes * config->env().episode_limit());
+  }
+  options.config = *config;
+  options.max_episodes = config->learner().max_env_steps() / config->env().episode_limit();
   options.log_every_episodes = absl::GetFlag(FLAGS_log_every);
   options.checkpoint_every_episodes = absl::GetFlag(FLAGS_checkpoint_every);
   options.run_dir = absl::GetFlag(FLAGS_run_dir);

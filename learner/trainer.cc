@@ -14,6 +14,7 @@
 #include "codec/chunk_builder.h"
 #include "codec/columnar.h"
 #include "config/config.h"
+#include "learner/policy_writer.h"
 #include "learner/progress_meter.h"
 #include "base/logging.h"
 #include "base/status_macros.h"
@@ -230,14 +231,20 @@ absl::StatusOr<TrainerResult> Trainer::Run() {
         w.metrics.assign(vec_->info().metric_names.size(), 0.0);
       }
       if (!options_.run_dir.empty() && r.episodes % options_.checkpoint_every_episodes == 0) {
-        RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+        RMARL_RETURN_IF_ERROR(SaveRun(r));
       }
     }
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!options_.run_dir.empty())
-    RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+  if (!options_.run_dir.empty()) RMARL_RETURN_IF_ERROR(SaveRun(r));
   return r;
+}
+
+// The training state (algorithm.ckpt, never committed) and the policy export beside it.
+absl::Status Trainer::SaveRun(const TrainerResult& r) {
+  RMARL_RETURN_IF_ERROR(algo_->Save(options_.run_dir + "/algorithm.ckpt"));
+  return WritePolicyExport(*algo_, options_.config, vec_->info(),
+                           static_cast<uint64_t>(r.env_steps), "rmarl-train", options_.run_dir);
 }
 
 }  // namespace rmarl::learner

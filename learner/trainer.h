@@ -29,7 +29,7 @@ struct TrainerOptions {
   int64_t max_episodes = 60'000;
   int64_t log_every_episodes = 1000;
   int64_t checkpoint_every_episodes = 10'000;
-  std::string run_dir;  // metrics.csv, metrics.jsonl, algorithm.ckpt, config.textproto.
+  std::string run_dir;  // metrics.csv, .jsonl, algorithm.ckpt, policy.rmpol, config.textproto.
   const std::atomic<bool>* stop = nullptr;  // Set (e.g. by a signal) to end early, cleanly.
 };
 
@@ -57,6 +57,7 @@ class Trainer {
   absl::Status StoreStep();
   absl::Status UpdateRound();
   absl::Status Log(const Window& w, const TrainerResult& r, double elapsed);
+  absl::Status SaveRun(const TrainerResult& r);
 
   TrainerOptions options_;
   std::unique_ptr<envs::VectorEnv> vec_;

@@ -6,7 +6,8 @@ set(RMARL_PROTOS
   rmarl/v1/learner.proto
   rmarl/v1/checkpoint.proto
   rmarl/v1/robust_game.proto
-  rmarl/v1/tfevent.proto)
+  rmarl/v1/tfevent.proto
+  rmarl/v1/policy.proto)
 set(RMARL_SERVICE_PROTOS rmarl/v1/replay.proto rmarl/v1/learner.proto)
 
 add_library(rmarl_proto ${RMARL_PROTOS})

@@ -54,8 +54,8 @@ add_test(NAME envcheck.fails_on_truncated_file
 
 rmarl_gtest(base_config_test
   SOURCES base/rng_test.cc base/atomic_max_test.cc base/stable_hash_test.cc config/config_test.cc
-          codec/weights_check_test.cc
-  LIBS rmarl_config
+          codec/weights_check_test.cc codec/policy_export_test.cc
+  LIBS rmarl_config OpenSSL::Crypto
   DEFS RMARL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rmarl_gtest(replay_test
@@ -116,6 +116,8 @@ rmarl_script_test(layering.check layering_test.sh 60)
 rmarl_script_test(results.no_machine_paths results_paths_test.sh 60)
 # scripts/tables_report.py on planted evaluations: cells, verdicts, MADDPG's break, the budget.
 rmarl_script_test(results.tables_report tables_report_test.sh 60)
+# Every committed study's report regenerates the same from its runs' records and evaluations.
+rmarl_script_test(results.regenerate results_regenerate_test.sh 300)
 if(RMARL_MALLOC STREQUAL "jemalloc" AND RMARL_WITH_TORCH)
   rmarl_script_test(allocator.executables_run_on_jemalloc allocator_test.sh 120)
 endif()
@@ -146,7 +148,7 @@ if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
-            learner/parallel_agents_test.cc models/models_test.cc
+            learner/parallel_agents_test.cc learner/policy_export_test.cc models/models_test.cc
     LIBS rmarl_learner rmarl_eval
     # Learning tests train thousands of episodes: ~2 min on a quiet 2-core machine, near 5 on
     # a loaded one; the bound is for a hang, not a speed.
@@ -191,6 +193,8 @@ if(RMARL_WITH_TORCH)
   # The paper reproduction and the nature study in --quick mode: train, evaluate, report.
   rmarl_script_test(reproduce_paper.quick reproduce_quick_test.sh 900 SERIAL)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)
+  # Committed evaluations replayed from the runs' policy exports come out byte for byte.
+  rmarl_script_test(results.policy_exports_replay results_policy_eval_test.sh 300)
   # TensorBoard event files of rmarl-train, read back by an independent reader.
   rmarl_script_test(tfevents.train tfevents_test.sh 180)
   # A real Prometheus scraping a tiny secured cluster; a headless chromium on the dashboard.

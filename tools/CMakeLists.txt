@@ -7,6 +7,6 @@ add_library(rmarl_robust_game_report robust_game_report.cc)
 target_link_libraries(rmarl_robust_game_report PUBLIC rmarl_tabular
                       PRIVATE nlohmann_json::nlohmann_json rmarl_warnings)
 
-add_executable(rmarlctl rmarlctl.cc ctl_status.cc ctl_eval.cc ctl_robust_game.cc)
+add_executable(rmarlctl rmarlctl.cc ctl_status.cc ctl_eval.cc ctl_policy.cc ctl_robust_game.cc)
 target_link_libraries(rmarlctl PRIVATE rmarl_malloc rmarl_security_flags rmarl_eval rmarl_robust_game_report rmarl_replay_rpc
                       absl::flags absl::flags_parse rmarl_warnings)

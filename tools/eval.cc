@@ -10,11 +10,14 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "codec/policy_export.h"
 #include "config/config.h"
+#include "config/policy_header.h"
 #include "models/checkpoint.h"
 #include "models/action_head.h"
 #include "models/gumbel.h"
 #include "models/networks.h"
+#include "models/weights.h"
 #include "base/status_macros.h"
 #include "envs/vector_env.h"
 #include "tools/run_actors.h"
@@ -23,21 +26,42 @@ namespace rmarl::tools {
 
 using Run = RunActors;
 
-absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::ScenarioInfo* expect) {
+namespace {
+
+absl::StatusOr<RunActors> LoadRunConfig(const std::string& dir, const envs::ScenarioInfo* expect,
+                                        envs::ScenarioInfo* info) {
   RunActors run;
   const std::string config_path = dir + "/config.textproto";
-  const std::string ckpt_path = dir + "/algorithm.ckpt";
-  if (!std::filesystem::exists(config_path) || !std::filesystem::exists(ckpt_path)) {
-    return absl::NotFoundError(
-        absl::StrCat(dir, ": not a training run (needs config.textproto and algorithm.ckpt)"));
+  if (!std::filesystem::exists(config_path)) {
+    return absl::NotFoundError(absl::StrCat(
+        dir, ": not a training run (needs config.textproto, and policy.rmpol or algorithm.ckpt)"));
   }
   RMARL_ASSIGN_OR_RETURN(run.config, LoadCompleteExperimentConfig(config_path));
-  RMARL_ASSIGN_OR_RETURN(const envs::ScenarioInfo info, GameInfoFor(run.config.env()));
-  if (expect != nullptr && info.name != expect->name) {
+  RMARL_ASSIGN_OR_RETURN(*info, GameInfoFor(run.config.env()));
+  if (expect != nullptr && info->name != expect->name) {
     return absl::InvalidArgumentError(
-        absl::StrCat(dir, ": a run of ", info.name, ", the other team's run is ", expect->name,
+        absl::StrCat(dir, ": a run of ", info->name, ", the other team's run is ", expect->name,
                      " (both teams must come from the same scenario)"));
   }
+  return run;
+}
+
+models::Mlp MakeRunActor(const RunActors& run, const envs::AgentInfo& a) {
+  return models::MakeActor(a.obs_dim, run.config.algorithm().hidden_units(),
+                           models::Init::kGlorotUniform, a.action_dim);
+}
+
+}  // namespace
+
+absl::StatusOr<RunActors> LoadRunActorsFromCheckpoint(const std::string& dir,
+                                                      const envs::ScenarioInfo* expect) {
+  envs::ScenarioInfo info;
+  RMARL_ASSIGN_OR_RETURN(RunActors run, LoadRunConfig(dir, expect, &info));
+  const std::string ckpt_path = dir + "/algorithm.ckpt";
+  if (!std::filesystem::exists(ckpt_path)) {
+    return absl::NotFoundError(absl::StrCat(ckpt_path, ": no such file"));
+  }
+  run.source = ckpt_path;
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(ckpt_path);
@@ -46,10 +70,9 @@ absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::Scen
       return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", count, " agents, ",
                                                      info.name, " has ", info.num_agents()));
     }
+    run.updates = static_cast<uint64_t>(models::ReadInt64(archive, models::kUpdatesKey));
     for (int i = 0; i < info.num_agents(); ++i) {
-      models::Mlp net =
-          models::MakeActor(info.agents[i].obs_dim, run.config.algorithm().hidden_units(),
-                            models::Init::kGlorotUniform, info.agents[i].action_dim);
+      models::Mlp net = MakeRunActor(run, info.agents[i]);
       if (absl::Status s = models::ReadNetwork(archive, models::AgentKey(i, "actor"), ckpt_path,
                                                *net);
           !s.ok()) {
@@ -63,6 +86,45 @@ absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::Scen
     return absl::InvalidArgumentError(absl::StrCat(ckpt_path, ": ", e.what_without_backtrace()));
   }
   return run;
+}
+
+absl::StatusOr<RunActors> LoadRunActors(const std::string& dir, const envs::ScenarioInfo* expect) {
+  const std::string policy_path = absl::StrCat(dir, "/", kPolicyExportFile);
+  if (!std::filesystem::exists(policy_path)) {
+    if (std::filesystem::exists(dir + "/algorithm.ckpt")) {
+      return LoadRunActorsFromCheckpoint(dir, expect);
+    }
+    if (std::filesystem::exists(dir + "/config.textproto")) {
+      return absl::NotFoundError(absl::StrCat(
+          dir, ": a run without a policy (no policy.rmpol, and no algorithm.ckpt to read it "
+               "from); a run writes policy.rmpol at its first checkpoint"));
+    }
+  }
+  envs::ScenarioInfo info;
+  RMARL_ASSIGN_OR_RETURN(RunActors run, LoadRunConfig(dir, expect, &info));
+  RMARL_ASSIGN_OR_RETURN(const v1::PolicyExport e, ReadPolicyExport(policy_path));
+  RMARL_RETURN_IF_ERROR(CheckPolicyHeader(e, run.config, info, policy_path));
+  run.source = policy_path;
+  run.updates = e.updates();
+  for (int i = 0; i < info.num_agents(); ++i) {
+    models::Mlp net = MakeRunActor(run, info.agents[i]);
+    if (absl::Status s = models::ImportWeights(e.tensors(), absl::StrCat("agent", i, ".policy"),
+                                               *net);
+        !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(policy_path, ": ", s.message()));
+    }
+    run.actors.push_back(net);
+  }
+  return run;
+}
+
+v1::PolicyExport PolicyExportOf(const RunActors& run, const envs::ScenarioInfo& info) {
+  v1::PolicyExport e = PolicyHeaderFor(run.config, info);
+  for (size_t i = 0; i < run.actors.size(); ++i) {
+    models::ExportWeights(*run.actors[i], absl::StrCat("agent", i, ".policy"), e.mutable_tensors());
+  }
+  e.set_updates(run.updates);
+  return e;
 }
 
 namespace {

@@ -3,6 +3,7 @@
 //   rmarlctl health --learner=HOST:PORT [--timeout_s=5]   (exit 0 healthy, 1 not: the probe)
 //   rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=1000]
 //                 [--seed=1] [--sample] [--envs=100] [--json] [--progress]
+//   rmarlctl policy --run_dir=DIR [--from_checkpoint] [--env_steps=N] [--json]
 //   rmarlctl robust-game solve FILE [--tolerance=1e-10] [--max_iterations=N] [--json]
 //   rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit|constant|harmonic]
 //                 [--alpha] [--omega] [--tau] [--epsilon] [--update_all_choices]
@@ -79,6 +80,18 @@ void HelpForSubcommand(int argc, char** argv) {
         "[--episodes=1000] [--seed=1] [--sample] [--envs=100] [--json]\n",
         rmarl::FlagsDefinedIn({"tools/ctl_eval.cc"}));
   }
+  if (sub == "policy") {
+    std::vector<std::string> flags = rmarl::FlagsDefinedIn({"tools/ctl_policy.cc"});
+    flags.push_back("run_dir");
+    flags.push_back("json");
+    rmarl::ExitWithHelpIfRequested(
+        argc, argv,
+        "rmarlctl policy: a run's policy export (policy.rmpol: the actors' weights, what eval "
+        "reads).\nusage: rmarlctl policy --run_dir=DIR [--json]\n"
+        "       rmarlctl policy --run_dir=DIR --from_checkpoint [--env_steps=N]   write it "
+        "from DIR/algorithm.ckpt\n",
+        flags);
+  }
   if (sub == "robust-game") {
     std::vector<std::string> flags = rmarl::FlagsDefinedIn({"tools/ctl_robust_game.cc"});
     flags.push_back("seed");
@@ -98,6 +111,7 @@ void HelpForSubcommand(int argc, char** argv) {
       "usage: rmarlctl status  [--learner=HOST:PORT] [--watch] [--json]   training status\n"
       "       rmarlctl health  [--learner=HOST:PORT]                      health probe\n"
       "       rmarlctl eval    --agents=RUN_DIR [--adversaries=RUN_DIR]   cross-play\n"
+      "       rmarlctl policy  --run_dir=DIR [--from_checkpoint]          a run's policy export\n"
       "       rmarlctl robust-game solve|learn FILE                      finite robust games\n"
       "'rmarlctl SUBCOMMAND --help' lists that subcommand's flags.\n",
       {});
@@ -110,12 +124,16 @@ int main(int argc, char** argv) {
       "rmarlctl status --learner=HOST:PORT [--replay=HOST:PORT] [--watch] [--json]\n"
       "rmarlctl health --learner=HOST:PORT [--timeout_s=5]\n"
       "rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] [--lambda=L] [--episodes=N]\n"
+      "rmarlctl policy --run_dir=DIR [--from_checkpoint] [--json]\n"
       "rmarlctl robust-game solve FILE [--json]\n"
       "rmarlctl robust-game learn FILE [--steps=N] [--schedule=visit] [--seed=S] [--json]");
   HelpForSubcommand(argc, argv);
   std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
   if (rest.size() == 2 && std::string(rest[1]) == "eval") return rmarl::tools::EvalCommand();
   if (rest.size() == 2 && std::string(rest[1]) == "health") return rmarl::tools::HealthCommand();
+  if (rest.size() == 2 && std::string(rest[1]) == "policy") {
+    return rmarl::tools::PolicyCommand(absl::GetFlag(FLAGS_run_dir));
+  }
   if (rest.size() >= 2 && std::string(rest[1]) == "robust-game") {
     if (rest.size() != 4 || (std::string(rest[2]) != "solve" && std::string(rest[2]) != "learn")) {
       std::fprintf(stderr,
@@ -134,6 +152,7 @@ int main(int argc, char** argv) {
                  "[--json]\n       rmarlctl health --learner=HOST:PORT\n"
                  "       rmarlctl eval --agents=RUN_DIR [--adversaries=RUN_DIR] "
                  "[--lambda=L] [--episodes=1000] [--seed=1] [--sample] [--json]\n"
+                 "       rmarlctl policy --run_dir=DIR [--from_checkpoint] [--json]\n"
                  "       rmarlctl robust-game solve|learn FILE [...]\n");
     return 2;
   }

@@ -363,9 +363,11 @@ class Policy:
 
     @staticmethod
     def load(run_dir: str, seed: int = 1) -> "Policy":
-        """Reads RUN_DIR/config.textproto and RUN_DIR/algorithm.ckpt. ``seed`` seeds the
-        exploration noise of ``act(..., deterministic=False)``. FileNotFoundError when the
-        directory is not a run, ValueError when the checkpoint does not match its config."""
+        """Reads RUN_DIR/config.textproto and RUN_DIR/policy.rmpol, the run's policy export
+        (docs/policy-export.md), or RUN_DIR/algorithm.ckpt for a run written before it.
+        ``seed`` seeds the exploration noise of ``act(..., deterministic=False)``.
+        FileNotFoundError when the directory is not a run or holds no policy, ValueError when
+        the file is damaged or does not match its config."""
         return Policy(_rmarl.Policy(str(run_dir), int(seed)))
 
     def act(self, observations: ObsBatch, deterministic: bool = True):

@@ -6,12 +6,15 @@ rmarl-train and rmarlctl). PYTHONPATH holds BUILD/python.
 import collections
 import gc
 import glob
+import hashlib
 import io
 import json
 import math
 import os
 import pickle
 import re
+import shutil
+import struct
 import subprocess
 import threading
 import zipfile
@@ -286,6 +289,83 @@ def read_checkpoint(path):
         return Unpickler(io.BytesIO(z.read(f"{prefix}/data.pkl"))).load()
 
 
+def _proto_fields(buf):
+    """The fields of a protobuf message's wire encoding: (number, wire type, value) with a
+    varint's value as an int and a length-delimited field's as bytes (all PolicyExport uses)."""
+    def varint(at):
+        v = shift = 0
+        while True:
+            b = buf[at]
+            v |= (b & 0x7F) << shift
+            at += 1
+            shift += 7
+            if b < 0x80:
+                return v, at
+    at, out = 0, []
+    while at < len(buf):
+        key, at = varint(at)
+        number, wire = key >> 3, key & 7
+        if wire == 0:
+            value, at = varint(at)
+        elif wire == 2:
+            n, at = varint(at)
+            value, at = bytes(buf[at:at + n]), at + n
+        else:
+            raise ValueError(f"unexpected wire type {wire}")
+        out.append((number, wire, value))
+    return out
+
+
+def read_policy_export(path):
+    """RUN_DIR/policy.rmpol read by docs/policy-export.md alone (struct, hashlib and the wire
+    format): checks the magic, version, length and SHA-256, and returns (header, tensors) with
+    header = {"scenario", "hidden_units", "agents": [(name, adversary, obs_dim, action_dim)]}
+    and tensors = {name: float32 array}."""
+    data = open(path, "rb").read()
+    assert data[:8] == b"RMARLPOL", data[:8]
+    version, length = struct.unpack("<IQ", data[8:20])
+    assert version == 1 and length == len(data) - 52
+    payload = data[52:]
+    assert hashlib.sha256(payload).digest() == data[20:52]
+    header = {"agents": []}
+    tensors = {}
+    for number, _, value in _proto_fields(payload):
+        if number == 1:
+            assert value == 1  # format_version
+        elif number == 2:
+            header["scenario"] = value.decode()
+        elif number == 4:
+            header["hidden_units"] = value
+        elif number == 5:
+            f = {n: v for n, _, v in _proto_fields(value)}
+            header["agents"].append((f.get(1, b"").decode(), bool(f.get(2, 0)), f.get(3, 0),
+                                     f.get(4, 0)))
+        elif number == 6:
+            name, shape, raw = "", [], b""
+            for n, wire, v in _proto_fields(value):
+                if n == 1:
+                    name = v.decode()
+                elif n == 2 and wire == 2:  # packed repeated int64
+                    shape += _packed_varints(v)
+                elif n == 2:
+                    shape.append(v)
+                elif n == 3:
+                    raw = v
+            tensors[name] = np.frombuffer(raw, "<f4").reshape(shape)
+    return header, tensors
+
+
+def _packed_varints(buf):
+    out, v, shift = [], 0, 0
+    for b in buf:
+        v |= (b & 0x7F) << shift
+        shift += 7
+        if b < 0x80:
+            out.append(v)
+            v = shift = 0
+    return out
+
+
 def numpy_actor(module):
     """models/networks.h's actor: obs -> ReLU(fc1) -> ReLU(fc2) -> out, the logits; float32."""
     layers = [(getattr(module, n).weight, getattr(module, n).bias) for n in ("fc1", "fc2", "out")]
@@ -424,6 +504,45 @@ def test_policy_load_and_act(runs, tmp_path):
         rmarl.Policy.load(str(tmp_path / "nothing"))
     with pytest.raises(ValueError, match=r"observations\[1\] \(agent_0\): shape"):
         pol.act([obs[0], obs[0]])
+
+
+def test_policy_export_holds_the_checkpoints_actors_and_alone_is_enough(runs, tmp_path):
+    """policy.rmpol, read by its documented layout alone, holds each agent's actor exactly as
+    algorithm.ckpt does; a copy of the run without its checkpoint loads and acts the same; a
+    damaged export is refused with the file named."""
+    a, _ = runs
+    header, tensors = read_policy_export(os.path.join(a, "policy.rmpol"))
+    assert header["scenario"] == "simple_push"
+    # MPE's names ("agent 0" is simple_push's adversary), in the game's order.
+    assert [(n, adv) for n, adv, _, _ in header["agents"]] == [("agent 0", True),
+                                                               ("agent 1", False)]
+    ckpt = read_checkpoint(os.path.join(a, "algorithm.ckpt"))
+    assert len(tensors) == 12
+    for i, (_, _, obs_dim, action_dim) in enumerate(header["agents"]):
+        actor = getattr(ckpt, f"agent{i}.actor")
+        for layer in ("fc1", "fc2", "out"):
+            for p in ("weight", "bias"):
+                got = tensors[f"agent{i}.policy.{layer}.{p}"]
+                want = getattr(getattr(actor, layer), p)
+                assert got.shape == want.shape and np.array_equal(got, want), (i, layer, p)
+        assert tensors[f"agent{i}.policy.fc1.weight"].shape == (header["hidden_units"], obs_dim)
+        assert tensors[f"agent{i}.policy.out.bias"].shape == (action_dim,)
+    record = tmp_path / "record"
+    record.mkdir()
+    for f in ("config.textproto", "policy.rmpol"):
+        shutil.copy(os.path.join(a, f), record / f)
+    vec = rmarl.VectorEnv("simple_push", 16, seed=5)
+    obs = vec.reset(seed=5)
+    full, alone = rmarl.Policy.load(a).act(obs), rmarl.Policy.load(str(record)).act(obs)
+    assert all(np.array_equal(x, y) for x, y in zip(full, alone))
+    raw = bytearray((record / "policy.rmpol").read_bytes())
+    raw[len(raw) // 2] ^= 1
+    (record / "policy.rmpol").write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match="policy.rmpol: the payload's SHA-256"):
+        rmarl.Policy.load(str(record))
+    (record / "policy.rmpol").unlink()
+    with pytest.raises(FileNotFoundError, match="a run without a policy"):
+        rmarl.Policy.load(str(record))
 
 
 def test_readme_example_runs(runs):

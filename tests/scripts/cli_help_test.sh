@@ -27,6 +27,8 @@ check "--interval_s=2 " "" "$B/tools/rmarlctl" status --help
 check "--episodes=1000 " "--interval_s" "$B/tools/rmarlctl" eval --help
 check "--schedule=visit " "--agents=" "$B/tools/rmarlctl" robust-game --help
 check "^usage: rmarlctl health" "--watch" "$B/tools/rmarlctl" health --help
+check "^usage: rmarlctl policy" "--episodes" "$B/tools/rmarlctl" policy --help
+check "--from_checkpoint=false " "" "$B/tools/rmarlctl" policy --help
 check "--host_replay=" "" "$B/learner/rmarl-learner" --help
 # --host_replay's companions without it, and --replay beside it, are refused by name (exit 2).
 refused() {  # refused "WANT_REGEX" cmd...: exit 2, stderr has WANT

@@ -52,7 +52,7 @@ if ((${#HOSTED[@]})); then
   # Shut down after the learner: its final checkpoint holds every transition inserted.
   grep -q "\[replay\] .*checkpoint: .* transitions" "$RUN/runs/tiny/learner.log" || fail "no final replay checkpoint"
 fi
-for f in $REPLAY_LOG learner.log actor-1.log actor-2.log learner/algorithm.ckpt \
+for f in $REPLAY_LOG learner.log actor-1.log actor-2.log learner/algorithm.ckpt learner/policy.rmpol \
          learner/learner_state.pb learner/config.textproto checkpoints/replay/replay.ckpt; do
   [[ -s "$RUN/runs/tiny/$f" ]] || fail "missing $f in the run directory"
 done

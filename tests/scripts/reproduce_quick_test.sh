@@ -15,7 +15,7 @@ R=$OUT/r
 for sc in simple_spread simple_push; do
   for a in MADDPG RMADDPG; do
     d=$R/runs/$sc/${a}_lambda0_seed1
-    for f in DONE config.textproto algorithm.ckpt metrics.csv metrics.jsonl train.log; do
+    for f in DONE config.textproto algorithm.ckpt policy.rmpol metrics.csv metrics.jsonl train.log; do
       [[ -s $d/$f ]] || fail "missing $d/$f"
     done
     grep -q "agents: $a" "$d/config.textproto" || fail "$d: config does not train $a"
@@ -67,4 +67,6 @@ expect 1 "not a training run" --agents="$OUT/missing"
 expect 2 "episodes: must be >= 1" --agents="$S" --episodes=0
 mkdir -p "$OUT/mixed" && cp "$S/config.textproto" "$OUT/mixed/" && cp "$P/algorithm.ckpt" "$OUT/mixed/"
 expect 2 "2 agents, simple_spread has 3" --agents="$OUT/mixed"
+mkdir -p "$OUT/mixed_export" && cp "$S/config.textproto" "$OUT/mixed_export/" && cp "$P/policy.rmpol" "$OUT/mixed_export/"
+expect 2 "scenario is simple_push, the config's game is simple_spread" --agents="$OUT/mixed_export"
 echo "reproduce_quick_test: OK"
