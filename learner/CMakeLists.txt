@@ -15,7 +15,7 @@ endif()
 # rmarl_learner: the algorithms (LibTorch: MultiAgentDdpg, its core in multi_agent_ddpg.cc and
 # each rule beyond MADDPG in rules/), the single-process trainer and the distributed
 # learner's wiring (LearnerServer).
-add_library(rmarl_learner batch.cc multi_agent_ddpg.cc ddpg_options.cc ddpg_checkpoint.cc policy_writer.cc
+add_library(rmarl_learner batch.cc multi_agent_ddpg.cc ddpg_options.cc ddpg_checkpoint.cc policy_writer.cc training_probe.cc
             rules/m3ddpg.cc rules/rmaddpg.cc trainer.cc learner_server.cc)
 target_link_libraries(rmarl_learner
   PUBLIC rmarl_models rmarl_learner_service rmarl_replay_rpc rmarl_config

@@ -118,6 +118,7 @@ class MultiAgentDdpg final : public Algorithm {
   int64_t updates() const override { return updates_; }
 
   int num_agents() const { return static_cast<int>(agents_.size()); }
+  Rule rule(int i) const { return agents_[i].rule; }
   // Threads of the parallel rounds (0: sequential rounds).
   int pool_threads() const { return pool_ ? pool_->threads() : 0; }
   models::Mlp& actor(int i) { return agents_[i].actor; }
@@ -134,6 +135,8 @@ class MultiAgentDdpg final : public Algorithm {
   const std::vector<int>& reward_group(int i) const { return agents_[i].reward_group; }
   // The (target) nature's reward for agent i at the batch's (x, a) and observed reward r~.
   torch::Tensor NatureReward(int i, const Batch& batch, bool target);
+  // The reward model's input for a batch: (x, a), or x' with reward_model_next_state.
+  torch::Tensor RewardModelInput(const Batch& batch) const;
   // Rate of M3DDPG's perturbation of agent j's action when agent i learns (0 for j == i).
   double Rate(int i, int j, bool critic_target) const;
   // M3DDPG: a_j + rate_j * normalize(grad_{a_j} -mean Q(x, a)) for j != i (stop-gradient),
@@ -190,7 +193,6 @@ class MultiAgentDdpg final : public Algorithm {
   // and the nature's own step after the actor's.
   torch::Tensor CriticTargetReward(int i, const Batch& batch);
   void UpdateNature(int i, const Batch& batch, UpdateStats* stats);
-  torch::Tensor RewardModelInput(const Batch& batch) const;
   // prod_j <a_j, p_j> / |p_j|_2 over the batch rows (kModelBall's worst-case direction).
   torch::Tensor BallWeight(const Batch& batch, bool target);
   static std::vector<std::pair<std::string, models::FlatAdam*>> Optimizers(const Agent& a);

@@ -1,6 +1,7 @@
 // rmarl-train: single-process training (VectorEnv + replay Table + algorithm, no network).
 //   rmarl-train [--config=FILE] [--set=field.path=value,...] [--run_dir=runs/train]
 //               [--episodes=60000] [--envs=1] [--log_every=1000] [--threads=1]
+//               [--diagnose_every=0] [--diagnose_games=64]
 // SIGINT/SIGTERM stop after the current step and save the algorithm checkpoint.
 #include <ATen/Parallel.h>
 
@@ -27,6 +28,10 @@ ABSL_FLAG(int32_t, envs, 1, "Games stepped together (1: the reference schedule)"
 ABSL_FLAG(int64_t, log_every, 1000, "Episodes per progress line and metrics row");
 ABSL_FLAG(int64_t, checkpoint_every, 10000, "Episodes between algorithm checkpoints");
 ABSL_FLAG(int32_t, threads, 1, "LibTorch intra-op threads (1 is fastest at these sizes)");
+ABSL_FLAG(int64_t, diagnose_every, 0,
+          "Episodes between critic probes written to RUN_DIR/diagnostics.csv (0: none; "
+          "learner/training_probe.h)");
+ABSL_FLAG(int32_t, diagnose_games, 64, "Fresh games each critic probe plays");
 
 int main(int argc, char** argv) {
   rmarl::TuneMallocForTensors();
@@ -35,7 +40,8 @@ int main(int argc, char** argv) {
       argc, argv,
       "rmarl-train: single-process training (VectorEnv + replay Table + algorithm, no network).\n"
       "usage: rmarl-train [--config=FILE] [--set=field.path=value,...] [--run_dir=runs/train]\n"
-      "       [--episodes=60000] [--envs=1] [--log_every=1000] [--threads=1]\n",
+      "       [--episodes=60000] [--envs=1] [--log_every=1000] [--threads=1]\n"
+      "       [--diagnose_every=0] [--diagnose_games=64]\n",
       rmarl::FlagsDefinedIn({"learner/train_main.cc"}));
   absl::ParseCommandLine(argc, argv);
   (void)rmarl::InitLogging("info");
@@ -67,6 +73,8 @@ int main(int argc, char** argv) {
   options.log_every_episodes = absl::GetFlag(FLAGS_log_every);
   options.checkpoint_every_episodes = absl::GetFlag(FLAGS_checkpoint_every);
   options.run_dir = absl::GetFlag(FLAGS_run_dir);
+  options.diagnose_every_episodes = absl::GetFlag(FLAGS_diagnose_every);
+  options.diagnose_games = absl::GetFlag(FLAGS_diagnose_games);
   options.stop = rmarl::StopOnSignals();
   auto trainer = rmarl::learner::Trainer::Create(options);
   if (!trainer.ok()) {

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "base/file_util.h"
 #include "codec/chunk_builder.h"
 #include "codec/columnar.h"
@@ -34,6 +35,8 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(TrainerOptions options)
   if (options.max_episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
   if (options.log_every_episodes < 1)
     return absl::InvalidArgumentError("--log_every: must be >= 1");
+  if (options.diagnose_every_episodes < 0)
+    return absl::InvalidArgumentError("--diagnose_every: must be >= 0");
   auto trainer = std::unique_ptr<Trainer>(new Trainer(std::move(options)));
   RMARL_RETURN_IF_ERROR(trainer->Init());
   return trainer;
@@ -84,6 +87,9 @@ absl::Status Trainer::Init() {
       cols.emplace_back(static_cast<size_t>(batch) * s.width);
     batch_buffers_.push_back(std::move(cols));
   }
+  if (options_.diagnose_every_episodes > 0) {
+    RMARL_ASSIGN_OR_RETURN(probe_, TrainingProbe::Create(c, options_.diagnose_games));
+  }
   return options_.run_dir.empty() ? absl::OkStatus() : OpenRunDir();
 }
 
@@ -99,6 +105,29 @@ absl::Status Trainer::OpenRunDir() {
   RMARL_ASSIGN_OR_RETURN(metrics_, obs::MetricsLog::Open(options_.run_dir,
                                                        TrainingMetricColumns(vec_->info().metric_names,
                                                                              vec_->num_agents())));
+  if (probe_ != nullptr) {
+    const std::string path = options_.run_dir + "/diagnostics.csv";
+    diagnostics_ = std::make_unique<std::ofstream>(path, std::ios::trunc);
+    if (!*diagnostics_) return absl::InternalError(absl::StrCat(path, ": cannot be written"));
+    *diagnostics_ << absl::StrJoin(ProbeColumnNames(vec_->num_agents()), ",") << "\n";
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Diagnose(const TrainerResult& r) {
+  RMARL_ASSIGN_OR_RETURN(const std::vector<ProbeStats> stats, probe_->Run(*algo_, r.env_steps));
+  if (diagnostics_ == nullptr) return absl::OkStatus();
+  std::string row = absl::StrCat(r.episodes, ",", r.env_steps, ",", r.updates);
+  for (const ProbeStats& s : stats) {
+    for (double v : {s.q_mean, s.td_true_mse, s.td_trained_mse, s.target_var, s.overestimation,
+                     s.overestimation_t0, s.target_reward_r2, s.reward_model_r2}) {
+      absl::StrAppendFormat(&row, ",%.6g", v);
+    }
+  }
+  *diagnostics_ << row << "\n" << std::flush;
+  if (!*diagnostics_) {
+    return absl::InternalError(absl::StrCat(options_.run_dir, "/diagnostics.csv: write failed"));
+  }
   return absl::OkStatus();
 }
 
@@ -229,6 +258,9 @@ absl::StatusOr<TrainerResult> Trainer::Run() {
         RMARL_RETURN_IF_ERROR(Log(w, r, elapsed));
         w = Window();
         w.metrics.assign(vec_->info().metric_names.size(), 0.0);
+      }
+      if (probe_ != nullptr && r.episodes % options_.diagnose_every_episodes == 0) {
+        RMARL_RETURN_IF_ERROR(Diagnose(r));
       }
       if (!options_.run_dir.empty() && r.episodes % options_.checkpoint_every_episodes == 0) {
         RMARL_RETURN_IF_ERROR(SaveRun(r));

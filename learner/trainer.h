@@ -9,6 +9,7 @@
 #define RMARL_LEARNER_TRAINER_H_
 
 #include <atomic>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "absl/status/statusor.h"
 #include "envs/vector_env.h"
 #include "learner/multi_agent_ddpg.h"
+#include "learner/training_probe.h"
 #include "learner/update_stats.h"
 #include "obs/metrics_log.h"
 #include "replay/table.h"
@@ -31,6 +33,10 @@ struct TrainerOptions {
   int64_t checkpoint_every_episodes = 10'000;
   std::string run_dir;  // metrics.csv, .jsonl, algorithm.ckpt, policy.rmpol, config.textproto.
   const std::atomic<bool>* stop = nullptr;  // Set (e.g. by a signal) to end early, cleanly.
+  // Every this many episodes (0: never) a TrainingProbe (training_probe.h) of diagnose_games
+  // fresh games measures the critics; one row each in run_dir/diagnostics.csv.
+  int64_t diagnose_every_episodes = 0;
+  int diagnose_games = 64;
 };
 
 struct TrainerResult {
@@ -58,6 +64,7 @@ class Trainer {
   absl::Status UpdateRound();
   absl::Status Log(const Window& w, const TrainerResult& r, double elapsed);
   absl::Status SaveRun(const TrainerResult& r);
+  absl::Status Diagnose(const TrainerResult& r);
 
   TrainerOptions options_;
   std::unique_ptr<envs::VectorEnv> vec_;
@@ -72,6 +79,8 @@ class Trainer {
   models::NoiseSource act_noise_;
   std::unique_ptr<LossWindow> losses_;        // The recent updates' statistics (metrics.csv).
   std::unique_ptr<obs::MetricsLog> metrics_;  // metrics.csv, metrics.jsonl, TensorBoard events.
+  std::unique_ptr<TrainingProbe> probe_;      // diagnose_every_episodes > 0 only.
+  std::unique_ptr<std::ofstream> diagnostics_;  // run_dir/diagnostics.csv.
 };
 
 }  // namespace rmarl::learner

@@ -27,13 +27,17 @@ if [[ -x "$DIR/build/learner/rmarl-train" && -x "$DIR/build/tools/rmarlctl" && -
   exit 0
 fi
 scripts/setup.sh --no-build >&2
-rm -rf "$DIR/src"
+rm -rf "$DIR/src" "$DIR/build"
 mkdir -p "$DIR/src"
 git archive "$COMMIT" | tar -x -C "$DIR/src"
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/rmarl-ccache}
 export CCACHE_BASEDIR=$DIR/src
 echo "grid-binaries: building rmarl-train and rmarlctl of $COMMIT in $DIR/build (-j$JOBS)" >&2
-cmake -S "$DIR/src" -B "$DIR/build" -DCMAKE_BUILD_TYPE=Release >&2
-cmake --build "$DIR/build" -j "$JOBS" --target rmarl-train rmarlctl >&2
+# The build lives in src/build, as build/ does in a checkout, so that ccache's base_dir makes
+# the same relative paths and a commit main has built compiles from the cache; DIR/build links
+# to it.
+cmake -S "$DIR/src" -B "$DIR/src/build" -DCMAKE_BUILD_TYPE=Release >&2
+cmake --build "$DIR/src/build" -j "$JOBS" --target rmarl-train rmarlctl >&2
+ln -sfn src/build "$DIR/build"
 echo "$COMMIT" > "$DIR/COMMIT"
 echo "$DIR/build"
