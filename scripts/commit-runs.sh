@@ -3,7 +3,8 @@
 # not committed yet, and the evaluations under DIR/**/eval. A run's record is what evaluation
 # and the reports need, and no training state: config.textproto (as it ran), DONE (its
 # training seconds), metrics.csv, policy.rmpol (the actors' weights; codec/policy_export.h) and,
-# from runs trained with --diagnose_every, diagnostics.csv (learner/training_probe.h).
+# from runs trained with --diagnose_every, diagnostics.csv (learner/training_probe.h), and the
+# run's evaluation, eval.json (scripts/sweep.py eval).
 # algorithm.ckpt, metrics.jsonl, the TensorBoard events and train.log stay in the run directory
 # and are ignored (.gitignore). A run with an algorithm.ckpt but no policy.rmpol (trained by
 # binaries older than the export) gets one first, written by RMARLCTL (default
@@ -14,7 +15,7 @@ cd "$(dirname "$0")/.."
 DIR=${1:?usage: scripts/commit-runs.sh DIR [MESSAGE]}
 [[ -d "$DIR" ]] || { echo "commit-runs: no directory $DIR" >&2; exit 2; }
 RMARLCTL=${RMARLCTL:-${BUILD_DIR:-build}/tools/rmarlctl}
-RECORD=(config.textproto DONE metrics.csv policy.rmpol diagnostics.csv)
+RECORD=(config.textproto DONE metrics.csv policy.rmpol diagnostics.csv eval.json)
 added=0
 while IFS= read -r done_file; do
   run=$(dirname "$done_file")
@@ -25,7 +26,7 @@ while IFS= read -r done_file; do
   files=()
   for f in "${RECORD[@]}"; do
     if [[ -f $run/$f ]]; then files+=("$run/$f")
-    elif [[ $f != policy.rmpol && $f != diagnostics.csv ]]; then
+    elif [[ $f != policy.rmpol && $f != diagnostics.csv && $f != eval.json ]]; then
       echo "commit-runs: $run has no $f" >&2; exit 1
     fi
   done

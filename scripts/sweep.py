@@ -4,6 +4,7 @@ finished runs' records as they land.
 
   scripts/sweep.py list SPEC            every run of the spec, and whether it is done
   scripts/sweep.py run SPEC [--jobs N] [--commit] [--only SUBSTRING]
+  scripts/sweep.py eval SPEC [--jobs N] [--commit] [--only SUBSTRING]
   scripts/sweep.py binaries SPEC        builds the spec's pinned binaries (scripts/grid-binaries.sh)
 
 A spec names the study's output directory, the commit its binaries are built from, the arms
@@ -23,7 +24,17 @@ trained again from scratch by the next `run`. rmarl-train runs inside the run di
 checkpoint.dir "." so that nothing written names a path of this machine. Binaries come from
 $RMARL_BINARIES/<commit> (default ~/.cache/rmarl-binaries), built once per commit by
 `binaries`, so that work on main never changes a study midway. --commit commits each finished
-run's record (scripts/commit-runs.sh) as it lands."""
+run's record (scripts/commit-runs.sh) as it lands.
+
+`eval` plays each finished run against the spec's fixed panel of opponents and writes the
+run's eval.json (part of its record):
+  "eval": {"episodes": 1000, "seed": 1,
+           "panels": {"simple_push": {"2": ["results/2026-12-15-grid/runs/simple_push/MADDPG_lambda2_seed201", ...]}}}
+A game with adversaries is played from both sides: the run's agents against each panel run's
+adversaries ("agents" side), and each panel run's agents against the run's adversaries
+("adversaries" side); a game without them is played by the run alone. Every pairing is
+`rmarlctl eval --json` at the run's lambda, run from the repository's root so that the
+results name runs by their paths in the tree."""
 import argparse
 import concurrent.futures
 import json
@@ -110,9 +121,74 @@ def train(binary, run, flags):
     return True, time.time() - start
 
 
+def has_adversaries(run_dir):
+    """Whether the run's game has adversaries (its policy export's header says)."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts/lib"))
+    import policy_header
+    return any(a["adversary"] for a in policy_header.read_header(
+        os.path.join(run_dir, "policy.rmpol"))["agents"])
+
+
+def evaluate(spec, runs, rmarlctl, a):
+    ev = spec.get("eval")
+    if not ev:
+        fail("the spec has no 'eval'")
+    episodes, seed = int(ev.get("episodes", 1000)), int(ev.get("seed", 1))
+    todo = []
+    for d, sets, _ in runs:
+        if not os.path.exists(os.path.join(d, "DONE")) or os.path.exists(os.path.join(d, "eval.json")):
+            continue
+        game = next(x.split("=", 1)[1] for x in sets if x.startswith("env.scenario="))
+        lam = next(x.split("=", 1)[1] for x in sets if x.startswith("env.reward_uncertainty.lambda="))
+        if has_adversaries(d):
+            panel = ev.get("panels", {}).get(game, {}).get(lam)
+            if not panel:
+                fail(f"eval.panels.{game}.{lam}: no panel for {d}")
+            for p in panel:
+                if not os.path.exists(os.path.join(p, "policy.rmpol")):
+                    fail(f"eval.panels.{game}.{lam}: {p} has no policy.rmpol")
+            pairs = [("agents", p, d, p) for p in panel] + [("adversaries", p, p, d) for p in panel]
+        else:
+            pairs = [("self", d, d, d)]
+        todo.append((d, lam, pairs))
+    print(f"sweep: {len(todo)} runs to evaluate, {episodes} episodes a pairing", flush=True)
+    lock = threading.Lock()
+    count = [0]
+
+    def one(item):
+        d, lam, pairs = item
+        out = []
+        for side, opponent, agents, adversaries in pairs:
+            r = subprocess.run([rmarlctl, "eval", f"--agents={agents}", f"--adversaries={adversaries}",
+                                f"--lambda={lam}", f"--episodes={episodes}", f"--seed={seed}",
+                                "--json", "--progress=false"], capture_output=True, text=True)
+            if r.returncode != 0:
+                return d, f"rmarlctl eval {agents} vs {adversaries}: {r.stderr.strip()}"
+            out.append({"side": side, "opponent": opponent, "result": json.loads(r.stdout)})
+        path = os.path.join(d, "eval.json")
+        with open(path + ".tmp", "w") as f:
+            json.dump({"episodes": episodes, "seed": seed, "pairings": out}, f, indent=1)
+            f.write("\n")
+        os.replace(path + ".tmp", path)
+        return d, None
+
+    with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+        for d, err in pool.map(one, todo):
+            with lock:
+                count[0] += 1
+                if err:
+                    print(f"sweep: eval FAILED {d}: {err}", file=sys.stderr, flush=True)
+                else:
+                    print(f"sweep: [{count[0]}/{len(todo)}] evaluated {d}", flush=True)
+    if a.commit:
+        subprocess.run([os.path.join(ROOT, "scripts/commit-runs.sh"), spec["out"],
+                        f"Evaluations of {spec['out']}"], check=False,
+                       env=dict(os.environ, RMARLCTL=rmarlctl))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("verb", choices=["list", "run", "binaries"])
+    p.add_argument("verb", choices=["list", "run", "eval", "binaries"])
     p.add_argument("spec")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--commit", action="store_true")
@@ -136,6 +212,9 @@ def main():
         if a.verb == "binaries":
             print(os.path.join(bdir, "build"))
             return
+    if a.verb == "eval":
+        evaluate(spec, runs, os.path.join(bdir, "build/tools/rmarlctl"), a)
+        return
     binary = os.path.join(bdir, "build/learner/rmarl-train")
     todo = [r for r in runs if not done(r)]
     total, finished = len(runs), len(runs) - len(todo)

@@ -116,6 +116,8 @@ rmarl_script_test(layering.check layering_test.sh 60)
 rmarl_script_test(results.no_machine_paths results_paths_test.sh 60)
 # scripts/tables_report.py on planted evaluations: cells, verdicts, MADDPG's break, the budget.
 rmarl_script_test(results.tables_report tables_report_test.sh 60)
+# The studies' shared statistics (scripts/lib/study_stats.py) against hand computations.
+add_test(NAME results.study_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/study_stats_test.py)
 # Every committed study's report regenerates the same from its runs' records and evaluations.
 rmarl_script_test(results.regenerate results_regenerate_test.sh 300)
 if(RMARL_MALLOC STREQUAL "jemalloc" AND RMARL_WITH_TORCH)
@@ -194,6 +196,8 @@ if(RMARL_WITH_TORCH)
   # The paper reproduction and the nature study in --quick mode: train, evaluate, report.
   rmarl_script_test(reproduce_paper.quick reproduce_quick_test.sh 900 SERIAL)
   rmarl_script_test(nature_study.quick nature_study_quick_test.sh 900 SERIAL)
+  # scripts/sweep.py on a tiny spec: train, resume, retrain a stopped run, evaluate, refuse.
+  rmarl_script_test(sweep.tiny sweep_test.sh 300 SERIAL)
   # Committed evaluations replayed from the runs' policy exports come out byte for byte.
   rmarl_script_test(results.policy_exports_replay results_policy_eval_test.sh 300)
   # TensorBoard event files of rmarl-train, read back by an independent reader.
