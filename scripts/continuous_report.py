@@ -25,14 +25,23 @@ METRICS = [("agents_true_return", +1), ("min_dist_sum", -1), ("occupied_landmark
            ("collisions", -1), ("success", +1)]
 
 
-# The reading of the figures below, written once all six runs were in (the table is
-# regenerated from the runs; this paragraph is not).
-VERDICT = (
-    "**Verdict.** CONTINUOUS learns cooperative navigation as DISCRETE does on two seeds of "
-    "three (true return -400.9 and -402.2, against -402.2 to -404.8 for the three DISCRETE "
-    "seeds); its seed 203 settled worse (-451.0, 0.48 landmarks occupied at the end against "
-    "about 1.0). No metric separates the two at 95% over seeds; CONTINUOUS's seed spread is "
-    "the larger (±71 against ±3.3 on the return).")
+def written_verdict(report):
+    """The verdict in words, from the table's numbers: which metrics separate the two spaces
+    at 95% over seeds, each space's per-seed returns, and which spread is the larger."""
+    d, c = (report["spaces"][s]["final"] for s in SPACES)
+    if not all(name in d and name in c for name, _ in METRICS):
+        return "**Verdict.** Pending: not every run is evaluated."
+    apart = [f"{name} ({v})" for name, v in report["verdicts"].items() if v != "overlapping"]
+    ret = "agents_true_return"
+    seeds = lambda cell: ", ".join(f"{v:.1f}" for v in cell[ret]["seeds"])
+    wider = "CONTINUOUS" if c[ret]["ci95"] > d[ret]["ci95"] else "DISCRETE"
+    return ("**Verdict** (generated from the table). "
+            + ("No metric separates the two spaces at 95% over seeds" if not apart else
+               "CONTINUOUS against DISCRETE, intervals apart: " + "; ".join(apart))
+            + f". True return per seed ({', '.join(SEEDS)}): DISCRETE {seeds(d)}, CONTINUOUS "
+            f"{seeds(c)}; the larger seed spread is {wider}'s (±{max(c[ret]['ci95'], d[ret]['ci95']):.1f} "
+            f"against ±{min(c[ret]['ci95'], d[ret]['ci95']):.1f} on the return, Student-t 95% over "
+            "3 seeds).")
 
 
 def read_csv(path):
@@ -95,7 +104,7 @@ def main(out):
         report["verdicts"][name] = v
         lines.append(f"| {name} | {'larger' if sign > 0 else 'smaller'} | {a['mean']:.4f} ± "
                      f"{a['ci95']:.4f} | {b['mean']:.4f} ± {b['ci95']:.4f} | {v} |")
-    lines += ["", VERDICT, "", "*above* / *below*: CONTINUOUS's interval lies entirely on the better / worse "
+    lines += ["", written_verdict(report), "", "*above* / *below*: CONTINUOUS's interval lies entirely on the better / worse "
               "side of DISCRETE's. Per-seed values: `report.json`; training curves: "
               "`curve_*.dat`, `fig_curves.png`.", ""]
     plots = subprocess.run(["sh", "-c", "command -v gnuplot"], capture_output=True).returncode == 0

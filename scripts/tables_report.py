@@ -158,6 +158,17 @@ def table_rows(sc, lam, old, new):
     return rows, cells, algos
 
 
+def cell_seed_values(cells, a, b, name, adversary_unit):
+    """A table cell's values with a training seed as the unit: per seed of the unit's side,
+    the mean of `name` over its pairings with the other side's seeds in the cell."""
+    out = []
+    for s in SEEDS:
+        vals = [m[name] for (a_, b_, i, j), m in cells.items()
+                if a_ == a and b_ == b and (j if adversary_unit else i) == s]
+        out.append(sum(vals) / len(vals))
+    return out
+
+
 def paper_tables(old, new, report):
     out = []
     layouts = {
@@ -173,8 +184,13 @@ def paper_tables(old, new, report):
     short = {"MADDPG": "MA", "M3DDPG": "M3", "RMADDPG": "RM"}
     for sc, (title, metrics) in layouts.items():
         out.append(f"### {title}\n")
-        out.append("Each entry: ours (mean ± Student-t 95% over the cell's evaluations) / the "
-                   "paper's.\n")
+        out.append("Each entry: ours / the paper's. Ours is the mean ± Student-t 95% half-width "
+                   "over the cell's 3 training seeds of the side the metric belongs to (the "
+                   "agents team's seeds for the agents' metrics" +
+                   (" and the prey's touches" if sc == "simple_tag" else "") +
+                   ", the adversaries' seeds for theirs), each seed's value its mean over its 3 "
+                   "pairings in the cell: the 9 pairings of a cell are a crossed 3 × 3 design, "
+                   "not 9 independent draws.\n")
         head = ["agents", "adversaries"]
         for lam in LAMBDAS_PAPER:
             head += [f"λ={lam} {label}" for _, _, label in metrics]
@@ -187,7 +203,8 @@ def paper_tables(old, new, report):
                     if (a, b) not in pairs and (paper_value(sc, lam, a, b, 0) is not None
                                                  or sc == "simple_push"):
                         pairs.append((a, b))
-        rows_by_lam = {lam: table_rows(sc, lam, old, new)[0] for lam in LAMBDAS_PAPER}
+        tables_by_lam = {lam: table_rows(sc, lam, old, new) for lam in LAMBDAS_PAPER}
+        rows_by_lam = {lam: t[0] for lam, t in tables_by_lam.items()}
         report.setdefault("tables", {})[sc] = {}
         for a, b in pairs:
             row = [short[a], short[b]]
@@ -195,7 +212,9 @@ def paper_tables(old, new, report):
                 evs = rows_by_lam[lam].get((a, b))
                 for name, idx, _ in metrics:
                     pv = paper_value(sc, lam, a, b, idx)
-                    ours = None if not evs else gr.mean_ci([e[name] for e in evs])
+                    ours = None if not evs else gr.mean_ci(
+                        cell_seed_values(tables_by_lam[lam][1], a, b, name,
+                                         adversary_unit=idx == 1 and sc != "simple_tag"))
                     cell = ("—" if (a, b) not in rows_by_lam[lam] else
                             ("pending" if ours is None else f"{ours[0]:.2f} ± {ours[1]:.2f}"))
                     row.append(f"{cell} / {'—' if pv is None else f'{pv:.2f}'}")
@@ -204,6 +223,14 @@ def paper_tables(old, new, report):
             out.append("| " + " | ".join(row) + " |")
         out.append("")
     return out
+
+
+ROUNDING = 0.01  # The tables' rounding (2 decimals): a margin below it is flagged.
+
+
+def margin(a, b):
+    """How far apart two intervals (mean, half-width, ...) are: the gap between their edges."""
+    return max(a[0] - a[1] - (b[0] + b[1]), b[0] - b[1] - (a[0] + a[1]))
 
 
 def side_verdicts(old, new, report):
@@ -224,9 +251,10 @@ def side_verdicts(old, new, report):
                 for al in ("MADDPG", "RMADDPG"):
                     st[al] = seed_stat(cells, sc, side, al, metric) if complete(cells, sc, algos) else None
                 v = verdict(st["RMADDPG"], st["MADDPG"], sign)
+                gap = margin(st["RMADDPG"], st["MADDPG"]) if v in ("above", "below") else None
                 curves[key][str(lam)] = {"RMADDPG": st["RMADDPG"], "MADDPG": st["MADDPG"],
-                                         "verdict": v}
-                row.append(v)
+                                         "verdict": v, "margin": gap}
+                row.append(v + ("*" if gap is not None and gap < ROUNDING else ""))
             out.append("| " + " | ".join(row) + " |")
     return out
 
@@ -234,7 +262,7 @@ def side_verdicts(old, new, report):
 def written_verdict(report):
     """The verdict in words, from the verdict table and the curves: where R-MADDPG's interval
     lies apart from MADDPG's (above, below; from which lambda), where MADDPG breaks."""
-    above, below, pending = [], [], []
+    above, below, pending, thin = [], [], [], []
     for sc in GAMES:
         for side, metric, sign, label in MAIN[sc]:
             key = f"{sc}:{side}:{metric}"
@@ -242,6 +270,10 @@ def written_verdict(report):
             what = f"{TITLE[sc]}, {label}" + ("" if "side" in label else f" ({side} side)")
             ups = [lam for lam in LAMBDAS_CURVE if pts[str(lam)]["verdict"] == "above"]
             downs = [lam for lam in LAMBDAS_CURVE if pts[str(lam)]["verdict"] == "below"]
+            for lam in ups + downs:
+                gap = pts[str(lam)]["margin"]
+                if gap is not None and gap < ROUNDING:
+                    thin.append(f"{what} at λ = {lam} ({pts[str(lam)]['verdict']} by {gap:.4f})")
             if any(pts[str(lam)]["verdict"] == "pending" for lam in LAMBDAS_CURVE):
                 pending.append(what)
             lams = lambda ls: ", ".join(str(lam) for lam in ls)
@@ -254,6 +286,10 @@ def written_verdict(report):
            "**R-MADDPG loses to MADDPG** (its interval entirely on the worse side), "
            + ("; ".join(below) if below else "nowhere") + ".", "",
            "Everywhere else the intervals overlap."]
+    if thin:
+        out += ["", f"**Verdicts on a margin below the tables' rounding** ({ROUNDING:g}: the "
+                "intervals' edges are closer than the tables can show; marked * in the verdict "
+                "table): " + "; ".join(thin) + "."]
     broke, held = [], []
     for sc in GAMES:
         for side, metric, sign, label in MAIN[sc]:
@@ -270,7 +306,7 @@ def written_verdict(report):
     if pending:
         out += ["", "Not final: cells pending in " + "; ".join(pending) + "."]
     report["written_verdict"] = {"above": above, "below": below, "breaks": broke,
-                                 "holds": held, "pending": pending}
+                                 "holds": held, "pending": pending, "thin_margins": thin}
     return out
 
 
@@ -463,10 +499,46 @@ def count_runs(new):
     return done
 
 
+README_BEGIN = "<!-- generated by scripts/tables_report.py --readme: the verdict -->"
+README_END = "<!-- end of the generated verdict -->"
+
+
+def readme_summary(report):
+    """The top-level README's summary of the tables, from the written verdict."""
+    w = report["written_verdict"]
+    join = lambda xs: "; ".join(xs) if xs else "nowhere"
+    text = ("The verdict, with the training seed as the unit (Student-t 95% over 3 seeds): "
+            f"R-MADDPG beats MADDPG with intervals apart on {join(w['above'])}. It loses, its "
+            f"interval entirely on the worse side, on {join(w['below'])}. Everywhere else the "
+            f"intervals overlap. MADDPG breaks (below half its λ = 0 level) on {join(w['breaks'])}.")
+    if w.get("thin_margins"):
+        text += (" A verdict rests on a margin below the tables' rounding on "
+                 + "; ".join(w["thin_margins"]) + ".")
+    if w["pending"]:
+        text += " Not final: cells pending."
+    return text
+
+
+def write_readme(path, report):
+    """Replaces the marked block of `path` with the summary; exits naming a missing marker."""
+    text = open(path).read()
+    if README_BEGIN not in text or README_END not in text:
+        sys.exit(f"tables_report: {path} has no generated-verdict markers")
+    head, rest = text.split(README_BEGIN, 1)
+    _, tail = rest.split(README_END, 1)
+    import textwrap
+    body = "\n".join(textwrap.wrap(readme_summary(report), 95, break_on_hyphens=False))
+    with open(path + ".tmp", "w") as fh:
+        fh.write(head + README_BEGIN + "\n" + body + "\n" + README_END + tail)
+    os.replace(path + ".tmp", path)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("new")
     p.add_argument("--old", default="results/2026-12-15-grid")
+    p.add_argument("--readme", default="",
+                   help="also rewrite the generated verdict between the markers of this file")
     args = p.parse_args()
     for d in (args.new, args.old):
         if not os.path.isdir(d):
@@ -491,7 +563,8 @@ def main():
         "",
         "Method: 1,000 evaluation episodes per pairing, every agents team of a λ against every "
         "adversaries team of that λ; a training seed is the unit (its mean over every "
-        "opponent but its co-trained partner), intervals Student-t 95% over 3 seeds "
+        "opponent but its co-trained partner; in Tables 1–3, over the cell's opponents), "
+        "intervals Student-t 95% over 3 seeds "
         "(`scripts/grid_report.py`'s method). The paper trained 5 seeds (25 comparisons per "
         "cell). M3DDPG is trained at λ = 1 and 3 on cooperative navigation and keep-away "
         "only, and not at λ = 5, 10: the opponent sets at those λ are smaller.",
@@ -545,6 +618,8 @@ def main():
         fh.write("\n".join(lines))
     with open(os.path.join(args.new, "report.json"), "w") as fh:
         json.dump(report, fh, indent=1, default=lambda x: list(x))
+    if args.readme:
+        write_readme(args.readme, report)
     print(f"tables_report: wrote {args.new}/README.md and report.json")
 
 

@@ -79,7 +79,11 @@ for s in "${studies[@]}"; do
       mapfile -t files < <(reports "$s" ! -name PROVENANCE) ;;
     2026-12-21-tables)
       [[ -d $T/2026-12-15-grid ]] || inputs 2026-12-15-grid
-      python3 scripts/tables_report.py "$T/$s" --old "$T/2026-12-15-grid" > /dev/null
+      cp README.md "$T/README.md"
+      python3 scripts/tables_report.py "$T/$s" --old "$T/2026-12-15-grid" --readme "$T/README.md" > /dev/null
+      cmp -s README.md "$T/README.md" || {
+        echo "FAIL: README.md's generated verdict is not the tables' (scripts/tables_report.py --readme):" >&2
+        diff README.md "$T/README.md" >&2 || true; fail=1; }
       mapfile -t files < <(reports "$s") ;;
     *) echo "results_regenerate: no generator known for study $s" >&2; exit 2 ;;
   esac

@@ -89,6 +89,19 @@ for other in ("keep-away", "physical deception", "predator-prey"):
 rep = json.load(open(f"{new}/report.json"))
 if rep["breaks"]["simple_spread:agents:covered_any_step"] != 5:
     fails.append(f"report.json breaks: {rep['breaks']}")
+# A table cell's seed-unit values by hand: a crossed 3 x 3 cell, agents seed i, adversaries j.
+sys.path.insert(0, "scripts")
+import tables_report as tr
+cell = {("MADDPG", "RMADDPG", i, j): {"m": 10 * int(i[-1]) + int(j[-1])}
+        for i in tr.SEEDS for j in tr.SEEDS}
+# Agents seed 201: (11 + 12 + 13) / 3 = 12; adversaries seed 202: (12 + 22 + 32) / 3 = 22.
+if tr.cell_seed_values(cell, "MADDPG", "RMADDPG", "m", adversary_unit=False) != [12, 22, 32]:
+    fails.append("cell_seed_values, agents' seeds")
+if tr.cell_seed_values(cell, "MADDPG", "RMADDPG", "m", adversary_unit=True) != [21, 22, 23]:
+    fails.append("cell_seed_values, adversaries' seeds")
+# Intervals [4, 6] and [1, 3.996]: apart by 0.004, below the rounding.
+if abs(tr.margin((5, 1), (2.498, 1.498)) - 0.004) > 1e-12 or tr.margin((5, 1), (4, 1)) >= 0:
+    fails.append("margin")
 if fails:
     print("tables_report_test: missing from the report:\n  " + "\n  ".join(fails), file=sys.stderr)
     sys.exit(1)
