@@ -26,6 +26,8 @@ import study_stats  # noqa: E402
 
 STATS = ["td_true_mse", "td_trained_mse", "target_var", "overestimation", "overestimation_t0",
          "q_mean", "target_reward_r2", "reward_model_r2"]
+BY_CONSTRUCTION = ["td_trained_mse", "target_var", "target_reward_r2"]
+LEARNED = ["td_true_mse", "overestimation", "overestimation_t0", "q_mean"]
 ABOUT = {
     "td_true_mse": "TD error against the true reward's target",
     "td_trained_mse": "TD error against the target it is trained on",
@@ -190,14 +192,20 @@ def main():
                     separating.append((team, s, side))
         lines.append("")
     lines += ["## What separates the oracle from MADDPG", ""]
-    if separating:
-        for team, s, side in separating:
+    for title, group in (("What the noise puts into the targets (different by construction: "
+                          "the oracle's targets hold no noise)", BY_CONSTRUCTION),
+                         ("What the critics learned from them", LEARNED)):
+        found = [(t, s, side) for t, s, side in separating if s in group]
+        lines.append(f"{title}:")
+        for team, s, side in found:
             lines.append(f"- the {team}' {ABOUT[s]}: the oracle's interval lies "
                          f"{'above' if side > 0 else 'below'} MADDPG's "
                          f"({fmt(stat(orc, team, s))} against {fmt(stat(ma, team, s))}).")
-    else:
-        lines.append("- no statistic: every interval of the oracle overlaps MADDPG's.")
-    lines.append("")
+        apart_none = [f"the {t}' `{s}`" for t in teams for s in group
+                      if not any(x[:2] == (t, s) for x in found)]
+        if apart_none:
+            lines.append(f"- intervals that overlap: {', '.join(apart_none)}.")
+        lines.append("")
     rho0 = ("box_rho0", a.lam)
     if rho0 in runs:
         lines += ["## The reward model without pessimism (`box_rho0`)", ""]
