@@ -279,10 +279,11 @@ absl::Status ActorLoop::Step() {
   std::vector<absl::Span<const float>> action_spans(actions_.begin(), actions_.end());
   RMARL_RETURN_IF_ERROR(vec_->Step(action_spans));
   counters_.step_seconds.Observe(absl::ToDoubleSeconds(absl::Now() - start));
-  // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward).
-  const bool oracle = o_.config.algorithm().oracle_true_reward();
+  // The oracle diagnostic stores the true reward (algorithm.oracle_true_reward, of the teams
+  // algorithm.oracle_team names).
   StepColumns step(n_);
   for (int i = 0; i < n_; ++i) {
+    const bool oracle = StoresTrueReward(o_.config.algorithm(), vec_->info().agents[i].adversary);
     step.obs[i] = obs_[i].data();
     const absl::Span<const float> played = vec_->played(i);
     step.action[i] = played.empty() ? actions_[i].data() : played.data();

@@ -195,6 +195,14 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
                                 "finite and >= 0"));
   RMARL_RETURN_IF_ERROR(Require(x.decay_env_steps() >= 0, "algorithm.exploration.decay_env_steps",
                                 x.decay_env_steps(), ">= 0"));
+  RMARL_RETURN_IF_ERROR(Require(v1::OracleTeam_IsValid(a.oracle_team()), "algorithm.oracle_team",
+                                static_cast<int>(a.oracle_team()),
+                                "ORACLE_BOTH, ORACLE_AGENTS or ORACLE_ADVERSARIES"));
+  if (a.oracle_team() != v1::ORACLE_BOTH && !a.oracle_true_reward()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.oracle_team: ", v1::OracleTeam_Name(a.oracle_team()),
+        " needs algorithm.oracle_true_reward: true (without it every reward stays noisy)"));
+  }
   return absl::OkStatus();
 }
 
@@ -628,6 +636,18 @@ absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config) {
     schema.mutable_agents(i)->set_action_space(config.env().external().agents(i).action_space());
   }
   return schema;
+}
+
+bool StoresTrueReward(const v1::AlgorithmConfig& a, bool adversary) {
+  if (!a.oracle_true_reward()) return false;
+  switch (a.oracle_team()) {
+    case v1::ORACLE_AGENTS:
+      return !adversary;
+    case v1::ORACLE_ADVERSARIES:
+      return adversary;
+    default:
+      return true;
+  }
 }
 
 double NatureRho(const v1::ExperimentConfig& c) {

@@ -80,6 +80,10 @@ absl::StatusOr<v1::Schema> SchemaFor(const v1::ExperimentConfig& config);
 absl::StatusOr<envs::ScenarioInfo> GameInfoFor(const v1::EnvConfig& env);
 bool IsExternalGame(const v1::ExperimentConfig& config);
 
+// Whether an agent (of the adversaries' team or not) stores its true reward rather than the
+// noisy one: algorithm.oracle_true_reward, for the teams algorithm.oracle_team names.
+bool StoresTrueReward(const v1::AlgorithmConfig& algorithm, bool adversary);
+
 // Half-width of the nature's uncertainty set: algorithm.nature_rho if set, else kappa * lambda.
 double NatureRho(const v1::ExperimentConfig& config);
 

@@ -120,7 +120,8 @@ absl::Status Trainer::Diagnose(const TrainerResult& r) {
   std::string row = absl::StrCat(r.episodes, ",", r.env_steps, ",", r.updates);
   for (const ProbeStats& s : stats) {
     for (double v : {s.q_mean, s.td_true_mse, s.td_trained_mse, s.target_var, s.overestimation,
-                     s.overestimation_t0, s.target_reward_r2, s.reward_model_r2}) {
+                     s.overestimation_t0, s.target_reward_r2, s.reward_model_r2,
+                     s.policy_entropy}) {
       absl::StrAppendFormat(&row, ",%.6g", v);
     }
   }
@@ -157,10 +158,12 @@ absl::Status Trainer::StoreStep() {
     done_[e] = vec_->dones()[e];
     time_limit_[e] = vec_->time_limits()[e];
   }
-  // The oracle diagnostic stores the true reward: every critic target then uses R.
-  const bool oracle = options_.config.algorithm().oracle_true_reward();
+  // The oracle diagnostic stores the true reward (of the teams algorithm.oracle_team names):
+  // their critic targets then use R.
   StepColumns step(vec_->num_agents());
   for (int i = 0; i < vec_->num_agents(); ++i) {
+    const bool oracle =
+        StoresTrueReward(options_.config.algorithm(), vec_->info().agents[i].adversary);
     step.obs[i] = obs_[i].data();
     step.action[i] = actions_[i].data();
     step.reward[i] = (oracle ? vec_->rewards(i) : vec_->noisy_rewards(i)).data();

@@ -73,7 +73,7 @@ std::vector<std::string> ProbeColumnNames(int num_agents) {
   for (int k = 0; k < num_agents; ++k) {
     for (const char* s : {"q_mean", "td_true_mse", "td_trained_mse", "target_var",
                           "overestimation", "overestimation_t0", "target_reward_r2",
-                          "reward_model_r2"}) {
+                          "reward_model_r2", "policy_entropy"}) {
       names.push_back(absl::StrCat("agent", k, "_", s));
     }
   }
@@ -111,7 +111,6 @@ absl::StatusOr<std::vector<ProbeStats>> TrainingProbe::Run(MultiAgentDdpg& algo,
   const int64_t steps = config_.env().episode_limit();
   const double gamma = config_.algorithm().gamma();
   const bool box = config_.env().action_space() == v1::CONTINUOUS;
-  const bool oracle = config_.algorithm().oracle_true_reward();
   const v1::ExplorationConfig& explore = config_.algorithm().exploration();
   const double sigma =
       models::NoiseScaleAt(explore.noise_scale(), explore.final_noise_scale(),
@@ -158,7 +157,9 @@ absl::StatusOr<std::vector<ProbeStats>> TrainingProbe::Run(MultiAgentDdpg& algo,
     ab.obs = torch::cat(obs[i]);
     ab.action = torch::cat(act[i]);
     ab.next_obs = torch::cat(next_obs[i]);
-    ab.reward = torch::cat(oracle ? reward[i] : noisy[i]);
+    ab.reward = torch::cat(StoresTrueReward(config_.algorithm(), info.agents[i].adversary)
+                               ? reward[i]
+                               : noisy[i]);
     all_obs.push_back(ab.obs);
     all_act.push_back(ab.action);
     all_next.push_back(ab.next_obs);
@@ -196,6 +197,21 @@ absl::StatusOr<std::vector<ProbeStats>> TrainingProbe::Run(MultiAgentDdpg& algo,
           ToVector(algo.reward_model(i)->forward(algo.RewardModelInput(b)).reshape({-1})));
     } else {
       s.reward_model_r2 = std::numeric_limits<double>::quiet_NaN();
+    }
+    // The actor's deterministic action distribution: the entropy of each part's softmax,
+    // summed over parts, in nats (a continuous actor has none).
+    if (box) {
+      s.policy_entropy = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      const torch::Tensor logits = algo.actor(i)->forward(b.agents[i].obs);
+      torch::Tensor h = torch::zeros({logits.size(0)});
+      int64_t off = 0;
+      for (int64_t d : info.agents[i].part_dims()) {
+        const torch::Tensor lp = torch::log_softmax(logits.slice(1, off, off + d), 1);
+        h = h - (lp.exp() * lp).sum(1);
+        off += d;
+      }
+      s.policy_entropy = h.mean().item<double>();
     }
     // Overestimation, game by game: rows t * k + e.
     const std::vector<double> qv = ToVector(q), rv = ToVector(r_true),

@@ -16,6 +16,8 @@
 //   overestimation_t0   the same at each episode's first step
 //   target_reward_r2    R^2 of r_t against R: 1 - sum (R - r_t)^2 / sum (R - mean R)^2
 //   reward_model_r2     R^2 of the reward model Rhat_i against R (NaN without one)
+//   policy_entropy      mean entropy (nats) of the actor's softmax, summed over its action's
+//                       parts (NaN for continuous actions): how much it still explores
 // A critic with several outputs (quantiles) counts as their mean. Not thread-safe.
 #ifndef RMARL_LEARNER_TRAINING_PROBE_H_
 #define RMARL_LEARNER_TRAINING_PROBE_H_
@@ -38,7 +40,7 @@ class MultiAgentDdpg;
 
 struct ProbeStats {
   double q_mean = 0, td_true_mse = 0, td_trained_mse = 0, target_var = 0, overestimation = 0,
-         overestimation_t0 = 0, target_reward_r2 = 0, reward_model_r2 = 0;
+         overestimation_t0 = 0, target_reward_r2 = 0, reward_model_r2 = 0, policy_entropy = 0;
 };
 
 // G_t = rewards[t] + gamma G_{t+1} for t < T, G_T = tail.

@@ -25,9 +25,9 @@ import policy_header  # noqa: E402
 import study_stats  # noqa: E402
 
 STATS = ["td_true_mse", "td_trained_mse", "target_var", "overestimation", "overestimation_t0",
-         "q_mean", "target_reward_r2", "reward_model_r2"]
+         "q_mean", "target_reward_r2", "reward_model_r2", "policy_entropy"]
 BY_CONSTRUCTION = ["td_trained_mse", "target_var", "target_reward_r2"]
-LEARNED = ["td_true_mse", "overestimation", "overestimation_t0", "q_mean"]
+LEARNED = ["td_true_mse", "overestimation", "overestimation_t0", "q_mean", "policy_entropy"]
 ABOUT = {
     "td_true_mse": "TD error against the true reward's target",
     "td_trained_mse": "TD error against the target it is trained on",
@@ -37,6 +37,7 @@ ABOUT = {
     "q_mean": "mean Q",
     "target_reward_r2": "R² of the reward in its target against the true reward",
     "reward_model_r2": "R² of its reward model against the true reward",
+    "policy_entropy": "entropy of its actor's action distribution (nats)",
 }
 
 
@@ -96,7 +97,8 @@ def main():
             probe = rows(path)
             for team, ks in teams.items():
                 for s in STATS:
-                    per_row = [sum(r[f"agent{k}_{s}"] for k in ks) / len(ks) for r in probe]
+                    per_row = [sum(r.get(f"agent{k}_{s}", math.nan) for k in ks) / len(ks)
+                               for r in probe]
                     tail = [v for v in per_row[-a.final:] if not math.isnan(v)]
                     final.setdefault((c, team, s), []).append(
                         sum(tail) / len(tail) if tail else float("nan"))

@@ -351,3 +351,34 @@ TEST(ConfigTest, TextRoundTrips) {
 
 }  // namespace
 }  // namespace rmarl
+
+namespace rmarl {
+namespace {
+
+TEST(ConfigOracleTeamTest, NamesWhoseRewardsAreTrue) {
+  v1::AlgorithmConfig a;
+  EXPECT_FALSE(StoresTrueReward(a, false));
+  EXPECT_FALSE(StoresTrueReward(a, true));
+  a.set_oracle_true_reward(true);
+  EXPECT_TRUE(StoresTrueReward(a, false));
+  EXPECT_TRUE(StoresTrueReward(a, true));
+  a.set_oracle_team(v1::ORACLE_AGENTS);
+  EXPECT_TRUE(StoresTrueReward(a, false));
+  EXPECT_FALSE(StoresTrueReward(a, true));
+  a.set_oracle_team(v1::ORACLE_ADVERSARIES);
+  EXPECT_FALSE(StoresTrueReward(a, false));
+  EXPECT_TRUE(StoresTrueReward(a, true));
+}
+
+TEST(ConfigOracleTeamTest, ATeamWithoutTheOracleIsRefusedByName) {
+  EXPECT_THAT(ParseExperimentConfig("", {"algorithm.oracle_team=ORACLE_AGENTS"}),
+              ::rmarl::testing::StatusIs(absl::StatusCode::kInvalidArgument,
+                                         ::testing::HasSubstr("algorithm.oracle_team: ORACLE_AGENTS "
+                                                              "needs algorithm.oracle_true_reward")));
+  EXPECT_TRUE(ParseExperimentConfig(
+                  "", {"algorithm.oracle_team=ORACLE_AGENTS", "algorithm.oracle_true_reward=true"})
+                  .ok());
+}
+
+}  // namespace
+}  // namespace rmarl

@@ -109,6 +109,12 @@ TEST(TrainingProbeTest, WhatTheTargetIsTrainedOnIsWhatItMeasures) {
   const std::string oracle = Train("rmarl_probe_oracle", Small(2, "MADDPG", true), true);
   EXPECT_DOUBLE_EQ(Last(oracle, "agent1_target_reward_r2"), 1.0);
   EXPECT_DOUBLE_EQ(Last(oracle, "agent1_td_true_mse"), Last(oracle, "agent1_td_trained_mse"));
+  // The agents' oracle alone: the good agent (agent 1) trains on R, the adversary on r~.
+  v1::ExperimentConfig agents_only = Small(2, "MADDPG", true);
+  agents_only.mutable_algorithm()->set_oracle_team(v1::ORACLE_AGENTS);
+  const std::string half = Train("rmarl_probe_oracle_agents", agents_only, true);
+  EXPECT_DOUBLE_EQ(Last(half, "agent1_target_reward_r2"), 1.0);
+  EXPECT_LT(Last(half, "agent0_target_reward_r2"), 0.99);
   // R-MADDPG has a reward model to score.
   const std::string robust = Train("rmarl_probe_rmaddpg", Small(2, "RMADDPG", false), true);
   EXPECT_FALSE(std::isnan(Last(robust, "agent1_reward_model_r2")));
