@@ -152,6 +152,34 @@ absl::Status ValidateNature(const v1::AlgorithmConfig& a, double kappa_lambda) {
   return absl::OkStatus();
 }
 
+// The reward-noise remedies (twin critics, target smoothing, policy delay, quantile critic,
+// critic steps): ranges, and the one combination refused.
+absl::Status ValidateRemedies(const v1::AlgorithmConfig& a) {
+  RMARL_RETURN_IF_ERROR(
+      Require(Finite(a.target_smoothing_sigma()) && a.target_smoothing_sigma() >= 0,
+              "algorithm.target_smoothing_sigma", a.target_smoothing_sigma(),
+              "finite and >= 0 (0: no smoothing)"));
+  RMARL_RETURN_IF_ERROR(Require(Finite(TargetSmoothingClip(a)) && TargetSmoothingClip(a) > 0,
+                                "algorithm.target_smoothing_clip", TargetSmoothingClip(a),
+                                "finite and > 0 (unset: 0.5)"));
+  RMARL_RETURN_IF_ERROR(Require(PolicyDelay(a) >= 1 && PolicyDelay(a) <= 1'000'000,
+                                "algorithm.policy_delay", PolicyDelay(a),
+                                "in [1, 1000000] (unset: 1, every round)"));
+  RMARL_RETURN_IF_ERROR(Require(a.critic_quantiles() >= 0 && a.critic_quantiles() <= 1024,
+                                "algorithm.critic_quantiles", a.critic_quantiles(),
+                                "in [0, 1024] (0: a scalar critic)"));
+  RMARL_RETURN_IF_ERROR(Require(CriticStepsPerUpdate(a) >= 1 && CriticStepsPerUpdate(a) <= 1000,
+                                "algorithm.critic_steps_per_update", CriticStepsPerUpdate(a),
+                                "in [1, 1000] (unset: 1)"));
+  if (a.twin_critics() && a.critic_quantiles() > 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.twin_critics and algorithm.critic_quantiles: a quantile critic (",
+        a.critic_quantiles(),
+        " quantiles) has no single clipped double-Q minimum; set one of them, not both"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
   RMARL_RETURN_IF_ERROR(AlgorithmPreset(a.preset()).status());
   RMARL_RETURN_IF_ERROR(Require(a.agents() != v1::ALGORITHM_UNSPECIFIED, "algorithm.agents",
@@ -195,7 +223,7 @@ absl::Status ValidateAlgorithm(const v1::AlgorithmConfig& a, int64_t capacity) {
                                 "finite and >= 0"));
   RMARL_RETURN_IF_ERROR(Require(x.decay_env_steps() >= 0, "algorithm.exploration.decay_env_steps",
                                 x.decay_env_steps(), ">= 0"));
-  return absl::OkStatus();
+  return ValidateRemedies(a);
 }
 
 absl::Status ValidateReplay(const v1::ReplayConfig& r, const v1::RateLimiterConfig& l,
@@ -430,9 +458,25 @@ int NumAgents(const v1::ExperimentConfig& c) {
   return info.ok() ? std::max(1, info->num_agents()) : 1;
 }
 
+int CriticStepsPerUpdate(const v1::AlgorithmConfig& a) {
+  return a.has_critic_steps_per_update() ? a.critic_steps_per_update() : 1;
+}
+
+int PolicyDelay(const v1::AlgorithmConfig& a) {
+  return a.has_policy_delay() ? a.policy_delay() : 1;
+}
+
+double TargetSmoothingClip(const v1::AlgorithmConfig& a) {
+  return a.has_target_smoothing_clip() ? a.target_smoothing_clip() : 0.5;
+}
+
+int RoundBatches(const v1::ExperimentConfig& c) {
+  return NumAgents(c) * std::max(1, CriticStepsPerUpdate(c.algorithm()));
+}
+
 v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& c) {
   v1::RateLimiterConfig l = c.replay().rate_limiter();
-  const double round = static_cast<double>(NumAgents(c)) * c.algorithm().batch_size();
+  const double round = static_cast<double>(RoundBatches(c)) * c.algorithm().batch_size();
   if (l.samples_per_insert() == 0 && c.algorithm().update_every_env_steps() > 0) {
     l.set_samples_per_insert(round / c.algorithm().update_every_env_steps());
   }
@@ -497,10 +541,16 @@ absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& c) {
   if (c.algorithm().batch_size() < 1 || c.algorithm().update_every_env_steps() < 1) {
     RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
   }
-  RMARL_RETURN_IF_ERROR(
-      ValidateReplay(c.replay(), EffectiveRateLimiter(c),
-                     static_cast<int64_t>(NumAgents(c)) * c.algorithm().batch_size()));
+  const int64_t round_rows = static_cast<int64_t>(RoundBatches(c)) * c.algorithm().batch_size();
+  RMARL_RETURN_IF_ERROR(ValidateReplay(c.replay(), EffectiveRateLimiter(c), round_rows));
   RMARL_RETURN_IF_ERROR(ValidateAlgorithm(c.algorithm(), c.replay().capacity()));
+  if (CriticStepsPerUpdate(c.algorithm()) > 1) {  // One Sample call draws the whole round.
+    RMARL_RETURN_IF_ERROR(Require(round_rows <= c.limits().max_sample_rows(),
+                                  "algorithm.critic_steps_per_update",
+                                  CriticStepsPerUpdate(c.algorithm()),
+                                  "such that critic_steps_per_update x agents x batch_size <= "
+                                  "limits.max_sample_rows (one round is one Sample call)"));
+  }
   RMARL_RETURN_IF_ERROR(ValidateNature(
       c.algorithm(), c.env().reward_uncertainty().kappa() * c.env().reward_uncertainty().lambda()));
   const bool uses_nature =

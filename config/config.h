@@ -54,14 +54,25 @@ absl::Status ApplyOverride(const std::string& assignment, v1::ExperimentConfig* 
 absl::Status ValidateExperimentConfig(const v1::ExperimentConfig& config);
 
 // The replay rate limiter a config means. samples_per_insert 0 is the reference schedule:
-// (agents * algorithm.batch_size) / algorithm.update_every_env_steps, since each update round
-// draws one batch per agent (30.72 for simple_spread); error_buffer 0 is
-// max(samples_per_insert * max_chunk_transitions + agents * batch_size, 25 rounds). Both the
+// (round batches * algorithm.batch_size) / algorithm.update_every_env_steps, since each update
+// round draws RoundBatches batches (30.72 for simple_spread at one critic step); error_buffer
+// 0 is max(samples_per_insert * max_chunk_transitions + one round's rows, 25 rounds). Both the
 // replay server and the learner use this.
 v1::RateLimiterConfig EffectiveRateLimiter(const v1::ExperimentConfig& config);
 
 // Agents of the config's scenario (1 if the scenario is unknown).
 int NumAgents(const v1::ExperimentConfig& config);
+
+// The remedies' options whose proto fields are optional: the set value, else the default
+// (critic steps 1, policy delay 1, smoothing clip 0.5), so that a run directory written before
+// the fields existed means what it meant.
+int CriticStepsPerUpdate(const v1::AlgorithmConfig& algorithm);
+int PolicyDelay(const v1::AlgorithmConfig& algorithm);
+double TargetSmoothingClip(const v1::AlgorithmConfig& algorithm);
+
+// Batches of one update round: one per agent and critic step (agent i's k-th critic batch is
+// number k * agents + i).
+int RoundBatches(const v1::ExperimentConfig& config);
 
 // The engine options a config means (episode limit, action space, reward uncertainty and its
 // placement).
