@@ -13,10 +13,11 @@ if(NOT RMARL_WITH_TORCH)
 endif()
 
 # rmarl_learner: the algorithms (LibTorch: MultiAgentDdpg, its core in multi_agent_ddpg.cc and
-# each rule beyond MADDPG in rules/), the single-process trainer and the distributed
-# learner's wiring (LearnerServer).
+# each rule beyond MADDPG and each reward-noise remedy in rules/), the single-process trainer
+# and the distributed learner's wiring (LearnerServer).
 add_library(rmarl_learner batch.cc multi_agent_ddpg.cc ddpg_options.cc ddpg_checkpoint.cc policy_writer.cc
-            rules/m3ddpg.cc rules/rmaddpg.cc trainer.cc learner_server.cc)
+            rules/m3ddpg.cc rules/rmaddpg.cc rules/td3.cc rules/quantile.cc trainer.cc
+            learner_server.cc)
 target_link_libraries(rmarl_learner
   PUBLIC rmarl_models rmarl_learner_service rmarl_replay_rpc rmarl_config
   PRIVATE rmarl_warnings)

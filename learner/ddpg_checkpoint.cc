@@ -17,6 +17,7 @@ namespace rmarl::learner {
 std::vector<std::pair<std::string, models::FlatAdam*>> MultiAgentDdpg::Optimizers(const Agent& a) {
   std::vector<std::pair<std::string, models::FlatAdam*>> out = {{"actor_opt", a.actor_opt.get()},
                                                                 {"critic_opt", a.critic_opt.get()}};
+  if (a.critic2_opt) out.emplace_back("critic2_opt", a.critic2_opt.get());
   if (a.nature_opt) out.emplace_back("nature_opt", a.nature_opt.get());
   if (a.reward_opt) out.emplace_back("reward_opt", a.reward_opt.get());
   return out;

@@ -65,7 +65,7 @@ inline int64_t JointInto(const std::vector<torch::Tensor>& parts, int64_t rows,
 // their own agent's.
 struct AgentWork {
   models::MlpTape target, critic, actor;
-  std::vector<float> next_joint, joint, q, grad_q, grad_action, grad_logits;
+  std::vector<float> next_joint, joint, q, q2, grad_q, grad_action, grad_logits;
 };
 
 }  // namespace rmarl::learner::ddpg_internal

@@ -58,6 +58,12 @@ DdpgOptions DdpgOptions::FromConfig(const v1::ExperimentConfig& config,
   o.seed = config.seed();
   o.parallel_agents = config.learner().parallel_agents();
   o.threads = config.learner().threads();
+  o.twin_critics = c.twin_critics();
+  o.target_smoothing_sigma = c.target_smoothing_sigma();
+  o.target_smoothing_clip = TargetSmoothingClip(c);
+  o.policy_delay = PolicyDelay(c);
+  o.critic_quantiles = c.critic_quantiles();
+  o.critic_steps = CriticStepsPerUpdate(c);
   return o;
 }
 
@@ -139,6 +145,31 @@ absl::Status DdpgOptions::Validate() const {
     return absl::InvalidArgumentError(
         "algorithm.nature_form: PENALIZED needs a set of half-width > 0 (its fidelity term "
         "divides by it): env.reward_uncertainty.lambda > 0 or algorithm.nature_rho > 0");
+  }
+  if (!(target_smoothing_sigma >= 0) || !std::isfinite(target_smoothing_sigma)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.target_smoothing_sigma: must be finite and >= 0, got ", target_smoothing_sigma));
+  }
+  if (!(target_smoothing_clip > 0) || !std::isfinite(target_smoothing_clip)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algorithm.target_smoothing_clip: must be finite and > 0, got ", target_smoothing_clip));
+  }
+  if (policy_delay < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algorithm.policy_delay: must be >= 1, got ", policy_delay));
+  }
+  if (critic_quantiles < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algorithm.critic_quantiles: must be >= 0, got ", critic_quantiles));
+  }
+  if (critic_steps < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algorithm.critic_steps_per_update: must be >= 1, got ", critic_steps));
+  }
+  if (twin_critics && critic_quantiles > 0) {
+    return absl::InvalidArgumentError(
+        "algorithm.twin_critics and algorithm.critic_quantiles: a quantile critic has no single "
+        "clipped double-Q minimum; set one of them, not both");
   }
   const bool any_box = std::find(continuous.begin(), continuous.end(), true) != continuous.end();
   if (any_nature && nature_form == NatureForm::kModelBall && any_box) {

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "learner/ddpg_internal.h"
+#include "learner/quantile_huber.h"
 
 namespace rmarl::learner {
 namespace {
@@ -30,6 +31,10 @@ std::vector<std::pair<std::string, models::Mlp>> MultiAgentDdpg::Agent::Networks
                                                           {"critic", critic},
                                                           {"target_actor", target_actor},
                                                           {"target_critic", target_critic}};
+  if (critic2) {
+    out.emplace_back("critic2", critic2);
+    out.emplace_back("target_critic2", target_critic2);
+  }
   if (reward_model) {
     out.emplace_back("reward_model", reward_model);
     out.emplace_back("target_reward_model", target_reward_model);
@@ -62,7 +67,7 @@ std::vector<MultiAgentDdpg::Agent> MultiAgentDdpg::BuildAgents(const DdpgOptions
     Agent& a = agents[i];
     a.rule = o.rules.empty() ? Rule::kMaddpg : o.rules[i];
     pair(o.obs_dims[i], o.ActionDimOf(i), &a.actor, &a.target_actor, o.target_init_copy);
-    pair(joint, 1, &a.critic, &a.target_critic, o.target_init_copy);
+    pair(joint, o.CriticOutputs(), &a.critic, &a.target_critic, o.target_init_copy);
     a.actor_opt = adam(a.actor, o.lr_actor);
     a.critic_opt = adam(a.critic, o.lr_critic);
     a.work = std::make_shared<ddpg_internal::AgentWork>();
@@ -96,6 +101,12 @@ std::vector<MultiAgentDdpg::Agent> MultiAgentDdpg::BuildAgents(const DdpgOptions
     pair(o.reward_model_next_state ? all_obs : joint, 1, &a.reward_model, &a.target_reward_model,
          copy);
     a.reward_opt = adam(a.reward_model, o.lr_reward_model > 0 ? o.lr_reward_model : o.lr_nature);
+  }
+  // Last, so that every other network draws what it draws without twin critics.
+  for (Agent& a : agents) {
+    if (!o.twin_critics) break;
+    pair(joint, o.CriticOutputs(), &a.critic2, &a.target_critic2, o.target_init_copy);
+    a.critic2_opt = adam(a.critic2, o.lr_critic);
   }
   return agents;
 }
@@ -167,6 +178,21 @@ void MultiAgentDdpg::Clip(models::MlpImpl& net) const {
   }
 }
 
+const Batch& MultiAgentDdpg::RoundBatch(absl::Span<const Batch> batches, int i, int k) const {
+  const size_t n = agents_.size();
+  if (batches.size() == 1) return batches[0];
+  if (batches.size() == n) return batches[i];
+  return batches[static_cast<size_t>(k) * n + i];
+}
+
+std::vector<torch::Tensor> MultiAgentDdpg::CriticTargets(int i, absl::Span<const Batch> batches) {
+  std::vector<torch::Tensor> y;
+  for (int k = 0; k < options_.critic_steps; ++k) {
+    y.push_back(CriticTarget(i, RoundBatch(batches, i, k)));
+  }
+  return y;
+}
+
 torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   Agent& me = agents_[i];
   ddpg_internal::AgentWork& w = *me.work;
@@ -178,6 +204,7 @@ torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   for (int j = 0; j < n; ++j) {
     next_actions.push_back(Act(j, agents_[j].target_actor, next_obs[j], noise, &w.target));
   }
+  SmoothTargetActions(i, &next_actions);
   next_actions = CriticTargetActions(i, next_obs, std::move(next_actions));
   const torch::Tensor reward = CriticTargetReward(i, b).contiguous();
   next_obs.insert(next_obs.end(), next_actions.begin(), next_actions.end());
@@ -185,59 +212,126 @@ torch::Tensor MultiAgentDdpg::CriticTarget(int i, const Batch& b) {
   const int64_t width = ddpg_internal::JointInto(next_obs, rows, &w.next_joint);
   TORCH_CHECK(width == me.target_critic->options().in, "CriticTarget: a joint input of width ",
               width, " for a critic of input size ", me.target_critic->options().in);
-  w.q.resize(rows);
+  const int64_t outs = options_.CriticOutputs();
+  w.q.resize(rows * outs);
   models::MlpForward(*me.target_critic, w.next_joint.data(), width, rows, w.q.data(), &w.target);
+  if (me.target_critic2) {  // Clipped double Q: the smaller target value at the same (x', a').
+    w.q2.resize(rows * outs);
+    models::MlpForward(*me.target_critic2, w.next_joint.data(), width, rows, w.q2.data(),
+                       &w.target);
+    for (int64_t k = 0; k < rows * outs; ++k) w.q[k] = std::min(w.q[k], w.q2[k]);
+  }
   const torch::Tensor done = b.done.contiguous();
-  torch::Tensor y = torch::empty({rows}, torch::kFloat32);
+  // [rows], or [rows, quantiles]: y_j = r + gamma (1 - d) theta'_j.
+  torch::Tensor y = options_.critic_quantiles > 0 ? torch::empty({rows, outs}, torch::kFloat32)
+                                                  : torch::empty({rows}, torch::kFloat32);
   const float* r = reward.data_ptr<float>();
   const float* d = done.data_ptr<float>();
   float* out = y.data_ptr<float>();
   const float gamma = static_cast<float>(options_.gamma);
-  for (int64_t k = 0; k < rows; ++k) out[k] = r[k] + gamma * (1.0f - d[k]) * w.q[k];
+  for (int64_t k = 0; k < rows; ++k) {
+    for (int64_t j = 0; j < outs; ++j) {
+      out[k * outs + j] = r[k] + gamma * (1.0f - d[k]) * w.q[k * outs + j];
+    }
+  }
   return y;
 }
 
 // Without autograd: forward passes on the agent's tapes and hand-written backward passes
 // (models/dense.h), the gradients written straight into the networks' flat buffers.
-void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tensor& y,
-                                        UpdateStats* stats) {
+void MultiAgentDdpg::StepCriticsAndActor(int i, absl::Span<const Batch> batches,
+                                         const std::vector<torch::Tensor>& y, bool actor_round,
+                                         UpdateStats* stats) {
+  const int steps = options_.critic_steps;
+  double loss = 0, q_mean = 0;
+  for (int k = 0; k < steps; ++k) {
+    double step_loss = 0, step_q = 0;
+    StepCritics(i, RoundBatch(batches, i, k), y[k], &step_loss, &step_q);
+    loss = k == 0 ? step_loss : loss + step_loss;
+    q_mean = k == 0 ? step_q : q_mean + step_q;
+  }
+  stats->critic_loss[i] = steps == 1 ? loss : loss / steps;
+  stats->q_mean[i] = steps == 1 ? q_mean : q_mean / steps;
+  Agent& me = agents_[i];
+  if (actor_round) {
+    StepActor(i, RoundBatch(batches, i, steps - 1), stats);
+    me.last_actor_loss = stats->actor_loss[i];
+  } else {
+    stats->actor_loss[i] = me.last_actor_loss;
+  }
+}
+
+void MultiAgentDdpg::StepCritics(int i, const Batch& b, const torch::Tensor& y, double* loss,
+                                 double* q_mean) {
   Agent& me = agents_[i];
   ddpg_internal::AgentWork& w = *me.work;
   const int n = num_agents();
   const int64_t rows = b.size();
+  std::vector<torch::Tensor> parts;
+  for (int j = 0; j < n; ++j) parts.push_back(b.agents[j].obs.contiguous());
+  for (int j = 0; j < n; ++j) parts.push_back(b.agents[j].action.contiguous());
+  const int64_t width = ddpg_internal::JointInto(parts, rows, &w.joint);
+  TORCH_CHECK(width == me.critic->options().in, "StepCriticsAndActor: a joint input of width ",
+              width, " for a critic of input size ", me.critic->options().in);
+  double q_sum = 0;
+  *loss = StepCritic(me.critic, *me.critic_opt, w, width, rows, y, &q_sum);
+  *q_mean = q_sum / static_cast<double>(rows);
+  if (me.critic2) {
+    double unused = 0;
+    StepCritic(me.critic2, *me.critic2_opt, w, width, rows, y, &unused);
+  }
+}
+
+double MultiAgentDdpg::StepCritic(models::Mlp& net, models::FlatAdam& opt,
+                                  ddpg_internal::AgentWork& w, int64_t width, int64_t rows,
+                                  const torch::Tensor& y, double* q_sum) {
+  const int64_t outs = options_.CriticOutputs();
+  const torch::Tensor target = y.contiguous();
+  TORCH_CHECK(target.numel() == rows * outs, "StepCritic: ", target.numel(), " critic targets for ",
+              rows, " rows of ", outs, " outputs");
+  const float* yp = target.data_ptr<float>();
+  w.q.resize(rows * outs);
+  w.grad_q.resize(rows * outs);
+  models::MlpForward(*net, w.joint.data(), width, rows, w.q.data(), &w.critic);
+  double loss = 0, sum = 0;
+  if (options_.critic_quantiles > 0) {
+    loss = QuantileHuberLoss(w.q.data(), yp, rows, outs, w.grad_q.data());
+    for (int64_t k = 0; k < rows * outs; ++k) sum += w.q[k];
+    sum /= static_cast<double>(outs);
+  } else {  // Mean squared TD error against y.
+    double sq = 0;
+    const float scale = 2.0f / static_cast<float>(rows);
+    for (int64_t k = 0; k < rows; ++k) {
+      const float e = w.q[k] - yp[k];
+      sq += static_cast<double>(e) * e;
+      sum += w.q[k];
+      w.grad_q[k] = scale * e;
+    }
+    loss = sq / static_cast<double>(rows);
+  }
+  models::MlpBackward(*net, w.critic, w.grad_q.data(), /*weights=*/true, 0, 0, nullptr);
+  Clip(*net);
+  opt.Step();
+  *q_sum = sum;
+  return loss;
+}
+
+void MultiAgentDdpg::StepActor(int i, const Batch& b, UpdateStats* stats) {
+  Agent& me = agents_[i];
+  ddpg_internal::AgentWork& w = *me.work;
+  const int n = num_agents();
+  const int64_t rows = b.size();
+  const int64_t width = me.critic->options().in, outs = options_.CriticOutputs();
   const models::NoiseSource& noise = pool_ ? me.noise : noise_;
   std::vector<torch::Tensor> obs, actions;
   for (int j = 0; j < n; ++j) {
     obs.push_back(b.agents[j].obs.contiguous());
     actions.push_back(b.agents[j].action.contiguous());
   }
-  std::vector<torch::Tensor> parts = obs;
-  parts.insert(parts.end(), actions.begin(), actions.end());
-  const int64_t width = ddpg_internal::JointInto(parts, rows, &w.joint);
-  TORCH_CHECK(width == me.critic->options().in, "StepCriticAndActor: a joint input of width ",
-              width, " for a critic of input size ", me.critic->options().in);
-
-  // Critic: mean squared TD error against y.
-  const torch::Tensor target = y.contiguous();
-  const float* yp = target.data_ptr<float>();
-  w.q.resize(rows);
-  w.grad_q.resize(rows);
-  models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
-  double sq = 0, q_sum = 0;
-  const float scale = 2.0f / static_cast<float>(rows);
-  for (int64_t k = 0; k < rows; ++k) {
-    const float e = w.q[k] - yp[k];
-    sq += static_cast<double>(e) * e;
-    q_sum += w.q[k];
-    w.grad_q[k] = scale * e;
-  }
-  models::MlpBackward(*me.critic, w.critic, w.grad_q.data(), /*weights=*/true, 0, 0, nullptr);
-  Clip(*me.critic);
-  me.critic_opt->Step();
-
   // Actor: -mean Q(x with a_i = its policy's action) + actor_reg * mean(logits^2), back through
   // the critic's input columns of a_i only (the critic's weights stay as they are), then
-  // through the action head (softmax or squash) to the logits.
+  // through the action head (softmax or squash) to the logits. A quantile critic's Q is the
+  // mean of its quantiles.
   torch::Tensor logits;
   std::vector<torch::Tensor> policy_actions = actions;
   policy_actions[i] = Act(i, me.actor, obs[i], noise, &w.actor, &logits);
@@ -251,7 +345,7 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   for (int j = 0; j < n; ++j) {
     if (policy_actions[j].is_same(actions[j])) continue;
     const torch::Tensor a = policy_actions[j].contiguous();
-    TORCH_CHECK(a.sizes() == actions[j].sizes(), "StepCriticAndActor: agent ", j,
+    TORCH_CHECK(a.sizes() == actions[j].sizes(), "StepCriticsAndActor: agent ", j,
                 "'s actor-loss action of shape ", a.sizes(), " for ", actions[j].sizes());
     const int64_t jdim = action_at[j + 1] - action_at[j];
     const float* src = a.data_ptr<float>();
@@ -261,10 +355,12 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
     }
   }
   const int64_t adim = action_at[i + 1] - action_at[i];
+  w.q.resize(rows * outs);
+  w.grad_q.resize(rows * outs);
   models::MlpForward(*me.critic, w.joint.data(), width, rows, w.q.data(), &w.critic);
   double policy_q = 0;
-  for (int64_t k = 0; k < rows; ++k) policy_q += w.q[k];
-  std::fill(w.grad_q.begin(), w.grad_q.end(), -1.0f / static_cast<float>(rows));
+  for (int64_t k = 0; k < rows * outs; ++k) policy_q += w.q[k];
+  std::fill(w.grad_q.begin(), w.grad_q.end(), -1.0f / static_cast<float>(rows * outs));
   const int64_t column = action_at[i];
   w.grad_action.resize(rows * adim);
   w.grad_logits.resize(rows * adim);
@@ -283,43 +379,50 @@ void MultiAgentDdpg::StepCriticAndActor(int i, const Batch& b, const torch::Tens
   models::MlpBackward(*me.actor, w.actor, w.grad_logits.data(), /*weights=*/true, 0, 0, nullptr);
   Clip(*me.actor);
   me.actor_opt->Step();
-  stats->critic_loss[i] = sq / static_cast<double>(rows);
-  stats->actor_loss[i] = -policy_q / static_cast<double>(rows) +
+  stats->actor_loss[i] = -policy_q / static_cast<double>(rows * outs) +
                          options_.actor_reg * logit_sq / static_cast<double>(rows * adim);
-  stats->q_mean[i] = q_sum / static_cast<double>(rows);
 }
 
 void MultiAgentDdpg::SoftUpdateTargets(int i) {
   Agent& me = agents_[i];
   models::SoftUpdate(*me.actor, *me.target_actor, options_.tau);
   models::SoftUpdate(*me.critic, *me.target_critic, options_.tau);
+  if (me.critic2) models::SoftUpdate(*me.critic2, *me.target_critic2, options_.tau);
   if (me.nature) models::SoftUpdate(*me.nature, *me.target_nature, options_.tau);
   if (me.reward_opt) models::SoftUpdate(*me.reward_model, *me.target_reward_model, options_.tau);
 }
 
 UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
   const int n = num_agents();
+  const int steps = options_.critic_steps;
+  TORCH_CHECK(batches.size() == 1 || batches.size() == static_cast<size_t>(n) ||
+                  batches.size() == static_cast<size_t>(steps) * n,
+              "Update: ", batches.size(), " batches for ", n, " agents and ", steps,
+              " critic steps (1, agents, or agents x critic steps)");
   UpdateStats stats;
   stats.critic_loss.assign(n, 0.0);
   stats.actor_loss.assign(n, 0.0);
   stats.q_mean.assign(n, 0.0);
   stats.nature_loss.assign(n, 0.0);
-  auto batch = [&](int i) -> const Batch& { return batches.size() == 1 ? batches[0] : batches[i]; };
+  // policy_delay: the actors and every target move on this round or on none.
+  const bool actor_round = ActorRound();
+  // Agent i's nature steps on its last critic batch, with its actor.
+  auto last = [&](int i) -> const Batch& { return RoundBatch(batches, i, steps - 1); };
   if (!pool_) {
     // openai/maddpg's order: agent i's targets move before agent i + 1 computes its own.
     for (int i = 0; i < n; ++i) {
-      const torch::Tensor y = CriticTarget(i, batch(i));
-      StepCriticAndActor(i, batch(i), y, &stats);
-      UpdateNature(i, batch(i), &stats);
-      SoftUpdateTargets(i);
+      const std::vector<torch::Tensor> y = CriticTargets(i, batches);
+      StepCriticsAndActor(i, batches, y, actor_round, &stats);
+      UpdateNature(i, last(i), &stats);
+      if (actor_round) SoftUpdateTargets(i);
     }
   } else {
-    // Jacobi order, as a graph of 3n tasks: agent i's critic target (task i), then its critic
+    // Jacobi order, as a graph of 3n tasks: agent i's critic targets (task i), then its critic
     // and actor steps (n + i, after task i), and its nature's step (2n + i), which reads
     // neither. Each task touches only its agent's own networks, optimizers, noise and stats
     // entries (its nature's and its critic's and actor's are disjoint) and reads the others'
     // targets, which no task moves; the soft updates follow the whole graph.
-    std::vector<torch::Tensor> y(n);
+    std::vector<std::vector<torch::Tensor>> y(n);
     std::vector<int> after(3 * n, -1);
     for (int i = 0; i < n; ++i) after[n + i] = i;
     std::vector<std::exception_ptr> errors(3 * n);
@@ -327,11 +430,11 @@ UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
       const int i = k % n;
       try {
         if (k < n) {
-          y[i] = CriticTarget(i, batch(i));
+          y[i] = CriticTargets(i, batches);
         } else if (k < 2 * n) {
-          StepCriticAndActor(i, batch(i), y[i], &stats);
+          StepCriticsAndActor(i, batches, y[i], actor_round, &stats);
         } else {
-          UpdateNature(i, batch(i), &stats);
+          UpdateNature(i, last(i), &stats);
         }
       } catch (...) {
         errors[k] = std::current_exception();
@@ -340,7 +443,7 @@ UpdateStats MultiAgentDdpg::Update(absl::Span<const Batch> batches) {
     for (const std::exception_ptr& e : errors) {
       if (e) std::rethrow_exception(e);
     }
-    for (int i = 0; i < n; ++i) SoftUpdateTargets(i);
+    for (int i = 0; i < n && actor_round; ++i) SoftUpdateTargets(i);
   }
   ++updates_;
   return stats;

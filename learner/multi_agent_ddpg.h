@@ -15,6 +15,14 @@
 // then draws its Gumbel noise from its own generator (agent 0 from the sequential one), so a
 // round's result does not depend on the number of threads, and one agent's round is the
 // sequential round bit for bit. Not thread-safe: one caller at a time.
+//
+// The reward-noise remedies change the shared steps for every rule (rules/td3.cc,
+// rules/quantile.cc): twin critics (the target takes min(Q1', Q2'), both critics step, the
+// actor climbs Q1), target-policy smoothing (clipped Gaussian noise on every target action,
+// before M3DDPG's move), delayed actor and target updates (rounds d, 2d, ...), a quantile
+// critic (the actor climbs the quantiles' mean), and K critic steps per round, agent i's k-th
+// on batch k * N + i of Update's input (its actor and nature on the last). R-MADDPG's nature
+// still gives the critic target's reward. All off by default.
 #ifndef RMARL_LEARNER_MULTI_AGENT_DDPG_H_
 #define RMARL_LEARNER_MULTI_AGENT_DDPG_H_
 
@@ -100,6 +108,19 @@ struct DdpgOptions {
                               // With parallel_agents it is called from several threads.
   bool parallel_agents = false;  // learner.parallel_agents: Jacobi rounds on a thread pool.
   int threads = 0;               // learner.threads: the pool's size; 0: the machine's cores.
+  // The reward-noise remedies (config.proto's AlgorithmConfig says what each does), for
+  // every rule; at these defaults the update is the one above, bit for bit.
+  bool twin_critics = false;
+  double target_smoothing_sigma = 0.0;
+  double target_smoothing_clip = 0.5;
+  int policy_delay = 1;
+  int critic_quantiles = 0;  // 0: a scalar critic.
+  int critic_steps = 1;      // algorithm.critic_steps_per_update.
+  // Overrides the seeded N(0, 1) draws of the target smoothing (tests); not checkpointed.
+  // With parallel_agents it is called from several threads.
+  models::NoiseSource smoothing_noise;
+  // The critics' output width: critic_quantiles, or 1.
+  int64_t CriticOutputs() const { return critic_quantiles > 0 ? critic_quantiles : 1; }
 
   // The options a config implies for agents with these dims and roles.
   static DdpgOptions FromConfig(const v1::ExperimentConfig& config, std::vector<int64_t> obs_dims,
@@ -124,6 +145,12 @@ class MultiAgentDdpg final : public Algorithm {
   models::Mlp& critic(int i) { return agents_[i].critic; }
   models::Mlp& target_actor(int i) { return agents_[i].target_actor; }
   models::Mlp& target_critic(int i) { return agents_[i].target_critic; }
+  // twin_critics: the second critic and its target (null otherwise).
+  models::Mlp& critic2(int i) { return agents_[i].critic2; }
+  models::Mlp& target_critic2(int i) { return agents_[i].target_critic2; }
+  // Adam steps taken so far by agent i's actor and first critic.
+  int64_t actor_steps(int i) const { return agents_[i].actor_opt->steps(); }
+  int64_t critic_steps(int i) const { return agents_[i].critic_opt->steps(); }
   // R-MADDPG agents: the reward model Rhat (model_box) and the adversarial head (M, or N).
   models::Mlp& reward_model(int i) { return agents_[i].reward_model; }
   models::Mlp& nature(int i) { return agents_[i].nature; }
@@ -145,12 +172,15 @@ class MultiAgentDdpg final : public Algorithm {
   struct Agent {
     Rule rule = Rule::kMaddpg;
     models::Mlp actor{nullptr}, critic{nullptr}, target_actor{nullptr}, target_critic{nullptr};
+    models::Mlp critic2{nullptr}, target_critic2{nullptr};  // twin_critics only.
     // kModelBox and kModelBall. With a team model every member holds the same module and
     // only the first member (the owner, which has reward_opt) trains and soft-updates it.
     models::Mlp reward_model{nullptr}, target_reward_model{nullptr};
     models::Mlp nature{nullptr}, target_nature{nullptr};  // The adversarial head, if any.
     std::vector<int> reward_group;
-    std::unique_ptr<models::FlatAdam> actor_opt, critic_opt, reward_opt, nature_opt;
+    std::unique_ptr<models::FlatAdam> actor_opt, critic_opt, critic2_opt, reward_opt, nature_opt;
+    // The actor loss of its last step, reported on the rounds policy_delay skips (not saved).
+    double last_actor_loss = 0;
     // Parallel rounds: this agent's Gumbel noise (agent 0's generator is the sequential one).
     at::Generator generator;
     models::NoiseSource noise;
@@ -169,14 +199,35 @@ class MultiAgentDdpg final : public Algorithm {
   torch::Tensor Act(int agent, models::Mlp& net, const torch::Tensor& obs,
                     const models::NoiseSource& noise, models::MlpTape* tape,
                     torch::Tensor* logits = nullptr);
-  // An agent's step of a round, in three parts: its critic target y (target actions, target
-  // Q, the target nature's reward); its critic and actor steps against y; and its nature's
-  // step (UpdateNature below), which reads neither the critic nor the actor. Then its soft
-  // updates. Sequential rounds run them in this order agent by agent; parallel rounds run the
-  // parts as a task graph and every soft update after it.
+  // An agent's step of a round, in three parts: its critic targets y_k, one per critic batch
+  // (target actions, target Q, the target nature's reward); its critic steps against them and
+  // its actor step (on actor rounds); and its nature's step (UpdateNature below), which reads
+  // neither the critic nor the actor. Then its soft updates (on actor rounds). Sequential
+  // rounds run them in this order agent by agent; parallel rounds run the parts as a task
+  // graph and every soft update after it. `batches` is Update's input.
+  std::vector<torch::Tensor> CriticTargets(int i, absl::Span<const Batch> batches);
   torch::Tensor CriticTarget(int i, const Batch& batch);
-  void StepCriticAndActor(int i, const Batch& batch, const torch::Tensor& y, UpdateStats* stats);
+  void StepCriticsAndActor(int i, absl::Span<const Batch> batches,
+                           const std::vector<torch::Tensor>& y, bool actor_round,
+                           UpdateStats* stats);
+  // One step of each critic of agent i on `batch` against y, leaving the batch's joint input
+  // in the agent's work buffer; *loss and *q_mean: the first critic's, before its step.
+  void StepCritics(int i, const Batch& batch, const torch::Tensor& y, double* loss, double* q_mean);
+  // One critic's step on the joint input in the work buffer (squared error, or the quantile
+  // Huber loss); returns its loss, *q_sum the sum of its outputs over the rows (each row's
+  // mean over quantiles).
+  double StepCritic(models::Mlp& net, models::FlatAdam& opt, ddpg_internal::AgentWork& w,
+                    int64_t width, int64_t rows, const torch::Tensor& y, double* q_sum);
+  // The actor's step against the first critic, right after StepCritics on the same batch.
+  void StepActor(int i, const Batch& batch, UpdateStats* stats);
   void SoftUpdateTargets(int i);
+  // Agent i's k-th critic batch of Update's input (one batch, one per agent, or one per agent
+  // and critic step).
+  const Batch& RoundBatch(absl::Span<const Batch> batches, int i, int k) const;
+  // Whether this round (updates() + 1) steps the actors and moves the targets.
+  bool ActorRound() const;
+  // rules/td3.cc: target-policy smoothing of agent i's critic target's next actions.
+  void SmoothTargetActions(int i, std::vector<torch::Tensor>* next_actions);
   // The agents' noise sources for parallel rounds (after agents_ and generator_ are set).
   void SetAgentNoise();
   // The rules' hooks into an agent's step; each returns its input for agents of other rules.

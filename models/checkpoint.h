@@ -1,8 +1,9 @@
 // The algorithm checkpoint's layout, one place for the writer (MultiAgentDdpg) and the readers
 // (its Load, rmarlctl eval): a LibTorch archive with "num_agents" and "updates" (int64
 // scalars), "generator" (the noise generator's state) and, per agent i, "agent<i>.<network>"
-// sub-archives (actor, critic, their targets, and R-MADDPG's reward_model / nature with
-// targets) and "agent<i>.<optimizer>.<key>" tensors.
+// sub-archives (actor, critic, their targets, with twin critics critic2 and target_critic2,
+// and R-MADDPG's reward_model / nature with targets) and "agent<i>.<optimizer>.<key>" tensors
+// (actor_opt, critic_opt, critic2_opt, nature_opt, reward_opt).
 #ifndef RMARL_MODELS_CHECKPOINT_H_
 #define RMARL_MODELS_CHECKPOINT_H_
 

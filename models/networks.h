@@ -2,7 +2,8 @@
 //
 // Every network is a 2-hidden-layer ReLU MLP (64 units in openai/maddpg's mlp_model and in the
 // R-MADDPG lineage's NatureActor): the actor maps
-// obs_i to 5 logits; the critic and the nature map concat(all obs, all actions) to a scalar.
+// obs_i to 5 logits; the critic and the nature map concat(all obs, all actions) to a scalar
+// (a quantile critic, algorithm.critic_quantiles, to N values: MlpOptions::out).
 // Initialization follows the preset: Glorot-uniform weights and zero biases (TensorFlow's
 // fully_connected defaults, openai-tf) or PyTorch's Linear defaults (robust-marl-pytorch).
 // Modules are not thread-safe; one thread trains them, copies serve other threads.

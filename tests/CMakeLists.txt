@@ -148,7 +148,8 @@ if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
-            learner/parallel_agents_test.cc learner/policy_export_test.cc models/models_test.cc
+            learner/parallel_agents_test.cc learner/policy_export_test.cc learner/remedies_test.cc
+            models/models_test.cc
     LIBS rmarl_learner rmarl_eval
     # Learning tests train thousands of episodes: ~2 min on a quiet 2-core machine, near 5 on
     # a loaded one; the bound is for a hang, not a speed.

@@ -137,6 +137,17 @@ inline void FillAll(MultiAgentDdpg& algo) {
   }
 }
 
+// simple_tag's shape: three adversaries (observations 16 wide) and a good agent (14), all
+// of `rule`.
+inline DdpgOptions TagOptions(Rule rule, uint64_t seed = 11) {
+  DdpgOptions o;
+  o.obs_dims = {16, 16, 16, 14};
+  o.adversary = {true, true, true, false};
+  o.rules.assign(4, rule);
+  o.seed = seed;
+  return o;
+}
+
 // A batch of n random rows for agents with these observation sizes (5 actions, no done).
 // Agent i's actions are action_dims[i] wide (5 each when empty).
 inline Batch RandomBatch(at::Generator& gen, const std::vector<int64_t>& dims, int64_t n,

@@ -587,15 +587,6 @@ bool Equal(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>
   return true;
 }
 
-DdpgOptions TagOptions(Rule rule) {
-  DdpgOptions o;
-  o.obs_dims = {16, 16, 16, 14};
-  o.adversary = {true, true, true, false};
-  o.rules.assign(4, rule);
-  o.seed = 11;
-  return o;
-}
-
 std::vector<torch::Tensor> RunUpdates(DdpgOptions o, int rounds) {
   auto algo = *MultiAgentDdpg::Create(o);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(4);
