@@ -69,6 +69,7 @@ struct LearnerServer::State {
   v1::Schema schema;
   std::vector<ColumnSpec> specs;
   int num_agents = 0;
+  int round_batches = 0;  // One per agent and critic step (RoundBatches).
   int64_t batch_size = 0;
   std::unique_ptr<MultiAgentDdpg> algo;
   std::unique_ptr<Checkpointer> checkpointer;
@@ -241,11 +242,11 @@ struct LearnerServer::State {
           absl::StrCat("replay sent a batch of another schema: ", m.message()));
     }
     absl::StatusOr<std::vector<Batch>> batches =
-        SplitRound(specs, round.columns(), num_agents, batch_size);
+        SplitRound(specs, round.columns(), round_batches, batch_size);
     if (!batches.ok()) {
-      return absl::DataLossError(absl::StrCat("replay sent a round that is not ", num_agents,
-                                              " x ", batch_size, " rows of this schema: ",
-                                              batches.status().message()));
+      return absl::DataLossError(
+          absl::StrCat("replay sent a round that is not ", round_batches, " x ", batch_size,
+                       " rows of this schema: ", batches.status().message()));
     }
     const UpdateStats stats = algo->Update(*batches);
     const uint64_t u = ++updates;
@@ -373,6 +374,7 @@ absl::StatusOr<std::unique_ptr<LearnerServer>> LearnerServer::Start(
   s->num_agents = info.num_agents();
   s->losses = std::make_unique<LossWindow>(s->num_agents);
   s->batch_size = c.algorithm().batch_size();
+  s->round_batches = RoundBatches(c);
   std::vector<int64_t> dims;
   std::vector<bool> adversary;
   for (const envs::AgentInfo& a : info.agents) {
@@ -415,7 +417,7 @@ absl::StatusOr<LearnerRunResult> LearnerServer::Run() {
   State& s = *s_;
   auto log = GetLogger("learner");
   const uint64_t max_steps = static_cast<uint64_t>(s.options.config.learner().max_env_steps());
-  RoundPrefetcherOptions feed{s.replay_address, s.num_agents * s.batch_size};
+  RoundPrefetcherOptions feed{s.replay_address, s.round_batches * s.batch_size};
   const v1::ExperimentConfig& c = s.options.config;
   feed.call_timeout = absl::Milliseconds(EffectiveRateLimiter(c).timeout_ms() +
                                          c.limits().rpc_deadline_ms());

@@ -5,13 +5,13 @@
 // policies as a new weights version and serves LearnerService. Run: a prefetch thread draws
 // round batches from ReplayService.Sample (or from the table of a replay server hosted in this
 // process, options.local_replay), one call per round and at most three rounds ahead
-// of the updates (one batch of batch_size per agent, drawn as one batch of agents *
-// batch_size rows: the same uniform draw with replacement), so the rate limiter paces
-// updates as the reference schedule does; the loop updates,
-// publishes weights every publish_every_updates, checkpoints every checkpoint_every_updates,
-// logs progress, and ends when the replay server has seen learner.max_env_steps transitions
-// or stop is set (a final checkpoint then). Versions continue across restarts: a resumed
-// learner starts past any version it can have published after its checkpoint.
+// of the updates (one batch of batch_size per agent and critic step, drawn as one batch of
+// RoundBatches * batch_size rows: the same uniform draw with replacement), so the rate limiter
+// paces updates as the reference schedule does; the loop updates, publishes weights every
+// publish_every_updates, checkpoints every checkpoint_every_updates, logs progress, and ends when
+// the replay server has seen learner.max_env_steps transitions or stop is set (a final checkpoint
+// then). Versions continue across restarts: a resumed learner starts past any version it can have
+// published after its checkpoint.
 #ifndef RMARL_LEARNER_LEARNER_SERVER_H_
 #define RMARL_LEARNER_LEARNER_SERVER_H_
 

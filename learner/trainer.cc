@@ -78,7 +78,7 @@ absl::Status Trainer::Init() {
   done_.assign(k, 0.0f);
   time_limit_.assign(k, 0.0f);
   const int64_t batch = c.algorithm().batch_size();
-  for (size_t i = 0; i < dims.size(); ++i) {
+  for (int i = 0; i < RoundBatches(c); ++i) {
     std::vector<std::vector<float>> cols;
     for (const ColumnSpec& s : table_->columns())
       cols.emplace_back(static_cast<size_t>(batch) * s.width);
@@ -149,10 +149,11 @@ absl::Status Trainer::StoreStep() {
 
 absl::Status Trainer::UpdateRound() {
   const int64_t b = options_.config.algorithm().batch_size();
-  const int n = vec_->num_agents();
+  const int n = static_cast<int>(batch_buffers_.size());  // RoundBatches: agents x critic steps.
   const std::vector<ColumnSpec>& cols = table_->columns();
   std::vector<Batch> batches(n);
-  for (int k = 0; k < n; ++k) {  // Each agent draws its own batch, as openai/maddpg does.
+  // Each agent draws its own batch for each critic step, as openai/maddpg draws one per agent.
+  for (int k = 0; k < n; ++k) {
     std::vector<char*> dest;
     std::vector<float*> columns;
     for (auto& c : batch_buffers_[k]) {

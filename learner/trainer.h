@@ -65,7 +65,7 @@ class Trainer {
   std::unique_ptr<MultiAgentDdpg> algo_;
   std::vector<std::vector<float>> obs_, actions_;  // Per agent [K, dim]: what was acted on.
   std::vector<float> done_, time_limit_;
-  std::vector<std::vector<std::vector<float>>> batch_buffers_;  // [agent batch][column].
+  std::vector<std::vector<std::vector<float>>> batch_buffers_;  // [round batch][column].
   uint64_t sequence_ = 0;
   int64_t update_ticks_ = 0;
   at::Generator act_generator_, act_gaussian_;  // Categorical and box exploration noise.

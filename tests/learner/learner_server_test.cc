@@ -16,6 +16,7 @@
 #include "config/config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "learner/multi_agent_ddpg.h"
 #include "replay/server.h"
 #include "rmarl/v1/learner.grpc.pb.h"
 #include "rpc/channel.h"
@@ -141,6 +142,36 @@ TEST_F(LearnerServerTest, FiniteTrainingPublishesAndCheckpoints) {
   EXPECT_TRUE(r->finished);
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/learner/learner_state.pb"));
   EXPECT_EQ(Status(*learner).bad_updates(), 0u);
+}
+
+// Two critic steps per update: each round is one Sample call of agents x 2 x batch_size rows,
+// split into a batch per agent and critic step (read back from the learner's checkpoint).
+TEST_F(LearnerServerTest, TwoCriticStepsPerUpdateSampleTwoBatchesPerAgent) {
+  Fill(64, 0.5f);
+  config_.mutable_learner()->set_max_env_steps(64);
+  config_.mutable_algorithm()->set_critic_steps_per_update(2);
+  std::unique_ptr<LearnerServer> learner = StartLearner();
+  ASSERT_NE(learner, nullptr);
+  absl::StatusOr<LearnerRunResult> r = learner->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_GE(r->updates, 1u);
+  v1::ReplayInfo info;
+  replay_->table().FillInfo(&info);
+  EXPECT_GE(info.total_sampled(), r->updates * 2 * 2 * 8);  // simple_push: 2 agents, batch 8.
+  const envs::ScenarioInfo game = *GameInfoFor(config_.env());
+  std::vector<int64_t> dims;
+  std::vector<bool> adversary;
+  for (const envs::AgentInfo& a : game.agents) {
+    dims.push_back(a.obs_dim);
+    adversary.push_back(a.adversary);
+  }
+  auto algo = *MultiAgentDdpg::Create(DdpgOptions::FromConfig(config_, dims, adversary));
+  ASSERT_TRUE(algo->Load(dir_ + "/learner/algorithm.ckpt").ok());
+  EXPECT_EQ(static_cast<uint64_t>(algo->updates()), r->updates);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(algo->critic_steps(i), 2 * algo->updates()) << i;
+    EXPECT_EQ(algo->actor_steps(i), algo->updates()) << i;
+  }
 }
 
 // A replay server in the learner's process (rmarl-learner --host_replay): the rounds come from

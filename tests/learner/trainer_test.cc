@@ -12,6 +12,7 @@
 #include "envs/scenario.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "learner/multi_agent_ddpg.h"
 #include "tests/testing/status_matchers.h"
 
 namespace rmarl::learner {
@@ -59,6 +60,29 @@ TEST(TrainerTest, FollowsTheReferenceScheduleAndWritesMetrics) {
   EXPECT_EQ(Lines(dir + "/metrics.jsonl").size(), 4u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/algorithm.ckpt"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/config.textproto"));
+}
+
+// Two critic steps per update: the trainer draws a batch per agent and critic step, so every
+// critic took two Adam steps a round and every actor one (read back from the checkpoint).
+TEST(TrainerTest, TwoCriticStepsPerUpdateStepEachCriticTwiceARound) {
+  const std::string dir = ::testing::TempDir() + "rmarl_trainer_two_critic_steps";
+  std::filesystem::remove_all(dir);
+  TrainerOptions o;
+  o.config = Small("simple_spread", "MADDPG");
+  o.config.mutable_algorithm()->set_critic_steps_per_update(2);
+  o.max_episodes = 40;
+  o.log_every_episodes = 40;
+  o.run_dir = dir;
+  absl::StatusOr<TrainerResult> r = (*Trainer::Create(o))->Run();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->updates, 9);
+  auto algo = *MultiAgentDdpg::Create(
+      DdpgOptions::FromConfig(o.config, {18, 18, 18}, {false, false, false}));
+  ASSERT_TRUE(algo->Load(dir + "/algorithm.ckpt").ok());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(algo->critic_steps(i), 18) << i;
+    EXPECT_EQ(algo->actor_steps(i), 9) << i;
+  }
 }
 
 TEST(TrainerTest, MixedTeamsAndVectorEnvsRun) {
