@@ -18,7 +18,8 @@
 //   reward_model_r2     R^2 of the reward model Rhat_i against R (NaN without one)
 //   policy_entropy      mean entropy (nats) of the actor's softmax, summed over its action's
 //                       parts (NaN for continuous actions): how much it still explores
-// A critic with several outputs (quantiles) counts as their mean. Not thread-safe.
+// A critic with several outputs (quantiles) counts as their mean; of twin critics, the first
+// and its target are measured. Not thread-safe.
 #ifndef RMARL_LEARNER_TRAINING_PROBE_H_
 #define RMARL_LEARNER_TRAINING_PROBE_H_
 

@@ -228,19 +228,7 @@ def main():
         lines.append("")
     lines += ["Figures: `diag_<team>_<statistic>.png`, `curve_<metric>.png`; their numbers are "
               "the `.dat` files beside them.", ""]
-    with open(f"{a.dir}/README.md", "w") as fh:
-        fh.write("\n".join(lines))
-    def clean(x):  # JSON has no NaN: null.
-        if isinstance(x, float) and math.isnan(x):
-            return None
-        if isinstance(x, dict):
-            return {k: clean(v) for k, v in x.items()}
-        if isinstance(x, list):
-            return [clean(v) for v in x]
-        return x
-    with open(f"{a.dir}/report.json", "w") as fh:
-        json.dump(clean(report), fh, indent=1, sort_keys=True)
-        fh.write("\n")
+    study_stats.write_report(a.dir, lines, report)
     print(f"diagnosis_report: wrote {a.dir}/README.md ({sum(len(v) for v in runs.values())} runs)")
 
 

@@ -118,6 +118,8 @@ rmarl_script_test(results.no_machine_paths results_paths_test.sh 60)
 rmarl_script_test(results.tables_report tables_report_test.sh 60)
 # The studies' shared statistics (scripts/lib/study_stats.py) against hand computations.
 add_test(NAME results.study_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/study_stats_test.py)
+# scripts/remedies_report.py on planted evaluations: closure, verdicts, the pilot's selection.
+rmarl_script_test(results.remedies_report remedies_report_test.sh 60)
 # Every committed study's report regenerates the same from its runs' records and evaluations.
 rmarl_script_test(results.regenerate results_regenerate_test.sh 300)
 if(RMARL_MALLOC STREQUAL "jemalloc" AND RMARL_WITH_TORCH)
@@ -150,7 +152,7 @@ if(RMARL_WITH_TORCH)
   rmarl_gtest(learner_test
     SOURCES learner/multi_agent_ddpg_test.cc learner/nature_variants_test.cc
             learner/batch_test.cc learner/trainer_test.cc learner/learner_server_test.cc
-            learner/parallel_agents_test.cc learner/policy_export_test.cc
+            learner/parallel_agents_test.cc learner/policy_export_test.cc learner/remedies_test.cc
             learner/training_probe_test.cc models/models_test.cc
     LIBS rmarl_learner rmarl_eval
     # Learning tests train thousands of episodes: ~2 min on a quiet 2-core machine, near 5 on

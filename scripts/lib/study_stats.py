@@ -60,3 +60,24 @@ def apart(a, b):
     if a[0] + a[1] < b[0] - b[1]:
         return -1
     return 0
+
+
+def json_clean(x):
+    """x with every NaN replaced by None (JSON has no NaN), through dicts, lists and tuples."""
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    if isinstance(x, dict):
+        return {k: json_clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_clean(v) for v in x]
+    return x
+
+
+def write_report(dirname, lines, report):
+    """DIR/README.md (the lines) and DIR/report.json (NaN as null, keys sorted)."""
+    import json
+    with open(f"{dirname}/README.md", "w") as fh:
+        fh.write("\n".join(lines))
+    with open(f"{dirname}/report.json", "w") as fh:
+        json.dump(json_clean(report), fh, indent=1, sort_keys=True)
+        fh.write("\n")

@@ -49,7 +49,7 @@ reports() {
 
 studies=("$@")
 ((${#studies[@]})) || studies=(2026-12-13 2026-12-15-grid 2026-12-14-nature-study
-  2026-12-21-comm-games 2026-12-21-continuous 2026-12-21-tables)
+  2026-12-21-comm-games 2026-12-21-continuous 2026-12-21-tables 2026-12-25-remedies)
 for s in "${studies[@]}"; do
   inputs "$s"
   case $s in
@@ -85,6 +85,12 @@ for s in "${studies[@]}"; do
         echo "FAIL: README.md's generated verdict is not the tables' (scripts/tables_report.py --readme):" >&2
         diff README.md "$T/README.md" >&2 || true; fail=1; }
       mapfile -t files < <(reports "$s") ;;
+    2026-12-25-remedies)
+      python3 scripts/diagnosis_report.py "$T/$s/diagnosis" > /dev/null
+      for stage in pilot confirmation; do
+        [[ -d $R/$s/$stage ]] && python3 scripts/remedies_report.py "$T/$s/$stage" --stage "$stage" > /dev/null
+      done
+      mapfile -t files < <(reports "$s" ! -name PROTOCOL.md ! -name diagnosis.json ! -name study.json) ;;
     *) echo "results_regenerate: no generator known for study $s" >&2; exit 2 ;;
   esac
   ((${#files[@]})) || { echo "FAIL: $s: no report file to compare" >&2; fail=1; continue; }
