@@ -208,6 +208,20 @@ def main():
         if apart_none:
             lines.append(f"- intervals that overlap: {', '.join(apart_none)}.")
         lines.append("")
+    one_team = [c for c in cells if c[0] in ("oracle_agents", "oracle_adversaries")]
+    if one_team and ma in runs and orc in runs:
+        lines += ["## Whose noise costs whom (the oracle for one team only)", ""]
+        rel = {1: "above", -1: "below", 0: "overlapping"}
+        for c in one_team:
+            whose = "the agents'" if c[0] == "oracle_agents" else "the adversaries'"
+            parts = []
+            for name in metric_names:
+                st = stat(c, "curve", name)
+                vs_ma = study_stats.apart(st[:2], stat(ma, "curve", name)[:2])
+                vs_or = study_stats.apart(st[:2], stat(orc, "curve", name)[:2])
+                parts.append(f"{name} {fmt(st)}: {rel[vs_ma]} MADDPG's, {rel[vs_or]} the oracle's")
+            lines.append(f"- `{c[0]}` (only {whose} rewards true): " + "; ".join(parts) + ".")
+        lines.append("")
     rho0 = ("box_rho0", a.lam)
     if rho0 in runs:
         lines += ["## The reward model without pessimism (`box_rho0`)", ""]

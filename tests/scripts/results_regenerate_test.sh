@@ -86,11 +86,16 @@ for s in "${studies[@]}"; do
         diff README.md "$T/README.md" >&2 || true; fail=1; }
       mapfile -t files < <(reports "$s") ;;
     2026-12-25-remedies)
-      python3 scripts/diagnosis_report.py "$T/$s/diagnosis" > /dev/null
-      for stage in pilot confirmation; do
-        [[ -d $R/$s/$stage ]] && python3 scripts/remedies_report.py "$T/$s/$stage" --stage "$stage" > /dev/null
+      for stage in diagnosis diagnosis2; do
+        if [[ -d $R/$s/$stage ]]; then python3 scripts/diagnosis_report.py "$T/$s/$stage" > /dev/null; fi
       done
-      mapfile -t files < <(reports "$s" ! -name PROTOCOL.md ! -name diagnosis.json ! -name study.json) ;;
+      for stage in pilot confirmation; do
+        if [[ -d $R/$s/$stage ]]; then
+          python3 scripts/remedies_report.py "$T/$s/$stage" --stage "$stage" > /dev/null
+        fi
+      done
+      mapfile -t files < <(reports "$s" ! -path ./README.md ! -name PROTOCOL.md ! -name diagnosis.json \
+                                    ! -name study.json) ;;
     *) echo "results_regenerate: no generator known for study $s" >&2; exit 2 ;;
   esac
   ((${#files[@]})) || { echo "FAIL: $s: no report file to compare" >&2; fail=1; continue; }
