@@ -27,7 +27,7 @@ CXX_BIN=$(command -v clang++-14 || command -v clang++ || true)
 [[ -n $CXX_BIN ]] || { echo "fuzz.sh: clang++-14 not found (scripts/setup.sh installs it)" >&2; exit 2; }
 
 HARNESSES=(insert_fuzz prioritized_fuzz replay_checkpoint_fuzz learner_state_fuzz config_fuzz
-           robust_game_fuzz golden_fuzz weights_fuzz)
+           robust_game_fuzz golden_fuzz weights_fuzz policy_export_fuzz)
 if [[ -n $ONLY ]]; then
   IFS=, read -r -a chosen <<<"$ONLY"
   for h in "${chosen[@]}"; do
