@@ -20,7 +20,7 @@ inputs() {
   local s=$1
   mkdir -p "$T/$s"
   (cd "$R/$s" && find . -type f \( -path '*/runs/*' -o -path '*/eval/*' \) -print0 |
-     cpio -0pdm --quiet "$T/$s")
+     tar --null -T - -cf -) | tar -xf - -C "$T/$s"
 }
 
 # Compares every FILE (paths relative to the study) of $T/STUDY with results/STUDY.
