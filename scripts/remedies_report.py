@@ -59,7 +59,7 @@ def fmt(x, digits=2):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("dir")
-    p.add_argument("--stage", default="pilot", choices=["pilot", "confirmation"])
+    p.add_argument("--stage", default="pilot", choices=["pilot", "gap", "confirmation"])
     a = p.parse_args()
     if not os.path.isdir(a.dir):
         sys.exit(f"remedies_report: {a.dir}: not a directory")
@@ -119,6 +119,28 @@ def main():
                 lines.append(f"| {arm} | {n} | {fmt(m)} ± {fmt(h)} | {fmt(closure)} | {pis} | "
                              f"{verdict} |")
             lines.append("")
+    if a.stage == "gap":
+        lines += ["## The gap check", "",
+                  "A cell's side stays in the confirmation when the oracle's interval lies above "
+                  "MADDPG's at this budget (the protocol's gap); otherwise it is dropped at this "
+                  "budget.", ""]
+        report["gap_check"] = {}
+        for key, c in report["cells"].items():
+            ma, orc = c["arms"].get("MADDPG"), c["arms"].get("oracle")
+            if not ma or not orc:
+                continue
+            sign = next(sg for _, mt, sg in SIDES[key.split(":")[0]] if mt == c["metric"])
+            shows = study_stats.apart((sign * orc["mean"], orc["ci95"]),
+                                      (sign * ma["mean"], ma["ci95"])) > 0
+            report["gap_check"][key] = shows
+            lines.append(f"- {key}: oracle {fmt(orc['mean'])} ± {fmt(orc['ci95'])} against MADDPG "
+                         f"{fmt(ma['mean'])} ± {fmt(ma['ci95'])}: "
+                         + ("the gap shows; the cell stays." if shows else
+                            "no gap with intervals apart; dropped at this budget."))
+        lines.append("")
+        study_stats.write_report(a.dir, lines, report)
+        print(f"remedies_report: wrote {a.dir}/README.md")
+        return
     # The pilot's selection.
     remedies = [arm for arm in closures if arm not in BASELINES]
     mean_closure = {arm: sum(c for c in closures[arm] if not math.isnan(c)) /

@@ -58,6 +58,25 @@ for want in ("Selected (the protocol's rule: the two largest positive mean closu
              "armA on simple_push:λ=2:agents", "seed is the unit"):
     if want not in text:
         fails.append(f"README lacks: {want}")
+# The gap check: the planted oracle (15-17) lies above MADDPG (5-7) on both sides; with the
+# oracle's seeds moved to 6-8 (interval [4.5, 9.5] against [3.5, 8.5]) the gap does not show.
+subprocess.run([sys.executable, "scripts/remedies_report.py", t, "--stage", "gap"], check=True,
+               stdout=subprocess.DEVNULL)
+g = json.load(open(f"{t}/report.json"))["gap_check"]
+if g != {"simple_push:λ=2:agents": True, "simple_push:λ=2:adversaries": True}:
+    fails.append(f"gap check {g}")
+for k, v in enumerate([6, 7, 8]):
+    d = f"{t}/runs/simple_push/oracle_lambda2_seed{511 + k}"
+    e = json.load(open(f"{d}/eval.json"))
+    for p in e["pairings"]:
+        for m in p["result"]["metrics"].values():
+            m["mean"] = v
+    json.dump(e, open(f"{d}/eval.json", "w"))
+subprocess.run([sys.executable, "scripts/remedies_report.py", t, "--stage", "gap"], check=True,
+               stdout=subprocess.DEVNULL)
+g = json.load(open(f"{t}/report.json"))["gap_check"]
+if any(g.values()) or "dropped at this budget" not in open(f"{t}/README.md").read():
+    fails.append(f"gap check with an overlapping oracle: {g}")
 if fails:
     sys.exit("remedies_report_test:\n  " + "\n  ".join(fails))
 print("remedies_report_test: ok")

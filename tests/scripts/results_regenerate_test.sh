@@ -89,7 +89,7 @@ for s in "${studies[@]}"; do
       for stage in diagnosis diagnosis2; do
         if [[ -d $R/$s/$stage ]]; then python3 scripts/diagnosis_report.py "$T/$s/$stage" > /dev/null; fi
       done
-      for stage in pilot confirmation; do
+      for stage in pilot gap confirmation; do
         if [[ -d $R/$s/$stage ]]; then
           python3 scripts/remedies_report.py "$T/$s/$stage" --stage "$stage" > /dev/null
         fi
