@@ -89,9 +89,13 @@ for s in "${studies[@]}"; do
       for stage in diagnosis diagnosis2; do
         if [[ -d $R/$s/$stage ]]; then python3 scripts/diagnosis_report.py "$T/$s/$stage" > /dev/null; fi
       done
-      for stage in pilot gap confirmation; do
-        if [[ -d $R/$s/$stage ]]; then
-          python3 scripts/remedies_report.py "$T/$s/$stage" --stage "$stage" > /dev/null
+      if [[ -d $R/$s/pilot ]]; then
+        python3 scripts/remedies_report.py "$T/$s/pilot" --stage pilot > /dev/null
+      fi
+      for stage in confirmation gap60; do  # Each says in its report.json which stage wrote it.
+        if [[ -f $R/$s/$stage/report.json ]]; then
+          python3 scripts/remedies_report.py "$T/$s/$stage" --stage \
+            "$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["stage"])' "$R/$s/$stage/report.json")" > /dev/null
         fi
       done
       mapfile -t files < <(reports "$s" ! -path ./README.md ! -name PROTOCOL.md ! -name diagnosis.json \
