@@ -152,10 +152,10 @@ def main():
     ranked = sorted(remedies, key=lambda x: (-mean_closure[x], -mean_pi(x)))
     selected = [x for x in ranked if mean_closure[x] > 0][:2]
     report["selection"] = {"mean_closure": mean_closure, "ranked": ranked, "selected": selected}
-    lines += ["## Selection for the confirmation", "",
-              "Mean gap closure over the sides: " +
-              "; ".join(f"{x} {fmt(mean_closure[x])}" for x in ranked) + ".", ""]
     if a.stage == "pilot":
+        lines += ["## Selection for the confirmation", "",
+                  "Mean gap closure over the sides: " +
+                  "; ".join(f"{x} {fmt(mean_closure[x])}" for x in ranked) + ".", ""]
         if selected:
             lines.append("Selected (the protocol's rule: the two largest positive mean closures): "
                          + ", ".join(selected) + ".")
@@ -165,6 +165,16 @@ def main():
         if ranked and ranked[0] == "tuning":
             lines.append("The plain-tuning control ranks first: on this cell the remedies are no "
                          "more than tuning.")
+    if a.stage == "confirmation":
+        no_gap = [k for k, c in report["cells"].items()
+                  if "MADDPG" in c["arms"] and "oracle" in c["arms"] and study_stats.apart(
+                      (c["arms"]["oracle"]["mean"], c["arms"]["oracle"]["ci95"]),
+                      (c["arms"]["MADDPG"]["mean"], c["arms"]["MADDPG"]["ci95"])) <= 0]
+        report["no_gap"] = no_gap
+        lines += ["## Cells without a gap", "",
+                  ("Dropped, as the protocol says (the oracle's interval does not lie above "
+                   "MADDPG's at this budget): " + "; ".join(no_gap) + "." if no_gap else
+                   "None: every cell shows the oracle gap."), ""]
     recovered = [(k, arm) for k, c in report["cells"].items() for arm, v in c["arms"].items()
                  if v["verdict"] == "recovers"]
     lines += ["", "## Decision rule", "",
