@@ -134,7 +134,7 @@ def evaluate(spec, runs, rmarlctl, a):
     if not ev:
         fail("the spec has no 'eval'")
     episodes, seed = int(ev.get("episodes", 1000)), int(ev.get("seed", 1))
-    todo = []
+    pending = []
     for d, sets, _ in runs:
         if not os.path.exists(os.path.join(d, "DONE")) or os.path.exists(os.path.join(d, "eval.json")):
             continue
@@ -150,8 +150,8 @@ def evaluate(spec, runs, rmarlctl, a):
             pairs = [("agents", p, d, p) for p in panel] + [("adversaries", p, p, d) for p in panel]
         else:
             pairs = [("self", d, d, d)]
-        todo.append((d, lam, pairs))
-    print(f"sweep: {len(todo)} runs to evaluate, {episodes} episodes a pairing", flush=True)
+        pending.append((d, lam, pairs))
+    print(f"sweep: {len(pending)} runs to evaluate, {episodes} episodes a pairing", flush=True)
     lock = threading.Lock()
     count = [0]
 
@@ -173,13 +173,13 @@ def evaluate(spec, runs, rmarlctl, a):
         return d, None
 
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        for d, err in pool.map(one, todo):
+        for d, err in pool.map(one, pending):
             with lock:
                 count[0] += 1
                 if err:
                     print(f"sweep: eval FAILED {d}: {err}", file=sys.stderr, flush=True)
                 else:
-                    print(f"sweep: [{count[0]}/{len(todo)}] evaluated {d}", flush=True)
+                    print(f"sweep: [{count[0]}/{len(pending)}] evaluated {d}", flush=True)
     if a.commit:
         subprocess.run([os.path.join(ROOT, "scripts/commit-runs.sh"), spec["out"],
                         f"Evaluations of {spec['out']}"], check=False,
@@ -202,7 +202,7 @@ def main():
     done = lambda r: os.path.exists(os.path.join(r[0], "DONE"))
     if a.verb == "list":
         for r in runs:
-            print(f"{'done' if done(r) else 'todo'} {r[0]} ({r[2]} episodes)")
+            print(f"{'done' if done(r) else 'to train'} {r[0]} ({r[2]} episodes)")
         print(f"sweep: {sum(map(done, runs))}/{len(runs)} done")
         return
     bdir = binaries_dir(spec)
@@ -216,9 +216,9 @@ def main():
         evaluate(spec, runs, os.path.join(bdir, "build/tools/rmarlctl"), a)
         return
     binary = os.path.join(bdir, "build/learner/rmarl-train")
-    todo = [r for r in runs if not done(r)]
-    total, finished = len(runs), len(runs) - len(todo)
-    print(f"sweep: {total} runs, {finished} done, {len(todo)} to train, {a.jobs} at a time, "
+    pending = [r for r in runs if not done(r)]
+    total, finished = len(runs), len(runs) - len(pending)
+    print(f"sweep: {total} runs, {finished} done, {len(pending)} to train, {a.jobs} at a time, "
           f"binaries of {spec['commit'][:12]}", flush=True)
     lock = threading.Lock()
     failed = []
@@ -242,7 +242,7 @@ def main():
                 print(f"sweep: FAILED {run[0]}: see its train.log", file=sys.stderr, flush=True)
 
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        list(pool.map(one, todo))
+        list(pool.map(one, pending))
     if failed:
         fail(f"{len(failed)} runs failed")
     print(f"sweep: all {total} runs done")
